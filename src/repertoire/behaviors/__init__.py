@@ -1,0 +1,1 @@
+"""The robot's repertoire: potential-field primitives and their learned linear fusion."""
