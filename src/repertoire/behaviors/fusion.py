@@ -1,0 +1,412 @@
+"""Linear behavior fusion (paper eq. 1) with weights per precondition context, and its file.
+
+A ``FusionPolicy`` evaluates every primitive of its repertoire, takes the set of active ones as
+the context, looks up that context's weights and sums the weighted votes; its ``Controller``
+turns the fused direction into a velocity command. Policies save to and load from JSON, so a
+policy file alone (primitives, their parameters, the weights) can drive a robot.
+
+    >>> from repertoire.behaviors.fusion import FusionPolicy, hand_tuned_policy
+    >>> policy = hand_tuned_policy()
+    >>> path = policy.save("policy.json")
+    >>> FusionPolicy.load(path).default["attract"]
+    1.5
+    >>> policy(obs)                                   # Command(v=..., omega=...) for one observation
+
+The policy file (``repertoire.fusion-policy/1``)::
+
+    {"format": "repertoire.fusion-policy/1",
+     "primitives": [{"name": "avoid", "params": {"distance": 1.0}}, {"name": "attract"}],
+     "contexts": [{"active": ["avoid", "attract"], "weights": {"avoid": 1.0, "attract": 2.0}}],
+     "default": {"weights": {"avoid": 1.0, "attract": 1.5}},
+     "controller": {"speed": 0.4}, "metadata": {"learned_by": "..."}, "provenance": {...}}
+
+Votes and velocities meet in exactly one place, ``vector_to_command`` and its inverse
+``command_vector``; everything else works with unit direction vectors in the robot frame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+import logging
+import math
+import numbers
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from repertoire.behaviors.primitive import Primitive, make, names
+from repertoire.errors import ParameterError, PolicyError, UnknownNameError
+from repertoire.files import provenance, write_text
+from repertoire.world.observation import Command, Observation
+
+logger = logging.getLogger(__name__)
+
+FORMAT = "repertoire.fusion-policy/1"
+HEADING_GAIN = 1.5  # [1/s] turn rate per radian of heading error
+_ZERO = 1e-9  # vectors shorter than this have no direction
+
+
+# -- votes <-> velocities -------------------------------------------------------------------------
+def vector_to_command(
+    vector: np.ndarray, *, speed: float, heading_gain: float = HEADING_GAIN, omega_max: float
+) -> Command:
+    """Turn a fused direction into (v, omega): steer onto it, drive only when roughly facing it.
+
+    phi = atan2(y, x); omega = clip(heading_gain * phi, -omega_max, omega_max);
+    v = speed * max(0, cos phi). Only the direction counts (the paper normalises votes); a
+    (near) zero vector gives Command(0, 0). Inverse of ``command_vector`` in direction for
+    |phi| <= omega_max / heading_gain.
+    """
+    x, y = float(vector[0]), float(vector[1])
+    if math.hypot(x, y) < _ZERO:
+        return Command(0.0, 0.0)
+    phi = math.atan2(y, x)
+    omega = min(max(heading_gain * phi, -omega_max), omega_max)
+    return Command(speed * max(0.0, math.cos(phi)), omega)
+
+
+def command_vector(command: Command, heading_gain: float = HEADING_GAIN) -> np.ndarray:
+    """A demonstrated command in the voting convention: the unit direction it steers toward.
+
+    phi = clip(omega / heading_gain, -pi, pi); returns (cos phi, sin phi). Unit length, because
+    the paper compares directions only; a stopped robot (omega = 0) reads as straight ahead.
+    """
+    phi = min(max(command.omega / heading_gain, -math.pi), math.pi)
+    return np.array([math.cos(phi), math.sin(phi)])
+
+
+@dataclass
+class Controller:
+    """Turns fused votes into velocity commands and slows the robot near walls ahead."""
+
+    speed: float = 0.4  # [m/s] cruise speed when facing the fused direction
+    heading_gain: float = HEADING_GAIN  # [1/s] omega per radian of heading error
+    omega_max: float = 5.24  # [rad/s] turn-rate limit (Pioneer 3DX: 300 deg/s)
+    slow_distance: float = 0.6  # [m] laser range ahead below which v is scaled down
+    slow_floor: float = 0.2  # smallest speed factor when slowing, so the robot still creeps
+    front_angle: float = math.pi / 3  # [rad] beams with |angle| below this look "ahead"
+
+    def __post_init__(self) -> None:
+        for name, value in dataclasses.asdict(self).items():
+            if not _is_number(value) or not math.isfinite(value) or value < 0:
+                raise ParameterError(f"controller {name} must be a finite number >= 0, got {value!r}")
+        if self.slow_floor > 1:
+            raise ParameterError(f"controller slow_floor must be in [0, 1], got {self.slow_floor!r}")
+
+    def slowdown(self, obs: Observation) -> float:
+        """Speed factor: nearest laser range ahead / slow_distance, clipped to [slow_floor, 1]."""
+        ahead = (np.abs(obs.laser_angles) < self.front_angle) & (obs.laser < obs.laser_max_range)
+        if self.slow_distance <= 0 or not np.any(ahead):
+            return 1.0
+        nearest = float(np.min(obs.laser[ahead]))
+        return min(max(nearest / self.slow_distance, self.slow_floor), 1.0)
+
+    def command(self, vector: np.ndarray, obs: Observation) -> Command:
+        """The velocity command for the fused ``vector`` in the situation ``obs``."""
+        command = vector_to_command(
+            vector, speed=self.speed, heading_gain=self.heading_gain, omega_max=self.omega_max
+        )
+        return Command(command.v * self.slowdown(obs), command.omega)
+
+
+# -- the policy --------------------------------------------------------------------------------
+@dataclass
+class FusionPolicy:
+    """Weights per precondition context over a repertoire of primitives (paper eq. 1).
+
+    A context is the set of names of the active primitives. Its weights come from ``contexts``
+    when listed there, else from ``default``; either way a primitive missing from the weight
+    dict weighs 0 and an inactive primitive always weighs 0.
+    """
+
+    primitives: list[Primitive]  # the repertoire, in order; names must be unique
+    contexts: dict[frozenset[str], dict[str, float]] = field(default_factory=dict)
+    default: dict[str, float] = field(default_factory=dict)  # weights of unlisted contexts
+    controller: Controller = field(default_factory=Controller)
+    metadata: dict[str, Any] = field(default_factory=dict)  # free-form, e.g. how it was learned
+
+    def __post_init__(self) -> None:
+        self.primitives = list(self.primitives)
+        if not self.primitives:
+            raise PolicyError("the policy has no primitives; list at least one under \"primitives\"")
+        seen = [p.name for p in self.primitives]
+        for name in seen:
+            if seen.count(name) > 1:
+                raise PolicyError(
+                    f"primitive {name!r} appears twice; weights are keyed by name, so keep one"
+                )
+        self.contexts = {
+            frozenset(active): self._checked(weights, f"context [{', '.join(sorted(active))}]", active)
+            for active, weights in self.contexts.items()
+        }
+        self.default = self._checked(self.default, "the default weights", None)
+
+    def _checked(
+        self, weights: Mapping[str, Any], where: str, active: Iterable[str] | None
+    ) -> dict[str, float]:
+        """``weights`` as floats after checking every name is a primitive and every value finite."""
+        known = self.names
+        for name in list(active or ()) + list(weights):
+            if name not in known:
+                raise PolicyError(
+                    f"{where} names {name!r}, which is not one of the policy's primitives "
+                    f"({', '.join(known)}); add it to \"primitives\" or remove it from the weights"
+                )
+        checked = {}
+        for name, value in weights.items():
+            if not _is_number(value) or not math.isfinite(value):
+                raise PolicyError(
+                    f"{where} gives {name!r} the weight {value!r}; weights must be finite numbers"
+                )
+            checked[name] = float(value)
+        return checked
+
+    @property
+    def names(self) -> list[str]:
+        """Names of the primitives, in repertoire order."""
+        return [p.name for p in self.primitives]
+
+    @classmethod
+    def uniform(cls, primitive_names: Iterable[str], weight: float = 1.0) -> FusionPolicy:
+        """A policy over default-parameter primitives, all with the same default weight."""
+        primitives = [make(name) for name in primitive_names]
+        return cls(primitives, default={p.name: weight for p in primitives})
+
+    # -- fusion --------------------------------------------------------------------------------
+    def evaluate(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
+        """Preconditions (N,) bool and votes (N, 2) of every primitive, in repertoire order."""
+        results = [p.evaluate(obs) for p in self.primitives]
+        active = np.array([ok for ok, _ in results], dtype=bool)
+        votes = np.array([vote for _, vote in results], dtype=float).reshape(len(results), 2)
+        return active, votes
+
+    def context(self, active: Sequence[bool] | np.ndarray) -> frozenset[str]:
+        """The context of a precondition vector: the names of the active primitives."""
+        return frozenset(name for name, on in zip(self.names, active, strict=True) if on)
+
+    def weights_for(self, context: Iterable[str]) -> np.ndarray:
+        """Weights (N,) in ``context``: its listed weights, else the default, 0 when inactive."""
+        context = frozenset(context)
+        weights = self.contexts.get(context, self.default)
+        return np.array([weights.get(name, 0.0) if name in context else 0.0 for name in self.names])
+
+    def fuse_votes(self, active: np.ndarray, votes: np.ndarray) -> np.ndarray:
+        """sum_i w_i v_i over the active primitives, for preconditions and votes already known."""
+        active = np.asarray(active, dtype=bool)
+        weights = self.weights_for(self.context(active))
+        return np.where(active, weights, 0.0) @ np.asarray(votes, dtype=float)
+
+    def fuse(self, obs: Observation) -> np.ndarray:
+        """The fused vote (2,) for one observation (paper eq. 1)."""
+        return self.fuse_votes(*self.evaluate(obs))
+
+    def command(self, obs: Observation) -> Command:
+        """The velocity command for one observation."""
+        return self.controller.command(self.fuse(obs), obs)
+
+    def __call__(self, obs: Observation) -> Command:
+        """A policy is a command source: observation in, command out."""
+        return self.command(obs)
+
+    def reset(self, seed: int | None = None) -> None:
+        """Nothing to reset (the policy is stateless); here for the command-source protocol."""
+
+    # -- files ---------------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, Any]:
+        """The policy as a JSON-ready dict in the ``repertoire.fusion-policy/1`` format."""
+        order = {name: i for i, name in enumerate(self.names)}
+
+        def ordered(weights: Mapping[str, float]) -> dict[str, float]:
+            return {name: weights[name] for name in sorted(weights, key=order.__getitem__)}
+
+        return {
+            "format": FORMAT,
+            "primitives": [{"name": p.name, "params": p.params()} for p in self.primitives],
+            "contexts": [
+                {"active": sorted(active, key=order.__getitem__), "weights": ordered(weights)}
+                for active, weights in self.contexts.items()
+            ],
+            "default": {"weights": ordered(self.default)},
+            "controller": dataclasses.asdict(self.controller),
+            "metadata": self.metadata,
+        }
+
+    @classmethod
+    def from_dict(cls, data: Any, *, source: str = "the policy") -> FusionPolicy:
+        """Build and validate a policy from ``to_dict`` output; ``source`` names it in errors."""
+        try:
+            return _parse(cls, data)
+        except PolicyError as error:
+            raise PolicyError(f"{source}: {error}") from None
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the policy as JSON (atomically, with provenance) and return the path."""
+        data = self.to_dict() | {"provenance": provenance()}
+        try:
+            text = json.dumps(data, indent=2, allow_nan=False)
+        except (TypeError, ValueError) as error:
+            raise PolicyError(
+                f"cannot save the policy to {path}: {error}; keep metadata and parameters to "
+                "JSON values (numbers, strings, lists, dicts)"
+            ) from None
+        logger.info("saving fusion policy with %d primitives to %s", len(self.primitives), path)
+        return write_text(path, text + "\n")
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> FusionPolicy:
+        """Read and validate a policy file; raises PolicyError saying what is wrong and the fix."""
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise PolicyError(f"policy file {path} does not exist; check the path") from None
+        except (OSError, UnicodeDecodeError) as error:
+            raise PolicyError(f"cannot read policy file {path}: {error}") from None
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as error:
+            raise PolicyError(
+                f"{path} is not valid JSON ({error.msg} at line {error.lineno} column "
+                f"{error.colno}); fix the syntax or save the policy again"
+            ) from None
+        policy = cls.from_dict(data, source=str(path))
+        logger.debug("loaded fusion policy %s: %s", path, ", ".join(policy.names))
+        return policy
+
+
+def _is_number(value: Any) -> bool:
+    """True for int and float values (numpy included), False for bool, str and None."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+_TOP_KEYS = {"format", "primitives", "contexts", "default", "controller", "metadata", "provenance"}
+
+
+def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
+    """The policy in ``data``, or PolicyError naming the first problem and its fix."""
+    if not isinstance(data, dict):
+        raise PolicyError(f"expected a JSON object with \"format\": {FORMAT!r}, got {type(data).__name__}")
+    if data.get("format") != FORMAT:
+        found = f"format {data['format']!r}" if "format" in data else "no \"format\" key"
+        raise PolicyError(f"not a fusion policy ({found}); expected \"format\": {FORMAT!r}")
+    unknown = sorted(set(data) - _TOP_KEYS)
+    if unknown:
+        raise PolicyError(f"unknown key {unknown[0]!r}; the keys are: {', '.join(sorted(_TOP_KEYS))}")
+
+    primitives = [_primitive(entry, i) for i, entry in enumerate(_list(data, "primitives", None))]
+    contexts: dict[frozenset[str], Any] = {}
+    for i, entry in enumerate(_list(data, "contexts", [])):
+        if not isinstance(entry, dict) or set(entry) != {"active", "weights"}:
+            raise PolicyError(f"context {i} must be an object with keys \"active\" and \"weights\"")
+        active = entry["active"]
+        if not isinstance(active, list) or not all(isinstance(n, str) for n in active):
+            raise PolicyError(f"context {i}: \"active\" must be a list of primitive names")
+        key = frozenset(active)
+        if key in contexts:
+            raise PolicyError(
+                f"context [{', '.join(sorted(key))}] is listed twice; merge the two entries into one"
+            )
+        contexts[key] = _weights(entry["weights"], f"context {i}")
+    default = data.get("default", {"weights": {}})
+    if not isinstance(default, dict) or set(default) != {"weights"}:
+        raise PolicyError("\"default\" must be an object with one key, \"weights\"")
+    controller = data.get("controller", {})
+    if not isinstance(controller, dict):
+        raise PolicyError("\"controller\" must be an object of controller settings")
+    known = [f.name for f in dataclasses.fields(Controller)]
+    for key in controller:
+        if key not in known:
+            raise PolicyError(f"unknown controller setting {key!r}; the settings are: {', '.join(known)}")
+    metadata = data.get("metadata", {})
+    if not isinstance(metadata, dict):
+        raise PolicyError("\"metadata\" must be an object")
+    try:
+        return cls(
+            primitives,
+            contexts=contexts,
+            default=_weights(default["weights"], "default"),
+            controller=Controller(**controller),
+            metadata=metadata,
+        )
+    except ParameterError as error:
+        raise PolicyError(str(error)) from None
+
+
+def _list(data: dict[str, Any], key: str, missing: list[Any] | None) -> list[Any]:
+    """``data[key]`` checked to be a list; ``missing`` when absent, or an error if that is None."""
+    if key not in data:
+        if missing is None:
+            raise PolicyError(f"no \"{key}\" list; add one")
+        return missing
+    if not isinstance(data[key], list):
+        raise PolicyError(f"\"{key}\" must be a list, got {type(data[key]).__name__}")
+    return data[key]
+
+
+def _weights(weights: Any, where: str) -> dict[str, Any]:
+    """``weights`` checked to be an object of name -> weight (values are checked by the policy)."""
+    if not isinstance(weights, dict):
+        raise PolicyError(f"{where}: \"weights\" must be an object of primitive name -> number")
+    return weights
+
+
+def _primitive(entry: Any, index: int) -> Primitive:
+    """The primitive described by one entry of the "primitives" list."""
+    if not isinstance(entry, dict) or "name" not in entry or not set(entry) <= {"name", "params"}:
+        raise PolicyError(f"primitive {index} must be an object with \"name\" and optional \"params\"")
+    name, params = entry["name"], entry.get("params", {})
+    if not isinstance(name, str):
+        raise PolicyError(f"primitive {index}: \"name\" must be a string, got {name!r}")
+    if not isinstance(params, dict):
+        raise PolicyError(f"primitive {name!r}: \"params\" must be an object of parameter -> value")
+    try:
+        defaults = make(name).params()
+        for key, value in params.items():
+            expected = defaults.get(key)
+            if key in defaults and _is_number(expected) != _is_number(value):
+                kind = "a number" if _is_number(expected) else type(expected).__name__
+                raise PolicyError(f"primitive {name!r}: parameter {key!r} must be {kind}, got {value!r}")
+        return make(name, **params)
+    except UnknownNameError:
+        raise PolicyError(f"unknown primitive {name!r}; the known primitives are: {', '.join(names())}") from None
+    except ParameterError as error:
+        raise PolicyError(str(error)) from None
+
+
+# -- a hand-written policy for the demo --------------------------------------------------------
+HAND_TUNED_WEIGHTS = {
+    "avoid": 1.0,
+    "attract": 1.5,
+    "wander": 0.6,
+    "wall-attract-right": 0.35,
+    "sonar-avoid": 0.5,
+}
+
+
+def hand_tuned_policy() -> FusionPolicy:
+    """A keep-right, go-to-the-goal policy written by hand, for demos before anything is learned.
+
+    Default weights favour open space with a pull to the right wall; whenever the goal is in
+    view (attract active) the goal weighs more and the wall pull fades, so the robot leaves the
+    wall for the goal, as in the paper's Fig. 2.
+    """
+    primitives = [make(name) for name in HAND_TUNED_WEIGHTS]
+    others = [name for name in HAND_TUNED_WEIGHTS if name != "attract"]
+    goal_in_view = dict(HAND_TUNED_WEIGHTS, attract=3.0, **{"wall-attract-right": 0.1})
+    contexts = {
+        frozenset(subset) | {"attract"}: goal_in_view
+        for size in range(len(others) + 1)
+        for subset in itertools.combinations(others, size)
+    }
+    return FusionPolicy(
+        primitives,
+        contexts=contexts,
+        default=dict(HAND_TUNED_WEIGHTS),
+        metadata={"learned_by": "hand-tuned", "description": hand_tuned_policy.__doc__.splitlines()[0]},
+    )

@@ -1,0 +1,247 @@
+"""The ``repertoire`` command: record demonstrations, run policies, draw runs, run the demo.
+
+    $ repertoire worlds
+    $ repertoire record nav --world two-corridors --teacher keep-right --out demo.parquet
+    $ repertoire run nav --world corridor-floor --policy policy.json --out run.parquet
+    $ repertoire show demo.parquet --out demo.png
+    $ repertoire demo
+
+Bad input (an unknown name, a malformed file, an impossible pose) prints one line on stderr and
+exits with code 2; no output file is left behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from repertoire import __version__
+from repertoire.errors import ParameterError, PoseError, RepertoireError
+
+log = logging.getLogger("repertoire")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error as one line and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _floats(text: str, count: int, what: str, example: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != count or not all(math.isfinite(v) for v in values):
+        raise PoseError(f"{what} must be {count} comma-separated numbers like {example}, "
+                        f"got {text!r}")
+    return values
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--world", required=True,
+                   help="built-in world name (see `repertoire worlds`) or a ROS map YAML path")
+    p.add_argument("--out", required=True, type=Path, help="output Parquet file")
+    p.add_argument("--start", help="start pose x,y,theta [m, m, rad]; default: drawn from --seed")
+    p.add_argument("--goal", help="place a green goal target at x,y [m]")
+    p.add_argument("--steps", type=int, default=3000, help="maximum control steps (10 Hz)")
+    p.add_argument("--seed", type=int, default=0, help="seed for start pose and sensor noise")
+    p.add_argument("--sensor-noise", type=float, default=0.01,
+                   help="sensor noise scale; laser range std [m] (0 = exact readings)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every subcommand."""
+    parser = _Parser(prog="repertoire", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--version", action="version", version=f"repertoire {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    sub.add_parser("worlds", help="list the built-in worlds")
+
+    record = sub.add_parser("record", help="record a demonstration")
+    record_kind = record.add_subparsers(dest="kind", required=True, parser_class=_Parser)
+    nav = record_kind.add_parser("nav", help="a scripted teacher drives the mobile robot")
+    _add_run_options(nav)
+    nav.add_argument("--teacher", required=True,
+                     help="keep-right, keep-left, center, slalom, or fusion:POLICY.json")
+
+    run = sub.add_parser("run", help="drive a learned or hand-written policy")
+    run_kind = run.add_subparsers(dest="kind", required=True, parser_class=_Parser)
+    run_nav = run_kind.add_parser("nav", help="drive the mobile robot by a fusion policy")
+    _add_run_options(run_nav)
+    run_nav.add_argument("--policy", required=True, type=Path, help="fusion policy JSON file")
+
+    show = sub.add_parser("show", help="draw a demonstration or run")
+    show.add_argument("file", type=Path, help="demonstration Parquet file")
+    show.add_argument("--out", type=Path, help="PNG to write (default: beside the file)")
+    show.add_argument("--map", help="map to draw under the path (default: the recorded world)")
+
+    demo = sub.add_parser("demo", help="record, drive and report the whole pipeline")
+    demo.add_argument("--out", type=Path, help="output folder (default runs/<timestamp>/)")
+    demo.add_argument("--seed", type=int, default=0)
+    demo.add_argument("--steps", type=int, default=2500, help="maximum steps per run")
+    demo.add_argument("--map", type=Path,
+                      help="a real ROS map YAML to drive in too (default: willow_garage from "
+                           "../shared/data/maps when present)")
+    return parser
+
+
+def _world(spec: str, goal: str | None) -> Any:
+    from repertoire.world.worlds import load_world
+
+    world = load_world(spec)
+    if goal is not None:
+        gx, gy = _floats(goal, 2, "--goal", "12.5,3.0")
+        world = world.with_goal(gx, gy)
+    return world
+
+
+def _check_common(args: argparse.Namespace) -> None:
+    if args.steps < 1:
+        raise ParameterError(f"--steps must be at least 1, got {args.steps}")
+    if not (args.sensor_noise >= 0 and math.isfinite(args.sensor_noise)):
+        raise ParameterError(f"--sensor-noise must be >= 0, got {args.sensor_noise}")
+    if args.out.suffix != ".parquet":
+        raise ParameterError(f"--out must be a .parquet file, got {args.out}")
+
+
+def _drive(args: argparse.Namespace, source: Any, teacher: str) -> dict[str, Any]:
+    from repertoire.demonstration.record import Recorder, navigation_repertoire
+    from repertoire.world.mobile import DiffDriveRobot
+
+    world = _world(args.world, args.goal)
+    robot = DiffDriveRobot(world, sensor_noise=args.sensor_noise)
+    start = _floats(args.start, 3, "--start", "2.0,1.5,0.0") if args.start else None
+    repertoire = (list(source.primitives) if hasattr(source, "primitives")
+                  else navigation_repertoire())
+    names = {p.name for p in repertoire}
+    repertoire += [p for p in navigation_repertoire() if p.name not in names]
+    recorder = Recorder(robot, repertoire)
+    with _progress(args.steps, f"{teacher} in {world.name}") as advance:
+        run = recorder.record(source, steps=args.steps, seed=args.seed, start=start,
+                              meta={"teacher": teacher}, on_step=advance)
+    run.demonstration.write(args.out)
+    return run.summary()
+
+
+def _progress(total: int, label: str) -> Any:
+    """A rich progress bar on an interactive terminal; a no-op elsewhere."""
+    import contextlib
+
+    from rich.console import Console
+    from rich.progress import Progress
+
+    @contextlib.contextmanager
+    def bar() -> Any:
+        console = Console(stderr=True)
+        with Progress(console=console, transient=True, disable=not console.is_terminal) as prog:
+            task = prog.add_task(label, total=total)
+            yield lambda n: prog.update(task, completed=n)
+
+    return bar()
+
+
+def cmd_worlds(args: argparse.Namespace) -> int:
+    """Print the built-in worlds as a table."""
+    from repertoire.world.worlds import describe_worlds
+
+    rows = describe_worlds()
+    width = max(len(r[0]) for r in rows)
+    for name, description, size in rows:
+        print(f"{name:<{width}}  {size:<12}  {description}")
+    print("\nAny ROS map_server YAML (e.g. ../shared/data/maps/willow_garage/"
+          "willow-full-0.05.yaml) is accepted as --world too.")
+    return 0
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    """Record a demonstration with a scripted teacher and print its summary."""
+    from repertoire.demonstration.teachers import make_teacher
+
+    _check_common(args)
+    teacher = make_teacher(args.teacher)
+    print(json.dumps(_drive(args, teacher, args.teacher)))
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Drive a fusion policy, write the trajectory and print one JSON line of figures."""
+    from repertoire.behaviors.fusion import FusionPolicy
+
+    _check_common(args)
+    policy = FusionPolicy.load(args.policy)
+    print(json.dumps(_drive(args, policy, f"policy:{args.policy.name}")))
+    return 0
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    """Draw a recorded run over its map."""
+    from repertoire.demonstration.dataset import Demonstration
+    from repertoire.evaluation.plots import plot_run
+    from repertoire.world.worlds import load_world
+
+    demo = Demonstration.read(args.file)
+    demo.require_rows(1)
+    out = args.out or args.file.with_suffix(".png")
+    if out.suffix != ".png":
+        raise ParameterError(f"--out must be a .png file, got {out}")
+    grid, targets = None, []
+    spec = args.map or _recorded_world(demo)
+    if spec is not None:
+        try:
+            grid = load_world(spec).grid
+        except RepertoireError as err:
+            if args.map:
+                raise
+            log.warning("drawing without a map: %s", err)
+    targets = [(t["x"], t["y"]) for t in demo.meta.get("targets", [])]
+    plot_run(demo, grid, out, targets=targets)
+    print(out)
+    return 0
+
+
+def _recorded_world(demo: Any) -> str | None:
+    source = demo.meta.get("world_source")
+    if source and source != "built-in":
+        return str(source)
+    return demo.meta.get("world")
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """Run the end-to-end demonstration and write its report."""
+    from repertoire.demo import run_demo
+
+    summary = run_demo(out=args.out, seed=args.seed, steps=args.steps, real_map=args.map)
+    print(json.dumps(summary))
+    return 0
+
+
+COMMANDS = {"worlds": cmd_worlds, "record": cmd_record, "run": cmd_run, "show": cmd_show,
+            "demo": cmd_demo}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``repertoire`` console script."""
+    args = build_parser().parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return COMMANDS[args.command](args)
+    except RepertoireError as err:
+        print(f"repertoire: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("repertoire: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

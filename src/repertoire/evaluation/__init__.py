@@ -1,0 +1,1 @@
+"""Metrics and pictures of runs: goal reached, collisions, path length, clearance, plots."""
