@@ -24,14 +24,15 @@ LASER_ANGLES = -np.pi / 2 + np.arange(181) * np.pi / 180
 LASER_ORIGIN = np.array([0.17, 0.0])
 LASER_MAX_RANGE = 8.0
 
-SONAR_ANGLES = np.radians([90, 50, 30, 10, -10, -30, -50, -90,
-                           -90, -130, -150, -170, 170, 150, 130, 90])
-SONAR_ORIGINS = np.array([
-    (0.069, 0.136), (0.114, 0.119), (0.148, 0.078), (0.166, 0.027),
-    (0.166, -0.027), (0.148, -0.078), (0.114, -0.119), (0.069, -0.136),
-    (-0.157, -0.136), (-0.203, -0.119), (-0.237, -0.078), (-0.255, -0.027),
-    (-0.255, 0.027), (-0.237, 0.078), (-0.203, 0.119), (-0.157, 0.136),
-])
+SONAR_ANGLES = np.radians(  # front ring left to right, then rear ring right to left
+    [90, 50, 30, 10, -10, -30, -50, -90, -90, -130, -150, -170, 170, 150, 130, 90]
+)
+SONAR_ORIGINS = np.array(
+    [(0.069, 0.136), (0.114, 0.119), (0.148, 0.078), (0.166, 0.027),
+     (0.166, -0.027), (0.148, -0.078), (0.114, -0.119), (0.069, -0.136),
+     (-0.157, -0.136), (-0.203, -0.119), (-0.237, -0.078), (-0.255, -0.027),
+     (-0.255, 0.027), (-0.237, 0.078), (-0.203, 0.119), (-0.157, 0.136)]
+)
 SONAR_MAX_RANGE = 5.0
 
 
@@ -42,15 +43,15 @@ def raycast(
     origins = np.broadcast_to(np.asarray(origins, dtype=float), (len(angles), 2))
     if not segments:
         return np.full(len(angles), max_range)
-    seg = np.asarray(segments, dtype=float)                       # (m, 2, 2)
-    start, edge = seg[:, 0], seg[:, 1] - seg[:, 0]                # (m, 2)
-    ray = np.column_stack((np.cos(angles), np.sin(angles)))       # (n, 2)
-    offset = start[None, :, :] - origins[:, None, :]              # (n, m, 2)
+    seg = np.asarray(segments, dtype=float)  # (m, 2, 2)
+    start, edge = seg[:, 0], seg[:, 1] - seg[:, 0]  # (m, 2)
+    ray = np.column_stack((np.cos(angles), np.sin(angles)))  # (n, 2)
+    offset = start[None, :, :] - origins[:, None, :]  # (n, m, 2)
 
     def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
-    denom = cross(ray[:, None, :], edge[None, :, :])              # (n, m)
+    denom = cross(ray[:, None, :], edge[None, :, :])  # (n, m)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = cross(offset, edge[None, :, :]) / denom
         s = cross(offset, ray[:, None, :]) / denom
@@ -91,7 +92,12 @@ class Scenes:
     def box(cx: float, cy: float, half_x: float, half_y: float) -> list[Segment]:
         """The four sides of an axis-aligned box obstacle centred at (cx, cy)."""
         x0, x1, y0, y1 = cx - half_x, cx + half_x, cy - half_y, cy + half_y
-        return [((x0, y0), (x1, y0)), ((x1, y0), (x1, y1)), ((x1, y1), (x0, y1)), ((x0, y1), (x0, y0))]
+        return [
+            ((x0, y0), (x1, y0)),
+            ((x1, y0), (x1, y1)),
+            ((x1, y1), (x0, y1)),
+            ((x0, y1), (x0, y0)),
+        ]
 
     @staticmethod
     def observe(

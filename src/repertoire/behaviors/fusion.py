@@ -10,7 +10,7 @@ policy file alone (primitives, their parameters, the weights) can drive a robot.
     >>> path = policy.save("policy.json")
     >>> FusionPolicy.load(path).default["attract"]
     1.5
-    >>> policy(obs)                                   # Command(v=..., omega=...) for one observation
+    >>> policy(obs)                  # Command(v=..., omega=...) for one simulator observation
 
 The policy file (``repertoire.fusion-policy/1``)::
 
@@ -95,9 +95,15 @@ class Controller:
     def __post_init__(self) -> None:
         for name, value in dataclasses.asdict(self).items():
             if not _is_number(value) or not math.isfinite(value) or value < 0:
-                raise ParameterError(f"controller {name} must be a finite number >= 0, got {value!r}")
+                raise ParameterError(
+                    f"controller {name} must be a finite number >= 0, got {value!r}"
+                )
+        if self.heading_gain <= 0:
+            raise ParameterError(f"controller heading_gain must be > 0, got {self.heading_gain!r}")
         if self.slow_floor > 1:
-            raise ParameterError(f"controller slow_floor must be in [0, 1], got {self.slow_floor!r}")
+            raise ParameterError(
+                f"controller slow_floor must be in [0, 1], got {self.slow_floor!r}"
+            )
 
     def slowdown(self, obs: Observation) -> float:
         """Speed factor: nearest laser range ahead / slow_distance, clipped to [slow_floor, 1]."""
@@ -134,7 +140,7 @@ class FusionPolicy:
     def __post_init__(self) -> None:
         self.primitives = list(self.primitives)
         if not self.primitives:
-            raise PolicyError("the policy has no primitives; list at least one under \"primitives\"")
+            raise PolicyError('the policy has no primitives; list at least one under "primitives"')
         seen = [p.name for p in self.primitives]
         for name in seen:
             if seen.count(name) > 1:
@@ -142,7 +148,9 @@ class FusionPolicy:
                     f"primitive {name!r} appears twice; weights are keyed by name, so keep one"
                 )
         self.contexts = {
-            frozenset(active): self._checked(weights, f"context [{', '.join(sorted(active))}]", active)
+            frozenset(active): self._checked(
+                weights, f"context [{', '.join(sorted(active))}]", active
+            )
             for active, weights in self.contexts.items()
         }
         self.default = self._checked(self.default, "the default weights", None)
@@ -155,14 +163,14 @@ class FusionPolicy:
         for name in list(active or ()) + list(weights):
             if name not in known:
                 raise PolicyError(
-                    f"{where} names {name!r}, which is not one of the policy's primitives "
-                    f"({', '.join(known)}); add it to \"primitives\" or remove it from the weights"
+                    f"{where}: {name!r} is not one of the policy's primitives "
+                    f'({", ".join(known)}); add it to "primitives" or remove it from {where}'
                 )
         checked = {}
         for name, value in weights.items():
             if not _is_number(value) or not math.isfinite(value):
                 raise PolicyError(
-                    f"{where} gives {name!r} the weight {value!r}; weights must be finite numbers"
+                    f"{where}: the weight of {name!r} is {value!r}; use a finite number such as 1.0"
                 )
             checked[name] = float(value)
         return checked
@@ -198,9 +206,7 @@ class FusionPolicy:
 
     def fuse_votes(self, active: np.ndarray, votes: np.ndarray) -> np.ndarray:
         """sum_i w_i v_i over the active primitives, for preconditions and votes already known."""
-        active = np.asarray(active, dtype=bool)
-        weights = self.weights_for(self.context(active))
-        return np.where(active, weights, 0.0) @ np.asarray(votes, dtype=float)
+        return self.weights_for(self.context(active)) @ np.asarray(votes, dtype=float)
 
     def fuse(self, obs: Observation) -> np.ndarray:
         """The fused vote (2,) for one observation (paper eq. 1)."""
@@ -291,41 +297,47 @@ _TOP_KEYS = {"format", "primitives", "contexts", "default", "controller", "metad
 def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
     """The policy in ``data``, or PolicyError naming the first problem and its fix."""
     if not isinstance(data, dict):
-        raise PolicyError(f"expected a JSON object with \"format\": {FORMAT!r}, got {type(data).__name__}")
+        raise PolicyError(
+            f'expected a JSON object with "format": {FORMAT!r}, got {type(data).__name__}'
+        )
     if data.get("format") != FORMAT:
-        found = f"format {data['format']!r}" if "format" in data else "no \"format\" key"
-        raise PolicyError(f"not a fusion policy ({found}); expected \"format\": {FORMAT!r}")
+        found = f"format {data['format']!r}" if "format" in data else 'no "format" key'
+        raise PolicyError(f'not a fusion policy ({found}); expected "format": {FORMAT!r}')
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
-        raise PolicyError(f"unknown key {unknown[0]!r}; the keys are: {', '.join(sorted(_TOP_KEYS))}")
+        raise PolicyError(
+            f"unknown key {unknown[0]!r}; the keys are: {', '.join(sorted(_TOP_KEYS))}"
+        )
 
     primitives = [_primitive(entry, i) for i, entry in enumerate(_list(data, "primitives", None))]
     contexts: dict[frozenset[str], Any] = {}
     for i, entry in enumerate(_list(data, "contexts", [])):
         if not isinstance(entry, dict) or set(entry) != {"active", "weights"}:
-            raise PolicyError(f"context {i} must be an object with keys \"active\" and \"weights\"")
+            raise PolicyError(f'context {i} must be an object with keys "active" and "weights"')
         active = entry["active"]
         if not isinstance(active, list) or not all(isinstance(n, str) for n in active):
-            raise PolicyError(f"context {i}: \"active\" must be a list of primitive names")
+            raise PolicyError(f'context {i}: "active" must be a list of primitive names')
         key = frozenset(active)
         if key in contexts:
             raise PolicyError(
-                f"context [{', '.join(sorted(key))}] is listed twice; merge the two entries into one"
+                f"context [{', '.join(sorted(key))}] is listed twice; merge the two entries"
             )
         contexts[key] = _weights(entry["weights"], f"context {i}")
     default = data.get("default", {"weights": {}})
     if not isinstance(default, dict) or set(default) != {"weights"}:
-        raise PolicyError("\"default\" must be an object with one key, \"weights\"")
+        raise PolicyError('"default" must be an object with one key, "weights"')
     controller = data.get("controller", {})
     if not isinstance(controller, dict):
-        raise PolicyError("\"controller\" must be an object of controller settings")
+        raise PolicyError('"controller" must be an object of controller settings')
     known = [f.name for f in dataclasses.fields(Controller)]
     for key in controller:
         if key not in known:
-            raise PolicyError(f"unknown controller setting {key!r}; the settings are: {', '.join(known)}")
+            raise PolicyError(
+                f"unknown controller setting {key!r}; the settings are: {', '.join(known)}"
+            )
     metadata = data.get("metadata", {})
     if not isinstance(metadata, dict):
-        raise PolicyError("\"metadata\" must be an object")
+        raise PolicyError('"metadata" must be an object')
     try:
         return cls(
             primitives,
@@ -342,39 +354,43 @@ def _list(data: dict[str, Any], key: str, missing: list[Any] | None) -> list[Any
     """``data[key]`` checked to be a list; ``missing`` when absent, or an error if that is None."""
     if key not in data:
         if missing is None:
-            raise PolicyError(f"no \"{key}\" list; add one")
+            raise PolicyError(f'no "{key}" list; add one')
         return missing
     if not isinstance(data[key], list):
-        raise PolicyError(f"\"{key}\" must be a list, got {type(data[key]).__name__}")
+        raise PolicyError(f'"{key}" must be a list, got {type(data[key]).__name__}')
     return data[key]
 
 
 def _weights(weights: Any, where: str) -> dict[str, Any]:
     """``weights`` checked to be an object of name -> weight (values are checked by the policy)."""
     if not isinstance(weights, dict):
-        raise PolicyError(f"{where}: \"weights\" must be an object of primitive name -> number")
+        raise PolicyError(f'{where}: "weights" must be an object of primitive name -> number')
     return weights
 
 
 def _primitive(entry: Any, index: int) -> Primitive:
     """The primitive described by one entry of the "primitives" list."""
     if not isinstance(entry, dict) or "name" not in entry or not set(entry) <= {"name", "params"}:
-        raise PolicyError(f"primitive {index} must be an object with \"name\" and optional \"params\"")
+        raise PolicyError(f'primitive {index} must be an object with "name" and optional "params"')
     name, params = entry["name"], entry.get("params", {})
     if not isinstance(name, str):
-        raise PolicyError(f"primitive {index}: \"name\" must be a string, got {name!r}")
+        raise PolicyError(f'primitive {index}: "name" must be a string, got {name!r}')
     if not isinstance(params, dict):
-        raise PolicyError(f"primitive {name!r}: \"params\" must be an object of parameter -> value")
+        raise PolicyError(f'primitive {name!r}: "params" must be an object of parameter -> value')
     try:
         defaults = make(name).params()
         for key, value in params.items():
             expected = defaults.get(key)
             if key in defaults and _is_number(expected) != _is_number(value):
-                kind = "a number" if _is_number(expected) else type(expected).__name__
-                raise PolicyError(f"primitive {name!r}: parameter {key!r} must be {kind}, got {value!r}")
+                kind = "a number" if _is_number(expected) else f"a {type(expected).__name__}"
+                raise PolicyError(
+                    f"primitive {name!r}: parameter {key!r} must be {kind}, got {value!r}"
+                )
         return make(name, **params)
     except UnknownNameError:
-        raise PolicyError(f"unknown primitive {name!r}; the known primitives are: {', '.join(names())}") from None
+        raise PolicyError(
+            f"unknown primitive {name!r}; the known primitives are: {', '.join(names())}"
+        ) from None
     except ParameterError as error:
         raise PolicyError(str(error)) from None
 
@@ -387,6 +403,7 @@ HAND_TUNED_WEIGHTS = {
     "wall-attract-right": 0.35,
     "sonar-avoid": 0.5,
 }
+HAND_TUNED_PARAMS: dict[str, dict[str, Any]] = {"avoid": {"distance": 0.75}}
 
 
 def hand_tuned_policy() -> FusionPolicy:
@@ -396,9 +413,11 @@ def hand_tuned_policy() -> FusionPolicy:
     view (attract active) the goal weighs more and the wall pull fades, so the robot leaves the
     wall for the goal, as in the paper's Fig. 2.
     """
-    primitives = [make(name) for name in HAND_TUNED_WEIGHTS]
+    # avoid reaches 0.75 m, not its default 1.0 m, so in a 2 m corridor the right-wall pull
+    # settles the robot about 0.25 m right of the centre instead of chattering on the centre line
+    primitives = [make(name, **HAND_TUNED_PARAMS.get(name, {})) for name in HAND_TUNED_WEIGHTS]
     others = [name for name in HAND_TUNED_WEIGHTS if name != "attract"]
-    goal_in_view = dict(HAND_TUNED_WEIGHTS, attract=3.0, **{"wall-attract-right": 0.1})
+    goal_in_view = HAND_TUNED_WEIGHTS | {"attract": 3.0, "wall-attract-right": 0.1}
     contexts = {
         frozenset(subset) | {"attract"}: goal_in_view
         for size in range(len(others) + 1)
@@ -408,5 +427,5 @@ def hand_tuned_policy() -> FusionPolicy:
         primitives,
         contexts=contexts,
         default=dict(HAND_TUNED_WEIGHTS),
-        metadata={"learned_by": "hand-tuned", "description": hand_tuned_policy.__doc__.splitlines()[0]},
+        metadata={"learned_by": "hand-tuned", "style": "keep right, head for the goal when seen"},
     )

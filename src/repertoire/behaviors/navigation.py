@@ -6,8 +6,8 @@ at once, and beam geometry comes from ``obs.laser_angles`` and ``obs.sonar_angle
 or sonar rig works. Distances to hit points are measured from the robot centre (the frame origin).
 
     >>> from repertoire.behaviors.primitive import make, names
-    >>> names()
-    ['avoid', 'attract', 'wander', 'wander-left', 'wander-right', 'wall-attract', 'wall-attract-left', 'wall-attract-right', 'sonar-avoid']
+    >>> names()[:5]
+    ['avoid', 'attract', 'wander', 'wander-left', 'wander-right']
     >>> make("avoid", distance=0.8)
     Avoid(distance=0.8)
     >>> make("wall-attract-right").precondition(obs)     # obs from any simulator step
@@ -36,9 +36,8 @@ _ANGLE_TOLERANCE = 1e-9  # [rad] so a sensor axis at exactly 90 deg is not count
 def _require(primitive: Primitive, field: str, ok: bool, rule: str) -> None:
     """Raise ParameterError naming the primitive and field when ``ok`` is false."""
     if not ok:
-        raise ParameterError(
-            f"primitive {primitive.name!r}: {field} must be {rule}, got {getattr(primitive, field)!r}"
-        )
+        value = getattr(primitive, field)
+        raise ParameterError(f"primitive {primitive.name!r}: {field} must be {rule}, got {value!r}")
 
 
 def _on_side(angles: np.ndarray, side: Side) -> np.ndarray:
@@ -151,7 +150,9 @@ class Wander(Primitive):
     def vote(self, obs: Observation) -> np.ndarray:
         openness = self._openness(obs)
         angles = obs.laser_angles
-        return unit(np.array([(np.cos(angles) * openness).sum(), (np.sin(angles) * openness).sum()]))
+        return unit(
+            np.array([(np.cos(angles) * openness).sum(), (np.sin(angles) * openness).sum()])
+        )
 
 
 @dataclass(frozen=True)
@@ -192,7 +193,9 @@ class WallAttract(Primitive):
 
     def __post_init__(self) -> None:
         _require(self, "distance", self.distance > 0, "> 0 m")
-        _require(self, "inner_angle", 0 <= self.inner_angle < self.outer_angle, "in [0, outer_angle)")
+        _require(
+            self, "inner_angle", 0 <= self.inner_angle < self.outer_angle, "in [0, outer_angle)"
+        )
         _require(self, "outer_angle", self.outer_angle <= math.pi, "<= pi rad")
 
     def _near(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
