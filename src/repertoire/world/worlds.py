@@ -1,0 +1,190 @@
+"""Built-in worlds drawn in code, and ``load_world``, which also opens any ROS map YAML.
+
+    >>> world = load_world("two-corridors")
+    >>> world.start, world.targets                     # (x, y, theta) and the green goal marker
+    >>> world.grid.raycast(world.start[:2], [0.0], 8.0)
+    >>> load_world("maps/office.yaml").with_goal(3.0, 4.5)
+
+Every built-in world is 0.05 m/cell with 0.2 m walls, sized for a Pioneer 3DX (0.455 x 0.381 m,
+swing radius about 0.26 m): corridors are 1.5-3 m wide and doors 1 m. Each is drawn by starting
+from solid rock and carving free space, so the rectangles below are the rooms and corridors.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from repertoire.errors import PoseError, UnknownNameError
+from repertoire.world.grid import OccupancyGrid
+
+_RESOLUTION = 0.05
+_DOOR = 1.0
+
+
+@dataclass(frozen=True)
+class Target:
+    """A coloured goal marker the camera sees; it is not an obstacle."""
+
+    x: float
+    y: float
+    color: str = "green"
+    radius: float = 0.15                      # metres
+
+
+@dataclass(eq=False)
+class World:
+    """A map plus what a run needs: goal markers, a default start pose and where it came from."""
+
+    name: str
+    grid: OccupancyGrid
+    targets: list[Target] = field(default_factory=list)
+    start: np.ndarray | None = None          # default start pose (x, y, theta), None if unknown
+    description: str = ""
+    source: str = "built-in"                 # "built-in" or the map YAML path
+
+    def with_goal(self, x: float, y: float, color: str = "green") -> World:
+        """A copy of this world whose only target is a ``color`` marker at (x, y)."""
+        xmin, ymin, xmax, ymax = self.grid.bounds
+        if not (xmin <= x < xmax and ymin <= y < ymax):
+            raise PoseError(f"goal ({x:g}, {y:g}) is outside world {self.name!r}, which spans x "
+                            f"{xmin:g}..{xmax:g} m and y {ymin:g}..{ymax:g} m; pick a point inside it")
+        if not self.grid.is_free([x, y]):
+            raise PoseError(f"goal ({x:g}, {y:g}) lies inside an obstacle of world {self.name!r}; "
+                            "pick a point in free space")
+        return dataclasses.replace(self.copy(), targets=[Target(float(x), float(y), color)])
+
+    def copy(self) -> World:
+        """An independent copy (the grid's derived caches are shared until one is drawn on)."""
+        start = None if self.start is None else np.array(self.start, dtype=float)
+        return dataclasses.replace(self, grid=self.grid.copy(), targets=list(self.targets), start=start)
+
+    @property
+    def size(self) -> str:
+        """The world's extent for people, e.g. '40 x 25 m'."""
+        xmin, ymin, xmax, ymax = self.grid.bounds
+        return f"{xmax - xmin:.3g} x {ymax - ymin:.3g} m"
+
+
+def _rock(name: str, width: float, height: float) -> OccupancyGrid:
+    """An all-occupied grid to carve rooms and corridors out of."""
+    return OccupancyGrid.blank(width, height, _RESOLUTION, name=name).fill_rect(0.0, 0.0, width, height)
+
+
+def _carve(grid: OccupancyGrid, *rects: tuple[float, float, float, float]) -> None:
+    for x0, y0, x1, y1 in rects:
+        grid.fill_rect(x0, y0, x1, y1, occupied=False)
+
+
+def corridor_floor() -> World:
+    """A 40 x 25 m office floor in the manner of the SEM building (behavior-fusion paper, Fig. 1)."""
+    grid = _rock("corridor-floor", 40.0, 25.0)
+    # The 2 m corridor loop around the central block, and a cross corridor through the block
+    # that meets the loop in a T-junction at (20, 6) and at (20, 19).
+    _carve(grid, (5, 5, 35, 7), (5, 18, 35, 20), (5, 5, 7, 20), (33, 5, 35, 20), (19, 7, 21, 18))
+    # Offices along the outside; the corner squares stay solid (stairs and shafts).
+    for i in range(6):
+        x0 = 5.0 + 5.0 * i
+        door = x0 + (1.0 if i % 2 == 0 else 3.0)
+        _carve(grid, (x0 + 0.1, 0.2, x0 + 4.9, 4.8), (door, 4.8, door + _DOOR, 5.0))          # south
+        _carve(grid, (x0 + 0.1, 20.2, x0 + 4.9, 24.8), (door, 20.0, door + _DOOR, 20.2))       # north
+    for y0 in (5.0, 10.0, 15.0):
+        _carve(grid, (0.2, y0 + 0.1, 4.8, y0 + 4.9), (4.8, y0 + 2.0, 5.0, y0 + 2.0 + _DOOR))    # west
+    _carve(grid, (35.2, 5.1, 39.8, 19.9), (35.0, 7.0, 35.2, 8.0), (35.0, 16.0, 35.2, 17.0))   # east lab
+    # Rooms inside the central block, opening onto the loop and the cross corridor.
+    _carve(grid,
+           (7.2, 7.2, 12.9, 12.4), (9.0, 7.0, 10.0, 7.2),
+           (13.1, 7.2, 18.8, 12.4), (18.8, 9.0, 19.0, 10.0),
+           (7.2, 12.6, 12.9, 17.8), (9.5, 17.8, 10.5, 18.0),
+           (13.1, 12.6, 18.8, 17.8), (15.0, 17.8, 16.0, 18.0),
+           (21.2, 7.2, 32.8, 12.4), (21.0, 8.5, 21.2, 9.5), (32.8, 10.0, 33.0, 11.0),
+           (21.2, 12.6, 26.9, 17.8), (23.5, 17.8, 24.5, 18.0),
+           (27.1, 12.6, 32.8, 17.8), (29.5, 17.8, 30.5, 18.0))
+    return World("corridor-floor", grid, [Target(34.0, 12.5)], np.array([6.0, 8.0, np.pi / 2]),
+                 "An office floor: a 2 m corridor loop around a central block, a cross corridor "
+                 "making two T-junctions, and doored rooms all round; start on the west corridor "
+                 "heading north, green goal on the east corridor.")
+
+
+def two_corridors() -> World:
+    """The small environment of the behavior-fusion paper: a narrow and a wide corridor between two halls."""
+    grid = _rock("two-corridors", 20.0, 10.0)
+    _carve(grid,
+           (0.2, 0.2, 4.5, 9.8), (15.5, 0.2, 19.8, 9.8),       # west and east end halls
+           (4.5, 7.0, 15.5, 8.5),                              # upper narrow corridor, 1.5 m
+           (4.5, 1.0, 15.5, 4.0))                              # lower wide corridor, 3 m
+    return World("two-corridors", grid, [Target(18.0, 5.0)], np.array([2.0, 5.0, 0.0]),
+                 "Two end halls joined by an upper 1.5 m and a lower 3 m corridor, so there are two "
+                 "ways across; start in the west hall heading east, green goal in the east hall.")
+
+
+def t_junction() -> World:
+    """A T-junction whose right branch is longer and opens into a room, so one side has more space."""
+    grid = _rock("t-junction", 24.0, 13.0)
+    _carve(grid,
+           (7.0, 0.2, 9.0, 8.2),                               # stem, 2 m wide, 8 m long
+           (2.0, 8.2, 18.0, 10.2),                             # crossbar: 5 m left, 9 m right
+           (18.0, 5.0, 23.8, 12.8))                            # room at the end of the right branch
+    return World("t-junction", grid, [], np.array([8.0, 1.0, np.pi / 2]),
+                 "A 2 m stem meeting a 16 m crossbar whose right branch is longer and opens into a "
+                 "room; start at the foot of the stem heading north, no goal (add one with "
+                 "with_goal) so the turn taken shows a policy's side preference.")
+
+
+def open_room() -> World:
+    """A 12 x 10 m hall with four round pillars, for wandering and obstacle avoidance."""
+    grid = _rock("open-room", 12.0, 10.0)
+    _carve(grid, (0.2, 0.2, 11.8, 9.8))
+    for x, y in ((4.0, 3.5), (8.0, 3.5), (4.0, 6.5), (8.0, 6.5)):
+        grid.fill_circle(x, y, 0.3)
+    return World("open-room", grid, [Target(10.5, 5.0)], np.array([1.5, 5.0, 0.0]),
+                 "An open 12 x 10 m hall with four round pillars; start at the west wall heading "
+                 "east, green goal at the east wall.")
+
+
+WORLDS: dict[str, Callable[[], World]] = {
+    "corridor-floor": corridor_floor,
+    "two-corridors": two_corridors,
+    "t-junction": t_junction,
+    "open-room": open_room,
+}
+
+
+@functools.lru_cache(maxsize=None)
+def _built(name: str) -> World:
+    return WORLDS[name]()
+
+
+def world_names() -> list[str]:
+    """Names of the built-in worlds, for help texts and menus."""
+    return list(WORLDS)
+
+
+def describe_worlds() -> list[tuple[str, str, str]]:
+    """(name, one-sentence description, size such as '40 x 25 m') of each built-in world."""
+    return [(name, _built(name).description, _built(name).size) for name in WORLDS]
+
+
+def load_world(name_or_path: str | os.PathLike[str]) -> World:
+    """A fresh copy of a built-in world, or a world around the ROS map YAML at that path."""
+    if isinstance(name_or_path, str) and name_or_path in WORLDS:
+        return _built(name_or_path).copy()
+    path = Path(name_or_path)
+    if path.suffix.lower() in (".yaml", ".yml") and path.is_file():
+        grid = OccupancyGrid.from_yaml(path)
+        return World(path.stem, grid, [], None, f"ROS map_server map {path.name}", str(path))
+    names = ", ".join(WORLDS)
+    if path.suffix.lower() in (".yaml", ".yml"):
+        raise UnknownNameError(f"map file {name_or_path} does not exist and is not a built-in world "
+                               f"({names}); check the path")
+    if path.is_file():
+        raise UnknownNameError(f"{name_or_path} is not a map YAML; pass the .yaml file that names the "
+                               f"image, or a built-in world ({names})")
+    raise UnknownNameError(f"unknown world {name_or_path!r}; use one of {names}, or the path of a ROS "
+                           "map_server YAML file")
