@@ -1,0 +1,1 @@
+"""What a teacher shows: scripted demonstrators, the recorder and the demonstration format."""
