@@ -238,6 +238,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RepertoireError as err:
         print(f"repertoire: error: {err}", file=sys.stderr)
         return 2
+    except OSError as err:  # an output folder that cannot be created, a full disk, ...
+        where = f"{err.filename}: " if err.filename else ""
+        print(f"repertoire: error: cannot write {where}{err.strerror or err}; check the path "
+              "and its permissions", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("repertoire: interrupted", file=sys.stderr)
         return 130

@@ -75,7 +75,10 @@ def run_demo(out: Path | None = None, seed: int = 0, steps: int = 2500,
     policy = hand_tuned_policy()
     policy.save(out / "policy.json")
     policy = FusionPolicy.load(out / "policy.json")
-    worlds: list[tuple[str, World]] = [("corridor-floor", load_world("corridor-floor"))]
+    # The goal sits in the cross corridor behind the north T-junction, where a policy that
+    # keeps right turns; the floor's own target needs a tour of the whole loop.
+    floor = load_world("corridor-floor").with_goal(20.0, 13.0)
+    worlds: list[tuple[str, World]] = [("corridor-floor", floor)]
     real = real_map if real_map is not None else find_shared_map()
     if real is not None:
         try:
