@@ -2,6 +2,7 @@
 
     $ repertoire worlds
     $ repertoire record nav --world two-corridors --teacher keep-right --out demo.parquet
+    $ repertoire learn fusion demo.parquet --out policy.json --report report/
     $ repertoire run nav --world corridor-floor --policy policy.json --out run.parquet
     $ repertoire show demo.parquet --out demo.png
     $ repertoire demo
@@ -78,6 +79,21 @@ def build_parser() -> argparse.ArgumentParser:
     run_nav = run_kind.add_parser("nav", help="drive the mobile robot by a fusion policy")
     _add_run_options(run_nav)
     run_nav.add_argument("--policy", required=True, type=Path, help="fusion policy JSON file")
+
+    learn = sub.add_parser("learn", help="learn from demonstrations")
+    learn_kind = learn.add_subparsers(dest="kind", required=True, parser_class=_Parser)
+    fusion = learn_kind.add_parser("fusion", help="fusion weights per context (particle filter)")
+    fusion.add_argument("demos", nargs="+", type=Path, help="demonstration Parquet files")
+    fusion.add_argument("--primitives",
+                        help="comma-separated primitives to fuse (default: all recorded ones)")
+    fusion.add_argument("--out", required=True, type=Path, help="policy JSON file to write")
+    fusion.add_argument("--method", default="pf", choices=("pf", "lsq", "nnls"),
+                        help="particle filter (paper) or a least-squares baseline")
+    fusion.add_argument("--particles", type=int, default=1000, help="particles per context")
+    fusion.add_argument("--likelihood", default="von-mises", choices=("von-mises", "paper"),
+                        help="particle likelihood kernel")
+    fusion.add_argument("--seed", type=int, default=0, help="seed of the particle filter")
+    fusion.add_argument("--report", type=Path, help="folder for plots and report.html")
 
     show = sub.add_parser("show", help="draw a demonstration or run")
     show.add_argument("file", type=Path, help="demonstration Parquet file")
@@ -182,6 +198,47 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_learn(args: argparse.Namespace) -> int:
+    """Learn a fusion policy from demonstrations, save it, and print one JSON line."""
+    from repertoire.behaviors.primitive import names as primitive_names
+    from repertoire.demonstration.dataset import Demonstration
+    from repertoire.errors import UnknownNameError
+    from repertoire.learning.fusion_pf import FusionEstimator
+
+    if args.out.suffix != ".json":
+        raise ParameterError(f"--out must be a .json policy file, got {args.out}")
+    chosen = None
+    if args.primitives:
+        chosen = [n.strip() for n in args.primitives.split(",") if n.strip()]
+        unknown = [n for n in chosen if n not in primitive_names()]
+        if unknown:
+            raise UnknownNameError(f"unknown primitive {unknown[0]!r} in --primitives; choose "
+                                   f"from: {', '.join(primitive_names())}")
+    demos = [Demonstration.read(path) for path in args.demos]
+    estimator = FusionEstimator(primitives=chosen, method=args.method,
+                                n_particles=args.particles, likelihood=args.likelihood,
+                                random_state=args.seed)
+    with _progress(len(demos) + 2, "learning fusion weights") as advance:
+        advance(len(demos))
+        estimator.fit(demos)
+        advance(len(demos) + 1)
+        policy_path = estimator.policy_.save(args.out)
+        report = None
+        if args.report:
+            from repertoire.evaluation.fusion_report import write_fusion_report
+
+            report = write_fusion_report(estimator, demos, args.report)
+        advance(len(demos) + 2)
+    summary = {
+        "policy": str(policy_path), "method": args.method, "primitives": estimator.primitives_,
+        "contexts": len(estimator.contexts_),
+        "agreement": {d.name: round(estimator.score(d), 4) for d in demos},
+        "report": str(report) if report else None,
+    }
+    print(json.dumps(summary))
+    return 0
+
+
 def cmd_show(args: argparse.Namespace) -> int:
     """Draw a recorded run over its map."""
     from repertoire.demonstration.dataset import Demonstration
@@ -224,8 +281,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"worlds": cmd_worlds, "record": cmd_record, "run": cmd_run, "show": cmd_show,
-            "demo": cmd_demo}
+COMMANDS = {"worlds": cmd_worlds, "record": cmd_record, "run": cmd_run, "learn": cmd_learn,
+            "show": cmd_show, "demo": cmd_demo}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

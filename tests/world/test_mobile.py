@@ -57,11 +57,15 @@ def test_acceleration_limit_ramps_speed_up():
     assert speeds[-1] == pytest.approx(0.5)
 
 
-def test_driving_into_a_wall_stops_the_robot_and_counts_one_collision_per_hit():
+def test_driving_into_a_wall_stops_the_robot_and_counts_one_collision_per_contact():
     robot = DiffDriveRobot(room(), INSTANT, sensor_noise=0.0)
     robot.reset(start=(8.0, 5.0, 0.0))
     hits = [robot.step(Command(1.0, 0.0)).collision for _ in range(30)]
-    assert any(hits) and robot.collisions == sum(hits)
+    assert sum(hits) > 10 and robot.collisions == 1  # pushing on against the wall: one contact
+    robot.step(Command(-0.5, 0.0))
+    robot.step(Command(-0.5, 0.0))
+    assert robot.step(Command(1.0, 0.0)).collision or robot.step(Command(1.0, 0.0)).collision
+    assert robot.collisions == 2
     # the front of the footprint is at or before the wall face x = 9.8
     assert robot.pose[0] + PIONEER_3DX.length / 2 <= 9.8 + 1e-9
     assert robot.velocity == Command(0.0, 0.0)

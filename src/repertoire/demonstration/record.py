@@ -150,6 +150,7 @@ class Recorder:
             "primitives": [{"name": p.name, "params": p.params()} for p in self.repertoire],
             "sensors": robot.spec.sensors(),
             "units": {"length": "m", "angle": "rad", "time": "s"},
+            "final_pose": [float(v) for v in robot.pose],  # the pose after the last command
             **provenance(),
             **(meta or {}),
         }

@@ -6,7 +6,8 @@
 
 Gymnasium-style contract: ``reset(seed)`` places the robot and returns the first
 ``Observation``; ``step(command)`` applies a velocity command for one control period and returns
-the next one. A collision stops the robot at its last free pose and is counted.
+the next one. A collision stops the robot at its last free pose; ``collisions`` counts contacts
+(a robot that keeps pushing against the same wall is one collision, however many steps).
 
 Every step casts all rays (laser beams, sonar cone rays, camera sight lines) in one vectorized
 call of ``OccupancyGrid.raycast``; motion over a step is integrated in substeps no longer than
@@ -150,6 +151,7 @@ class DiffDriveRobot:
         self.t = 0.0
         self.steps = 0
         self.collisions = 0
+        self._in_contact = False
         self._rng = np.random.default_rng()
 
     def _build_ray_rig(self) -> None:
@@ -185,6 +187,7 @@ class DiffDriveRobot:
         self.pose = np.array([pose[0], pose[1], _wrap(pose[2])])
         self.velocity = Command(0.0, 0.0)
         self.t, self.steps, self.collisions = 0.0, 0, 0
+        self._in_contact = False
         return self.observe(collision=False)
 
     def check_pose(self, pose: np.ndarray) -> None:
@@ -227,10 +230,11 @@ class DiffDriveRobot:
             if first > 0:
                 self.pose = poses[first - 1]
             self.velocity = Command(0.0, 0.0)
-            self.collisions += 1
+            self.collisions += not self._in_contact
         else:
             self.pose = poses[-1]
             self.velocity = Command(float(v), float(w))
+        self._in_contact = collision
         self.pose[2] = _wrap(self.pose[2])
         self.t += dt
         self.steps += 1

@@ -1,0 +1,243 @@
+"""The fusion paper's three experiments, and the style-transfer tests they report.
+
+    $ repertoire experiment scenario2 --out runs/scenario2
+
+Each scenario fixes a primitive set (paper section V), records the demonstrations the paper
+describes with scripted teachers, learns one fusion policy per demonstration with the particle
+filter (the paper learns each from a single trial), then drives every learned policy through
+the paper's tests in worlds it never saw:
+
+- scenario1 (avoid, attract, wander, wall-attract, sonar-avoid): tours of the office floor kept
+  right, centre, left and slalom; tests: no collisions, goal reached, pulling away from the wall
+  toward a seen goal, which side of the corridor it keeps.
+- scenario2 (wall-attract split into left/right): the upper and the lower corridor of
+  two-corridors, each kept left and kept right; tests on the office floor and the T-junction:
+  side of the corridor and the turn taken at T-junctions.
+- scenario3 (wander also split into left/right): floor tours kept right, centre, left; tests: the
+  branch chosen from the middle of a T-junction while facing slightly toward the other,
+  more open, side.
+
+Every run starts from a jittered pose, so a claim holds "in k of n runs", and every table row
+says so.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import zlib
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from repertoire.behaviors.fusion import FusionPolicy
+from repertoire.demonstration.dataset import Demonstration
+from repertoire.demonstration.record import Recorder, navigation_repertoire
+from repertoire.demonstration.teachers import make_teacher
+from repertoire.errors import UnknownNameError
+from repertoire.evaluation import metrics
+from repertoire.evaluation.plots import plot_run
+from repertoire.world.mobile import DiffDriveRobot
+from repertoire.world.worlds import World, load_world
+
+log = logging.getLogger(__name__)
+
+T_JUNCTION = (8.0, 9.2)          # centre of the t-junction world's junction
+FLOOR_T_NORTH = (20.0, 19.0)     # corridor-floor: the cross corridor leaves the north corridor
+JITTER = (0.25, 0.25, 0.12)      # start jitter: x, y [m], theta [rad], uniform +-
+
+
+@dataclass(frozen=True)
+class DemoSpec:
+    """One demonstration: which teacher drives where, from where, for how long."""
+
+    label: str
+    teacher: str
+    world: str
+    start: tuple[float, float, float]
+    goal: tuple[float, float] | None = None
+    steps: int = 2500
+
+
+@dataclass(frozen=True)
+class TestSpec:
+    """One test drive of a learned policy, repeated from jittered starts."""
+
+    name: str
+    world: str
+    start: tuple[float, float, float] | None      # None: a free pose drawn from the seed
+    steps: int
+    runs: int = 10
+    junction: tuple[float, float] | None = None
+    goal: tuple[float, float] | None = None
+    keep_targets: bool = False
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A primitive set, its demonstrations, and the tests the paper reports for it."""
+
+    name: str
+    title: str
+    primitives: tuple[str, ...]
+    demos: tuple[DemoSpec, ...]
+    tests: tuple[TestSpec, ...]
+    claim: str
+
+
+_BASE = ("avoid", "attract", "sonar-avoid")
+_FLOOR_START = (6.0, 8.0, np.pi / 2)
+_FLOOR_GOAL = (34.0, 12.5)
+_NORTH_EAST = (13.0, 19.0, 0.0)            # north corridor of the floor, heading east
+_STEM = (8.0, 1.5, np.pi / 2)              # foot of the t-junction stem, heading north
+
+_SIDE_TESTS = (
+    TestSpec("floor T-junction (straight or right)", "corridor-floor", _NORTH_EAST, 450,
+             junction=FLOOR_T_NORTH),
+    TestSpec("t-junction (left or right)", "t-junction", _STEM, 450, junction=T_JUNCTION),
+    TestSpec("floor tour", "corridor-floor", None, 1200, runs=20),
+)
+
+SCENARIOS: dict[str, Scenario] = {
+    "scenario1": Scenario(
+        "scenario1", "Scenario 1: one wall-attract, tours of the office floor",
+        ("avoid", "attract", "wander", "wall-attract", "sonar-avoid"),
+        tuple(DemoSpec(t, t, "corridor-floor", _FLOOR_START, _FLOOR_GOAL)
+              for t in ("keep-right", "center", "keep-left", "slalom")),
+        (TestSpec("floor tour to the goal", "corridor-floor", _FLOOR_START, 2500, runs=10,
+                  keep_targets=True),
+         TestSpec("pull toward a seen goal", "corridor-floor", (35.8, 7.0, np.pi / 2), 300,
+                  runs=10, goal=(34.0, 12.5)),
+         TestSpec("floor tour", "corridor-floor", None, 1200, runs=20)),
+        "the robot navigates safely, reaches the goal when it sees it and pulls away from the "
+        "wall toward it; with one wall-attract it stays near walls whatever the demonstration"),
+    "scenario2": Scenario(
+        "scenario2", "Scenario 2: wall-attract split into left and right, two corridors",
+        ("avoid", "attract", "wander", "wall-attract-left", "wall-attract-right", "sonar-avoid"),
+        (DemoSpec("upper keep-left", "keep-left", "two-corridors", (4.0, 7.75, 0.0), (18.0, 7.75)),
+         DemoSpec("upper keep-right", "keep-right", "two-corridors", (4.0, 7.75, 0.0),
+                  (18.0, 7.75)),
+         DemoSpec("lower keep-left", "keep-left", "two-corridors", (4.0, 2.5, 0.0), (18.0, 2.5)),
+         DemoSpec("lower keep-right", "keep-right", "two-corridors", (4.0, 2.5, 0.0),
+                  (18.0, 2.5))),
+        _SIDE_TESTS,
+        "right-keeping weights keep to the right wall and turn right at T-junctions (from "
+        "'right or straight' too); left-keeping weights do the mirror image"),
+    "scenario3": Scenario(
+        "scenario3", "Scenario 3: wander also split into left and right, office floor tours",
+        ("avoid", "attract", "wander-left", "wander-right", "wall-attract-left",
+         "wall-attract-right", "sonar-avoid"),
+        tuple(DemoSpec(t, t, "corridor-floor", _FLOOR_START, _FLOOR_GOAL)
+              for t in ("keep-right", "center", "keep-left")),
+        (TestSpec("middle of the T, facing right", "t-junction", (8.0, 8.6, np.pi / 2 - 0.35), 250,
+                  junction=T_JUNCTION),
+         TestSpec("middle of the T, facing left", "t-junction", (8.0, 8.6, np.pi / 2 + 0.35), 250,
+                  junction=T_JUNCTION),
+         *_SIDE_TESTS),
+        "in the middle of a T-junction the learned wander-left/right preference picks the "
+        "demonstrated side even when the robot faces the other, more open, side"),
+}
+
+
+def scenario(name: str) -> Scenario:
+    """The scenario called ``name``."""
+    if name not in SCENARIOS:
+        raise UnknownNameError(f"unknown experiment {name!r}; choose one of: "
+                               f"{', '.join(SCENARIOS)}")
+    return SCENARIOS[name]
+
+
+def _test_world(spec: TestSpec) -> World:
+    world = load_world(spec.world)
+    if spec.goal is not None:
+        return world.with_goal(*spec.goal)
+    return world if spec.keep_targets else dataclasses.replace(world, targets=[])
+
+
+def jittered(start: Sequence[float], rng: np.random.Generator) -> np.ndarray:
+    """A start pose moved by a uniform jitter of +-JITTER."""
+    return np.asarray(start, dtype=float) + rng.uniform(-1.0, 1.0, 3) * np.asarray(JITTER)
+
+
+def record_demonstration(spec: DemoSpec, primitives: Sequence[str], seed: int,
+                         sensor_noise: float = 0.01) -> Demonstration:
+    """Record one demonstration of ``spec`` with every primitive's votes logged."""
+    world = load_world(spec.world)
+    world = (world.with_goal(*spec.goal) if spec.goal is not None
+             else dataclasses.replace(world, targets=[]))
+    robot = DiffDriveRobot(world, sensor_noise=sensor_noise)
+    names = list(dict.fromkeys([*primitives, *(p.name for p in navigation_repertoire())]))
+    recorder = Recorder(robot, navigation_repertoire(names))
+    run = recorder.record(make_teacher(spec.teacher), steps=spec.steps, seed=seed,
+                          start=np.asarray(spec.start), meta={"teacher": spec.teacher,
+                                                              "label": spec.label})
+    return run.demonstration
+
+
+@dataclass
+class TestResult:
+    """Every run of one policy in one test, and the summary row."""
+
+    policy: str
+    test: str
+    scores: list[dict[str, Any]] = field(default_factory=list)
+    demos: list[Demonstration] = field(default_factory=list)
+
+    def row(self) -> dict[str, Any]:
+        """One table row: counts over runs."""
+        n = len(self.scores)
+        turns = [s.get("turn") for s in self.scores if "turn" in s]
+        offsets = [s["median_lateral_offset_m"] for s in self.scores
+                   if s.get("median_lateral_offset_m") is not None]
+        reached = [s["reached_goal"] for s in self.scores if s.get("reached_goal") is not None]
+        pulls = [s["goal_pull"].get("pulls_away") for s in self.scores
+                 if isinstance(s.get("goal_pull"), dict)
+                 and s["goal_pull"].get("pulls_away") is not None]
+        row: dict[str, Any] = {
+            "policy": self.policy, "test": self.test, "runs": n,
+            "collisions": sum(int(s.get("collisions") or 0) for s in self.scores),
+            "runs_with_collision": sum(1 for s in self.scores if s.get("collisions")),
+        }
+        if turns:
+            for side in ("left", "right", "straight"):
+                row[f"turn_{side}"] = turns.count(side)
+        if offsets:
+            row["median_offset_m"] = float(np.median(offsets))
+            row["right_of_centre"] = sum(1 for o in offsets if o < 0.0)
+        if reached:
+            row["reached_goal"] = sum(reached)
+        if pulls:
+            row["pulls_toward_goal"] = sum(bool(p) for p in pulls)
+        return row
+
+
+def run_test(policy: FusionPolicy, label: str, spec: TestSpec, seed: int,
+             on_run: Callable[[], None] | None = None) -> TestResult:
+    """Drive ``policy`` through ``spec.runs`` jittered runs and score each."""
+    world = _test_world(spec)
+    rng = np.random.default_rng([seed, zlib.crc32(spec.name.encode())])
+    result = TestResult(label, spec.name)
+    for k in range(spec.runs):
+        robot = DiffDriveRobot(world, sensor_noise=0.01)
+        start = None if spec.start is None else jittered(spec.start, rng)
+        recorder = Recorder(robot, list(policy.primitives))
+        run = recorder.record(policy, steps=spec.steps, seed=seed * 1000 + k, start=start,
+                              meta={"teacher": f"policy:{label}"})
+        score = metrics.score_run(world, run.demonstration, junction=spec.junction,
+                                  goal=spec.goal)
+        result.scores.append(score)
+        result.demos.append(run.demonstration)
+        if on_run is not None:
+            on_run()
+    return result
+
+
+def plot_test(result: TestResult, spec: TestSpec, out: Path) -> Path:
+    """Draw the first run of a test the way the paper's figures do."""
+    world = _test_world(spec)
+    return plot_run(result.demos[0], world.grid, out,
+                    targets=[(t.x, t.y) for t in world.targets],
+                    title=f"{result.policy}: {result.test} ({world.name})")
