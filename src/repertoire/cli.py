@@ -100,6 +100,14 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("--out", type=Path, help="PNG to write (default: beside the file)")
     show.add_argument("--map", help="map to draw under the path (default: the recorded world)")
 
+    experiment = sub.add_parser("experiment", help="reproduce one of the paper's experiments")
+    experiment.add_argument("name", help="scenario1, scenario2 or scenario3")
+    experiment.add_argument("--out", type=Path, help="output folder (default runs/<name>-<stamp>/)")
+    experiment.add_argument("--seed", type=int, default=0)
+    experiment.add_argument("--method", default="pf", choices=("pf", "lsq", "nnls"))
+    experiment.add_argument("--particles", type=int, default=1000)
+    experiment.add_argument("--runs", type=int, help="runs per test (default: each test's own)")
+
     demo = sub.add_parser("demo", help="record, drive and report the whole pipeline")
     demo.add_argument("--out", type=Path, help="output folder (default runs/<timestamp>/)")
     demo.add_argument("--seed", type=int, default=0)
@@ -272,6 +280,30 @@ def _recorded_world(demo: Any) -> str | None:
     return demo.meta.get("world")
 
 
+def cmd_experiment(args: argparse.Namespace) -> int:
+    """Run one of the paper's scenarios and print its table."""
+    import datetime as dt
+
+    from repertoire.evaluation.report import text_table
+    from repertoire.evaluation.scenarios import run_scenario, scenario
+
+    scenario(args.name)  # an unknown name fails before any work
+    if args.runs is not None and args.runs < 1:
+        raise ParameterError(f"--runs must be at least 1, got {args.runs}")
+    out = args.out or Path("runs") / f"{args.name}-{dt.datetime.now():%Y%m%d-%H%M%S}"
+    with _progress(1, f"{args.name}") as advance:
+        def progress(done: int, total: int) -> None:
+            advance(done / total)
+
+        result = run_scenario(args.name, out, seed=args.seed, method=args.method,
+                              n_particles=args.particles, runs=args.runs, progress=progress)
+    print(text_table(result.training, title=f"{result.scenario.title}: learning"))
+    print()
+    print(text_table(result.rows, title="tests of the learned policies"))
+    print(f"\nreport: {result.report}")
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     """Run the end-to-end demonstration and write its report."""
     from repertoire.demo import run_demo
@@ -282,7 +314,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {"worlds": cmd_worlds, "record": cmd_record, "run": cmd_run, "learn": cmd_learn,
-            "show": cmd_show, "demo": cmd_demo}
+            "show": cmd_show, "experiment": cmd_experiment, "demo": cmd_demo}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

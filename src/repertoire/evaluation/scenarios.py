@@ -241,3 +241,91 @@ def plot_test(result: TestResult, spec: TestSpec, out: Path) -> Path:
     return plot_run(result.demos[0], world.grid, out,
                     targets=[(t.x, t.y) for t in world.targets],
                     title=f"{result.policy}: {result.test} ({world.name})")
+
+
+@dataclass
+class ScenarioResult:
+    """What a scenario produced: demonstrations, learned policies, test rows, output files."""
+
+    scenario: Scenario
+    demos: dict[str, Demonstration]
+    policies: dict[str, FusionPolicy]
+    rows: list[dict[str, Any]]
+    training: list[dict[str, Any]]
+    report: Path
+
+
+def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf",
+                 n_particles: int = 1000, runs: int | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> ScenarioResult:
+    """Record, learn and test one scenario; writes demos, policies, figures and report.html.
+
+    ``runs`` overrides every test's number of runs (for quick looks); ``progress(done, total)``
+    is called after each demonstration and each test run.
+    """
+    from repertoire.evaluation.report import HtmlReport
+    from repertoire.files import write_text
+    from repertoire.learning.fusion_pf import FusionEstimator
+
+    spec = scenario(name)
+    out = Path(out)
+    for sub in ("demos", "policies", "figures"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    tests = [dataclasses.replace(t, runs=runs) if runs else t for t in spec.tests]
+    total = len(spec.demos) * (1 + sum(t.runs for t in tests))
+    done = 0
+
+    def tick() -> None:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(done, total)
+
+    demos: dict[str, Demonstration] = {}
+    policies: dict[str, FusionPolicy] = {}
+    training: list[dict[str, Any]] = []
+    for k, demo_spec in enumerate(spec.demos):
+        demo = record_demonstration(demo_spec, spec.primitives, seed=seed + k)
+        slug = demo_spec.label.replace(" ", "-")
+        demo.write(out / "demos" / f"{slug}.parquet")
+        world = load_world(demo_spec.world)
+        plot_run(demo, world.grid, out / "figures" / f"demo-{slug}.png",
+                 targets=[demo_spec.goal] if demo_spec.goal else [],
+                 title=f"demonstration: {demo_spec.label} ({demo_spec.world})")
+        estimator = FusionEstimator(primitives=list(spec.primitives), method=method,
+                                    n_particles=n_particles, random_state=seed).fit([demo])
+        policy = estimator.policy_
+        policy.save(out / "policies" / f"{slug}.json")
+        demos[demo_spec.label], policies[demo_spec.label] = demo, policy
+        training.append({"demonstration": demo_spec.label, "world": demo_spec.world,
+                         "rows": len(demo), "contexts": len(estimator.contexts_),
+                         "agreement": estimator.score(demo)})
+        tick()
+
+    rows: list[dict[str, Any]] = []
+    figures: list[tuple[Path, str]] = []
+    for label, policy in policies.items():
+        for test in tests:
+            result = run_test(policy, label, test, seed, on_run=tick)
+            rows.append(result.row())
+            slug = f"{label}-{test.name}".replace(" ", "-").replace("(", "").replace(")", "")
+            figure = plot_test(result, test, out / "figures" / f"test-{slug}.png")
+            figures.append((figure, f"{label}: {test.name}"))
+
+    report = HtmlReport(spec.title)
+    report.paragraph(f"Primitives: {', '.join(spec.primitives)}. The paper's claim: "
+                     f"{spec.claim}.")
+    report.heading("Demonstrations and learning")
+    report.table(training, caption=f"one policy per demonstration ({method})")
+    for label in demos:
+        report.figure(out / "figures" / f"demo-{label.replace(' ', '-')}.png", label)
+    report.heading("Tests of the learned policies")
+    report.table(rows, caption="counts over jittered runs")
+    for figure, caption in figures:
+        report.figure(figure, caption)
+    page = report.write(out / "report.html")
+    import json
+
+    write_text(out / "results.json", json.dumps({"scenario": name, "training": training,
+                                                 "tests": rows}, indent=2) + "\n")
+    return ScenarioResult(spec, demos, policies, rows, training, page)

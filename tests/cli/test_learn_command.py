@@ -1,0 +1,47 @@
+"""`repertoire learn fusion` and `repertoire experiment` through the real command."""
+
+import json
+
+from repertoire.behaviors.fusion import FusionPolicy
+
+
+def _record(cli, tmp_path, teacher="keep-right", steps=300):
+    out = tmp_path / f"{teacher}.parquet"
+    result = cli("record", "nav", "--world", "two-corridors", "--teacher", teacher, "--out", out,
+                 "--steps", str(steps), "--start", "2.0,5.0,0.0")
+    assert result.code == 0, result.err
+    return out
+
+
+def test_learn_fusion_writes_a_policy_and_a_report(cli, tmp_path):
+    demo = _record(cli, tmp_path)
+    policy, report = tmp_path / "policy.json", tmp_path / "report"
+    result = cli("learn", "fusion", demo, "--primitives",
+                 "avoid,attract,wander,wall-attract-left,wall-attract-right,sonar-avoid",
+                 "--out", policy, "--particles", "300", "--report", report)
+    assert result.code == 0, result.err
+    summary = json.loads(result.out.strip().splitlines()[-1])
+    assert summary["contexts"] >= 2 and summary["agreement"][demo.name] > 0.9
+    learned = FusionPolicy.load(policy)
+    assert [p.name for p in learned.primitives][:2] == ["avoid", "attract"]
+    assert learned.contexts and all(v == v for w in learned.contexts.values() for v in w.values())
+    for name in ("report.html", "posterior.png", "weights.png", "agreement.png"):
+        assert (report / name).stat().st_size > 0
+    run = cli("run", "nav", "--world", "t-junction", "--policy", policy, "--out",
+              tmp_path / "run.parquet", "--steps", "50")
+    assert run.code == 0, run.err
+
+
+def test_learn_fusion_bad_input_is_one_line(cli, tmp_path):
+    demo = _record(cli, tmp_path, steps=30)
+    result = cli("learn", "fusion", demo, "--primitives", "avoid,teleport", "--out",
+                 tmp_path / "p.json")
+    assert result.code == 2 and "teleport" in result.err and len(result.err.splitlines()) == 1
+    assert not (tmp_path / "p.json").exists()
+    missing = cli("learn", "fusion", tmp_path / "none.parquet", "--out", tmp_path / "p.json")
+    assert missing.code == 2 and "does not exist" in missing.err
+
+
+def test_unknown_experiment_is_refused(cli):
+    result = cli("experiment", "scenario9")
+    assert result.code == 2 and "scenario1" in result.err
