@@ -1,0 +1,1 @@
+"""From demonstrations to behavior: segmentation by preconditions and fusion-weight estimation."""

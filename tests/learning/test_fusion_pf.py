@@ -1,0 +1,373 @@
+"""The fusion estimator recovers known weights, from synthetic votes and from a simulated robot."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import logging
+
+import numpy as np
+import pytest
+
+from repertoire.behaviors.fusion import HAND_TUNED_PARAMS, FusionPolicy
+from repertoire.behaviors.primitive import make
+from repertoire.demonstration.dataset import Demonstration
+from repertoire.demonstration.record import Recorder
+from repertoire.demonstration.teachers import make_teacher
+from repertoire.errors import DemonstrationError, ParameterError
+from repertoire.learning.fusion_pf import (
+    ESTIMATORS,
+    FilterResult,
+    FusionEstimator,
+    least_squares,
+    run_filter,
+    weight_cosine,
+)
+from repertoire.learning.synthetic import (
+    demonstration_from_votes,
+    synthetic_demonstration,
+)
+from repertoire.world.mobile import DiffDriveRobot
+from repertoire.world.worlds import load_world
+
+WEIGHTS = {"avoid": 1.0, "attract": 0.5, "wander": 0.2}
+
+
+def arrays(demo: Demonstration) -> tuple[np.ndarray, np.ndarray]:
+    """Votes (T, N, 2) and demonstrated directions (T, 2) of a demonstration."""
+    votes = np.stack([demo.votes(n) for n in demo.primitives], axis=1)
+    return votes, np.column_stack((demo.column("cmd.x"), demo.column("cmd.y")))
+
+
+def only_context(estimator: FusionEstimator) -> dict[str, float]:
+    """The weights of a fit that saw a single context."""
+    (fit,) = estimator.contexts_.values()
+    return fit.weights
+
+
+@pytest.fixture(scope="module")
+def synthetic() -> tuple[Demonstration, Demonstration]:
+    """A training and a held-out demonstration of WEIGHTS, moderate ambiguity and noise."""
+    rng = np.random.default_rng(0)
+    return tuple(synthetic_demonstration(WEIGHTS, 300, ambiguity=0.5, noise=0.05, rng=rng)
+                 for _ in range(2))
+
+
+# -- the filter kernel ---------------------------------------------------------------------------
+@pytest.mark.parametrize("likelihood", ["paper", "von-mises"])
+def test_run_filter_recovers_known_weights(synthetic, likelihood):
+    votes, targets = arrays(synthetic[0])
+    result = run_filter(votes, targets, n_particles=1000, diffusion=0.05, likelihood=likelihood,
+                        estimator="mean", rng=1)
+    assert isinstance(result, FilterResult)
+    assert result.estimates.shape == result.spread.shape == (300, 3)
+    np.testing.assert_allclose(result.estimates.sum(axis=1), 1.0, atol=1e-9)  # on the simplex
+    assert (result.estimates >= 0).all() and (result.spread >= 0).all()
+    late = result.estimates[100:].mean(axis=0)
+    assert weight_cosine(dict(zip(WEIGHTS, late, strict=True)), WEIGHTS) >= 0.95
+
+
+def test_the_posterior_narrows_as_rows_accumulate(synthetic):
+    votes, targets = arrays(synthetic[0])
+    result = run_filter(votes, targets, n_particles=1000, diffusion=0.01,
+                        likelihood="von-mises", estimator="mean", rng=2)
+    assert result.spread[-50:].mean() < 0.5 * result.spread[:3].mean()
+
+
+def test_all_estimators_recover_and_max_differs_from_mean_on_a_ridge(synthetic):
+    votes, targets = arrays(synthetic[0])
+    for estimator in ESTIMATORS:
+        result = run_filter(votes, targets, n_particles=1000, diffusion=0.05,
+                            likelihood="von-mises", estimator=estimator, rng=3)
+        late = result.estimates[100:].mean(axis=0)
+        assert weight_cosine(dict(zip(WEIGHTS, late, strict=True)), WEIGHTS) >= 0.95, estimator
+    # votes east, west and north, demonstrated north: every s with s_east = s_west fits, so the
+    # posterior is a ridge across the simplex; its mean sits mid-ridge, its maximum does not
+    votes = np.tile([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]], (5, 1, 1))
+    targets = np.tile([0.0, 1.0], (5, 1))
+    found = {estimator: run_filter(votes, targets, n_particles=2000, diffusion=0.02,
+                                   likelihood="von-mises", estimator=estimator, rng=4).estimates[-1]
+             for estimator in ESTIMATORS}
+    assert not np.allclose(found["max"], found["mean"], atol=0.02)
+    assert not np.allclose(found["robust-mean"], found["mean"], atol=0.02)
+    for estimate in found.values():  # all of them on the ridge s_east = s_west
+        assert abs(estimate[0] - estimate[1]) < 0.15
+
+
+def test_run_filter_is_deterministic_for_a_seed_and_rejects_unknown_names(synthetic):
+    votes, targets = arrays(synthetic[0])
+    first, again = (run_filter(votes[:50], targets[:50], rng=7).estimates for _ in range(2))
+    np.testing.assert_array_equal(first, again)
+    assert not np.array_equal(first, run_filter(votes[:50], targets[:50], rng=8).estimates)
+    with pytest.raises(ParameterError, match="likelihood must be one of"):
+        run_filter(votes, targets, likelihood="gaussian")
+    with pytest.raises(ParameterError, match="estimator must be one of"):
+        run_filter(votes, targets, estimator="median")
+
+
+# -- least-squares baselines ---------------------------------------------------------------------
+def test_lsq_and_nnls_are_exact_on_noise_free_data():
+    # orthogonal unit votes keep |sum_k s_k v_k| constant, so V_r = sum_k s_k v_k / |s| exactly
+    angle = np.random.default_rng(5).uniform(-np.pi, np.pi, 200)
+    first = np.column_stack((np.cos(angle), np.sin(angle)))
+    votes = np.stack((first, first @ np.array([[0.0, 1.0], [-1.0, 0.0]])), axis=1)
+    truth = np.array([0.8, 0.3])
+    targets = votes.transpose(0, 2, 1) @ truth / np.linalg.norm(truth)
+    for nonnegative in (False, True):
+        weights, spread = least_squares(votes, targets, nonnegative=nonnegative)
+        np.testing.assert_allclose(weights, truth / np.linalg.norm(truth), atol=1e-9)
+        np.testing.assert_allclose(spread, 0.0, atol=1e-6)
+    demo = demonstration_from_votes(votes, targets, ["avoid", "wander"])
+    for method in ("lsq", "nnls"):
+        fit = only_context(FusionEstimator(method=method).fit([demo]))
+        assert weight_cosine(fit, {"avoid": 0.8, "wander": 0.3}) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_nnls_stays_non_negative_where_lsq_goes_negative():
+    # the teacher steers away from what the second primitive votes for
+    rng = np.random.default_rng(6)
+    angle = rng.uniform(-np.pi, np.pi, (100, 2))
+    votes = np.stack((np.cos(angle), np.sin(angle)), axis=-1)
+    targets = votes[:, 0] - 0.5 * votes[:, 1]
+    demo = demonstration_from_votes(votes, targets, ["avoid", "wander"])
+    assert only_context(FusionEstimator(method="lsq").fit([demo]))["wander"] < 0
+    assert only_context(FusionEstimator(method="nnls").fit([demo]))["wander"] >= 0
+
+
+# -- the estimator on synthetic data -------------------------------------------------------------
+@pytest.mark.parametrize("likelihood", ["paper", "von-mises"])
+def test_fit_recovers_weights_and_predicts_held_out_headings(synthetic, likelihood):
+    train, held_out = synthetic
+    estimator = FusionEstimator(likelihood=likelihood, random_state=0).fit([train])
+    weights = only_context(estimator)
+    assert weight_cosine(weights, WEIGHTS) >= 0.95
+    assert sum(weights.values()) == pytest.approx(3.0)  # mean-one scale
+    assert estimator.score(held_out) >= 0.97
+    predicted = estimator.predict(held_out)
+    assert predicted.shape == (300, 2)
+    np.testing.assert_allclose(np.linalg.norm(predicted, axis=1), 1.0)
+    (posterior,) = estimator.posterior_.values()
+    assert posterior.estimates.shape == (300, 3) and posterior.row.tolist() == list(range(300))
+
+
+def test_random_state_makes_fit_deterministic(synthetic):
+    fits = [only_context(FusionEstimator(random_state=seed).fit([synthetic[0]]))
+            for seed in (11, 11, 12)]
+    assert fits[0] == fits[1]
+    assert fits[0] != fits[2]
+
+
+def test_params_follow_scikit_learn_conventions(synthetic):
+    estimator = FusionEstimator(n_particles=200, method="nnls")
+    assert estimator.get_params()["n_particles"] == 200
+    assert estimator.set_params(method="pf", diffusion=0.05) is estimator
+    assert estimator.get_params()["diffusion"] == 0.05
+    assert repr(estimator) == "FusionEstimator(n_particles=200, diffusion=0.05)"
+    assert not hasattr(estimator, "policy_")  # nothing learned before fit
+    with pytest.raises(ParameterError, match="no parameter 'particles'"):
+        estimator.set_params(particles=10)
+    with pytest.raises(RuntimeError, match="call fit"):
+        estimator.predict(synthetic[1])
+    for bad in ({"method": "ransac"}, {"n_particles": 0}, {"diffusion": -1.0},
+                {"min_samples": 2.5}, {"outlier": float("nan")}, {"sweeps": 0}):
+        with pytest.raises(ParameterError, match=next(iter(bad))):
+            FusionEstimator(**bad).fit([synthetic[0]])
+
+
+# -- contexts, confidence and the policy's metadata ----------------------------------------------
+def two_context_demo(rows: int = 400, seed: int = 0) -> Demonstration:
+    """avoid and wander always active; attract active in the second half (a second context)."""
+    rng = np.random.default_rng(seed)
+    angle = rng.uniform(-np.pi, np.pi, (rows, 1)) + 0.6 * rng.uniform(-np.pi, np.pi, (rows, 3))
+    votes = np.stack((np.cos(angle), np.sin(angle)), axis=-1)
+    active = np.ones((rows, 3), dtype=bool)
+    active[: rows // 2, 2] = False
+    votes[~active] = 0.0
+    first, second = np.array([1.0, 0.5, 0.0]), np.array([0.3, 0.3, 1.0])
+    weights = np.where(active[:, 2:], second, first)
+    targets = np.einsum("tn,tnd->td", weights, votes)
+    return demonstration_from_votes(votes, targets, ["avoid", "wander", "attract"], active=active)
+
+
+def test_each_context_gets_its_own_weights_and_unseen_ones_a_default():
+    demo = two_context_demo()
+    estimator = FusionEstimator(random_state=0).fit([demo])
+    policy = estimator.policy_
+    two, three = frozenset({"avoid", "wander"}), frozenset({"avoid", "wander", "attract"})
+    assert set(estimator.contexts_) == set(policy.contexts) == {two, three}
+    assert weight_cosine(policy.contexts[two], {"avoid": 1.0, "wander": 0.5}) >= 0.97
+    assert weight_cosine(policy.contexts[three],
+                         {"avoid": 0.3, "wander": 0.3, "attract": 1.0}) >= 0.97
+    # default: sample-weighted mean weight over the contexts where each primitive was active
+    fits = estimator.contexts_
+    expected = (fits[two].weights["avoid"] * fits[two].n_samples
+                + fits[three].weights["avoid"] * fits[three].n_samples) / 400
+    assert policy.default["avoid"] == pytest.approx(expected)
+    assert policy.default["attract"] == pytest.approx(fits[three].weights["attract"])
+    assert estimator.score(two_context_demo(seed=1)) >= 0.97
+
+
+def test_metadata_says_how_and_from_what_the_policy_was_learned(synthetic):
+    estimator = FusionEstimator(random_state=0, min_samples=50).fit([synthetic[0]])
+    meta = estimator.policy_.metadata
+    assert meta["method"] == "pf" and meta["params"]["likelihood"] == "von-mises"
+    (context,) = meta["contexts"]
+    assert context["active"] == list(WEIGHTS) and context["n_samples"] == 300
+    assert set(context["spread"]) == set(WEIGHTS) and context["agreement"] > 0.97
+    assert context["low_confidence"] is False
+    (source,) = meta["demonstrations"]
+    assert source["teacher"] == "synthetic" and source["rows"] == 300
+    assert meta["software"].startswith("robot-repertoire")
+    json.dumps(meta, allow_nan=False)
+
+
+def test_a_context_with_few_rows_is_kept_but_flagged_low_confidence():
+    demo = two_context_demo()
+    few = FusionEstimator(random_state=0, min_samples=250).fit([demo])
+    assert all(fit.low_confidence for fit in few.contexts_.values())
+    assert all(c["low_confidence"] for c in few.policy_.metadata["contexts"])
+    assert np.isfinite(list(few.policy_.default.values())).all()
+
+
+def test_stopped_rows_are_dropped_and_logged(synthetic, caplog):
+    votes, targets = arrays(synthetic[0])
+    targets[:40] = 0.0  # a zero direction is written as a stopped row, cmd.v = cmd.omega = 0
+    demo = demonstration_from_votes(votes, targets, list(WEIGHTS))
+    assert (demo.column("cmd.v")[:40] == 0).all() and (demo.column("cmd.omega")[:40] == 0).all()
+    with caplog.at_level(logging.INFO, logger="repertoire.learning.fusion_pf"):
+        estimator = FusionEstimator(random_state=0).fit([demo])
+    assert "dropping 40 of 300 rows where the robot stood still" in caplog.text
+    (fit,) = estimator.contexts_.values()
+    assert fit.n_samples == 260
+
+
+def test_a_primitive_never_active_is_warned_about_and_weighs_one(synthetic, caplog):
+    votes, targets = arrays(synthetic[0])
+    active = np.ones((300, 4), dtype=bool)
+    active[:, 3] = False
+    votes = np.concatenate((votes, np.zeros((300, 1, 2))), axis=1)
+    demo = demonstration_from_votes(votes, targets, [*WEIGHTS, "sonar-avoid"], active=active)
+    with caplog.at_level(logging.WARNING):
+        estimator = FusionEstimator(random_state=0).fit([demo])
+    assert "'sonar-avoid' was never active" in caplog.text
+    assert estimator.policy_.default["sonar-avoid"] == 1.0
+
+
+# -- bad input -----------------------------------------------------------------------------------
+def test_a_requested_primitive_without_columns_names_the_column(synthetic):
+    with pytest.raises(DemonstrationError, match=r"no column 'vote\.sonar-avoid\.x'.*record the "
+                       r"demonstration with 'sonar-avoid' in the repertoire"):
+        FusionEstimator(primitives=["avoid", "sonar-avoid"]).fit([synthetic[0]])
+    other = synthetic_demonstration({"avoid": 1.0, "wander": 1.0}, 50, rng=1)
+    with pytest.raises(DemonstrationError, match="'vote.attract.x'"):
+        FusionEstimator().fit([synthetic[0], other])  # primitives come from the first demo
+
+
+def test_single_row_and_empty_input_are_errors(synthetic):
+    one = synthetic_demonstration(WEIGHTS, 1, rng=0)
+    with pytest.raises(DemonstrationError, match="has 1 rows, at least 2 needed"):
+        FusionEstimator().fit([one])
+    with pytest.raises(DemonstrationError, match="no demonstrations given"):
+        FusionEstimator().fit([])
+
+
+def test_a_nan_names_the_column(synthetic):
+    _, targets = arrays(synthetic[0])
+    targets[17, 0] = np.nan
+    table = synthetic[0].table
+    bad = Demonstration(table.set_column(table.column_names.index("cmd.x"), "cmd.x",
+                                         [targets[:, 0]]), dict(synthetic[0].meta))
+    with pytest.raises(DemonstrationError, match="'cmd.x' holds a non-finite value at row 17"):
+        FusionEstimator().fit([bad])
+
+
+def test_nothing_usable_is_an_error_not_a_nan_policy(synthetic):
+    votes, targets = arrays(synthetic[0])
+    stopped = demonstration_from_votes(votes, np.zeros_like(targets), list(WEIGHTS))
+    with pytest.raises(DemonstrationError, match="no usable rows"):
+        FusionEstimator().fit([stopped])
+    idle = demonstration_from_votes(votes, targets, list(WEIGHTS),
+                                    active=np.zeros((300, 3), dtype=bool))
+    with pytest.raises(DemonstrationError, match="no primitive was active"):
+        FusionEstimator().fit([idle])
+
+
+def test_demonstrations_recorded_with_different_parameters_are_refused(synthetic):
+    meta = dict(synthetic[1].meta)
+    meta["primitives"] = [{"name": "avoid", "params": {"distance": 0.5}}]
+    changed = Demonstration(synthetic[1].table, meta)
+    with pytest.raises(DemonstrationError, match="different parameters"):
+        FusionEstimator().fit([synthetic[0], changed])
+
+
+# -- the real thing: a robot driven by a known policy ---------------------------------------------
+KNOWN_WEIGHTS = {"avoid": 1.0, "wander": 0.6, "wall-attract-right": 0.4, "attract": 2.0,
+                 "sonar-avoid": 0.5}
+GOAL_IN_VIEW = KNOWN_WEIGHTS | {"attract": 3.0, "wall-attract-right": 0.2}
+
+
+def known_policy() -> FusionPolicy:
+    """Keep right, and head harder for the goal once it is seen (a context of its own)."""
+    primitives = [make(name, **HAND_TUNED_PARAMS.get(name, {})) for name in KNOWN_WEIGHTS]
+    others = [name for name in KNOWN_WEIGHTS if name != "attract"]
+    contexts = {frozenset(subset) | {"attract"}: GOAL_IN_VIEW
+                for size in range(len(others) + 1)
+                for subset in itertools.combinations(others, size)}
+    return FusionPolicy(primitives, contexts=contexts, default=dict(KNOWN_WEIGHTS))
+
+
+def record(policy_path, world: str, seed: int, steps: int = 1500) -> Demonstration:
+    """A noise-free demonstration driven by the policy file."""
+    policy = FusionPolicy.load(policy_path)
+    robot = DiffDriveRobot(load_world(world), sensor_noise=0.0)
+    run = Recorder(robot, policy.primitives).record(make_teacher(f"fusion:{policy_path}"),
+                                                    steps=steps, seed=seed)
+    return run.demonstration
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    """The known policy's file, training demonstrations in two worlds, and fresh ones."""
+    path = known_policy().save(tmp_path_factory.mktemp("known") / "known.json")
+    train = [record(path, "corridor-floor", seed=1), record(path, "two-corridors", seed=1)]
+    fresh = [record(path, "corridor-floor", seed=2), record(path, "two-corridors", seed=2)]
+    return FusionPolicy.load(path), train, fresh
+
+
+@pytest.fixture(scope="module")
+def learned(recorded):
+    """The estimator fitted to the training demonstrations."""
+    _, train, _ = recorded
+    return FusionEstimator(random_state=0).fit(train)
+
+
+def test_learned_policy_agrees_with_the_teacher_on_fresh_demonstrations(recorded, learned):
+    _, _, fresh = recorded
+    for demo in fresh:
+        assert learned.score(demo) >= 0.97, demo.meta["world"]
+
+
+def test_learned_weights_point_like_the_known_ones_in_every_confident_context(recorded, learned):
+    known, _, _ = recorded
+    confident = {c: f for c, f in learned.contexts_.items() if f.n_samples >= learned.min_samples}
+    assert len(confident) >= 3  # wall following, near obstacles, goal in view
+    assert any("attract" in c for c in confident)
+    for context, fit in confident.items():
+        truth = dict(zip(known.names, known.weights_for(context), strict=True))
+        truth = {name: truth[name] for name in context}
+        assert weight_cosine(fit.weights, truth) >= 0.9, sorted(context)
+
+
+def test_the_learned_policy_keeps_the_recorded_primitives_and_drives(recorded, learned, tmp_path):
+    known, _, _ = recorded
+    policy = learned.policy_
+    assert policy.names == known.names  # the repertoire the demonstrations recorded
+    assert policy.primitives[0].params()["distance"] == 0.75  # avoid as the metadata says
+    back = FusionPolicy.load(policy.save(tmp_path / "learned.json"))
+    assert back.contexts == policy.contexts and back.default == policy.default
+    assert back.metadata["demonstrations"][0]["world"] == "corridor-floor"
+    robot = DiffDriveRobot(load_world("two-corridors"), sensor_noise=0.0)
+    command = back(robot.reset(seed=2))
+    assert np.isfinite(command).all() and command.v > 0
+    run = Recorder(robot, back.primitives).record(back, steps=600, seed=2)
+    assert run.collisions == 0 and run.reached_goal
