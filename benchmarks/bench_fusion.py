@@ -44,7 +44,7 @@ from repertoire.learning.synthetic import synthetic_demonstration
 TRUE_WEIGHTS = (1.0, 0.6, 0.3, 0.8, 0.2)  # the teacher's fusion weights of the 5 primitives
 AMBIGUITY = 0.5      # synthetic_demonstration defaults: how alike the votes of one row are
 NOISE = 0.05         # heading noise of the demonstration [rad]
-DIFFUSION = 0.05     # std of the eq. 6 random walk (run_filter's default)
+DIFFUSION = 0.05     # std of the eq. 6 random walk (both filters; FusionEstimator defaults to 0.005)
 BURN_IN = 0.1        # fraction of the steps left out of the time-averaged posterior mean
 WARMUP_STEPS = 50    # untimed steps of each filter first (numba compiles particles' resampler)
 DATA_SEED = 0        # the demonstration

@@ -83,7 +83,19 @@ def command_vector(command: Command, heading_gain: float = HEADING_GAIN) -> np.n
 
 @dataclass
 class Controller:
-    """Turns fused votes into velocity commands and slows the robot near walls ahead."""
+    """Turns fused votes into velocity commands, with a reflex layer between fusion and motors.
+
+    The fused vector gives the wanted command (``vector_to_command``), slowed down near walls
+    ahead (``slowdown``). The reflex (``reflex``) then checks it against the obstacles the robot
+    sees now (laser hits and sonar echoes, robot frame): it follows the commanded arc for
+    ``horizon`` seconds with the robot's footprint (``length`` x ``width``) and never lets that
+    footprint come nearer than ``margin`` to a seen point, nor nearer than it already is. A
+    blocked command is slowed down; if no forward speed is safe the robot turns in place toward
+    the fused direction, or, when that way is shut too, toward the free heading nearest to it,
+    so it frees itself instead of pushing against a wall. ``horizon`` = 0 switches the reflex
+    off. The learned weights never see the reflex: it only vetoes, it does not steer where the
+    way is clear.
+    """
 
     speed: float = 0.4  # [m/s] cruise speed when facing the fused direction
     heading_gain: float = HEADING_GAIN  # [1/s] omega per radian of heading error
@@ -91,6 +103,10 @@ class Controller:
     slow_distance: float = 0.6  # [m] laser range ahead below which v is scaled down
     slow_floor: float = 0.2  # smallest speed factor when slowing, so the robot still creeps
     front_angle: float = math.pi / 3  # [rad] beams with |angle| below this look "ahead"
+    horizon: float = 1.0  # [s] of the commanded arc the reflex checks; 0 turns it off
+    margin: float = 0.05  # [m] clearance the reflex keeps between footprint and seen points
+    length: float = 0.455  # [m] footprint along x, centred on the robot (Pioneer 3DX)
+    width: float = 0.381  # [m] footprint along y, centred on the robot (Pioneer 3DX)
 
     def __post_init__(self) -> None:
         for name, value in dataclasses.asdict(self).items():
@@ -118,7 +134,95 @@ class Controller:
         command = vector_to_command(
             vector, speed=self.speed, heading_gain=self.heading_gain, omega_max=self.omega_max
         )
-        return Command(command.v * self.slowdown(obs), command.omega)
+        wanted = Command(command.v * self.slowdown(obs), command.omega)
+        if self.horizon <= 0 or math.hypot(float(vector[0]), float(vector[1])) < _ZERO:
+            return wanted
+        return self.reflex(wanted, obs)
+
+    # -- the reflex layer ------------------------------------------------------------------------
+    def reflex(self, wanted: Command, obs: Observation) -> Command:
+        """``wanted`` if its arc is clear, else the nearest safe command (see the class doc).
+
+        In order: ``wanted``; the same turn rate at 1/2, 1/4 and 1/10 of the speed; turning in
+        place at the wanted rate; turning in place toward the free heading nearest the wanted
+        one (free straight path >= footprint length); backing up slowly; standing still.
+        """
+        points = _seen_points(obs)
+        if not len(points):
+            return wanted
+        floor = min(self.margin, self._clearance(points, np.zeros((1, 3)))[0]) - 1e-3
+
+        def safe(v: float, omega: float) -> bool:
+            return bool(self._clearance(points, self._arc(v, omega)).min() >= floor)
+
+        if wanted.v > 0:
+            for scale in (1.0, 0.5, 0.25, 0.1):
+                if safe(wanted.v * scale, wanted.omega):
+                    return Command(wanted.v * scale, wanted.omega)
+        elif safe(wanted.v, wanted.omega):
+            return wanted
+        phi = wanted.omega / self.heading_gain
+        free = self._free_headings(points)
+        if free.size:
+            target = float(free[np.argmin(np.abs(_wrap_angle(free - phi)))])
+            omega = min(max(self.heading_gain * target, -self.omega_max), self.omega_max)
+            if abs(target) < 0.05 and safe(0.1 * self.speed, omega):
+                return Command(0.1 * self.speed, omega)
+            for turn in (omega, -omega):
+                if abs(turn) > 0 and safe(0.0, turn):
+                    return Command(0.0, turn)
+        if safe(-0.1 * self.speed, 0.0):
+            return Command(-0.1 * self.speed, 0.0)
+        return Command(0.0, 0.0)
+
+    def _arc(self, v: float, omega: float, samples: int = 8) -> np.ndarray:
+        """Poses (samples, 3) along the unicycle arc (v, omega) over the horizon, robot frame.
+
+        A turn in place is followed for at most 0.5 rad, since the reflex looks again next step.
+        """
+        horizon = self.horizon
+        if abs(v) < 1e-9 and abs(omega) > 1e-9:
+            horizon = min(horizon, 0.5 / abs(omega))
+        t = horizon * np.arange(1, samples + 1) / samples
+        theta = omega * t
+        if abs(omega) < 1e-9:
+            x, y = v * t, np.zeros_like(t)
+        else:
+            x, y = v / omega * np.sin(theta), v / omega * (1.0 - np.cos(theta))
+        return np.column_stack((x, y, theta))
+
+    def _clearance(self, points: np.ndarray, poses: np.ndarray) -> np.ndarray:
+        """Per pose (S,), the smallest signed distance from the footprint to any point [m]."""
+        dx = points[None, :, 0] - poses[:, 0:1]
+        dy = points[None, :, 1] - poses[:, 1:2]
+        c, s = np.cos(poses[:, 2:3]), np.sin(poses[:, 2:3])
+        qx = np.abs(c * dx + s * dy) - self.length / 2
+        qy = np.abs(c * dy - s * dx) - self.width / 2
+        outside = np.hypot(np.maximum(qx, 0.0), np.maximum(qy, 0.0))
+        inside = np.minimum(np.maximum(qx, qy), 0.0)
+        return (outside + inside).min(axis=1)
+
+    def _free_headings(self, points: np.ndarray) -> np.ndarray:
+        """Headings (every 10 deg around) whose straight path is free for one footprint length."""
+        headings = np.radians(np.arange(-180.0, 180.0, 10.0))
+        c, s = np.cos(headings), np.sin(headings)
+        along = points[:, :1] * c + points[:, 1:] * s
+        across = points[:, 1:] * c - points[:, :1] * s
+        band = (along > 0.0) & (np.abs(across) < self.width / 2 + self.margin)
+        free = np.where(band, along, np.inf).min(axis=0, initial=np.inf)
+        return headings[free >= 1.5 * self.length + self.margin]
+
+
+def _seen_points(obs: Observation) -> np.ndarray:
+    """Laser hits and sonar echoes (readings below max range), robot frame (P, 2)."""
+    laser = obs.laser_points()[obs.laser < obs.laser_max_range]
+    sonar = obs.sonar_points()[obs.sonar < obs.sonar_max_range]
+    return np.vstack((laser, sonar))
+
+
+def _wrap_angle(angle: np.ndarray) -> np.ndarray:
+    """Angles wrapped to (-pi, pi]."""
+    return np.pi - np.mod(np.pi - angle, 2 * np.pi)
 
 
 # -- the policy --------------------------------------------------------------------------------
@@ -399,8 +503,8 @@ def _primitive(entry: Any, index: int) -> Primitive:
 HAND_TUNED_WEIGHTS = {
     "avoid": 1.0,
     "attract": 1.5,
-    "wander": 0.6,
-    "wall-attract-right": 0.35,
+    "wander": 1.0,
+    "wall-attract-right": 0.15,
     "sonar-avoid": 0.5,
 }
 HAND_TUNED_PARAMS: dict[str, dict[str, Any]] = {"avoid": {"distance": 0.75}}
@@ -417,7 +521,7 @@ def hand_tuned_policy() -> FusionPolicy:
     # settles the robot about 0.25 m right of the centre instead of chattering on the centre line
     primitives = [make(name, **HAND_TUNED_PARAMS.get(name, {})) for name in HAND_TUNED_WEIGHTS]
     others = [name for name in HAND_TUNED_WEIGHTS if name != "attract"]
-    goal_in_view = HAND_TUNED_WEIGHTS | {"attract": 3.0, "wall-attract-right": 0.1}
+    goal_in_view = HAND_TUNED_WEIGHTS | {"attract": 3.0, "wall-attract-right": 0.05}
     contexts = {
         frozenset(subset) | {"attract"}: goal_in_view
         for size in range(len(others) + 1)

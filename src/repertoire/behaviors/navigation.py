@@ -1,7 +1,10 @@
 """The nine navigation primitives of the behavior-fusion paper, as potential-field schemas.
 
-Each primitive reads one ``Observation`` and votes a unit 2-D direction in the robot frame
-(x forward, y left); its precondition says when that vote counts. Every sum runs over all beams
+Each primitive reads one ``Observation`` and votes a 2-D vector in the robot frame (x forward,
+y left): its direction is where the primitive pulls, its length in [0, 1] how hard, the strength
+of its potential field at the robot (paper sections III-IV: the fusion weights scale "the
+magnitude of the individual vectors coming from each behavior"); its precondition says when that
+vote counts. Every sum runs over all beams
 at once, and beam geometry comes from ``obs.laser_angles`` and ``obs.sonar_angles``, so any laser
 or sonar rig works. Distances to hit points are measured from the robot centre (the frame origin).
 
@@ -12,8 +15,12 @@ or sonar rig works. Distances to hit points are measured from the robot centre (
     Avoid(distance=0.8)
     >>> make("wall-attract-right").precondition(obs)     # obs from any simulator step
 
-A primitive whose precondition fails votes the zero vector; an active one votes a unit vector,
-zero only when its field is exactly degenerate (repulsions that cancel exactly).
+A primitive whose precondition fails votes the zero vector; an active one votes a vector of
+length in [0, 1]: ``attract`` always 1, ``avoid`` and ``sonar-avoid`` growing as the obstacle
+comes closer, ``wander`` with the amount of open space in its sector, ``wall-attract`` like a
+spring, with the distance of the wall beyond a rest length. Because the lengths carry distances,
+the direction of a weighted sum depends on where the robot is: a ratio of wall-attract weights
+is a lateral equilibrium (a distance from the wall), not a constant sideways pull.
 """
 
 from __future__ import annotations
@@ -31,6 +38,11 @@ from repertoire.world.observation import Observation
 Side = Literal["both", "left", "right"]
 
 _ANGLE_TOLERANCE = 1e-9  # [rad] so a sensor axis at exactly 90 deg is not counted as "behind"
+# Repulsions reach full strength this near, just outside a Pioneer 3DX's body (its front edge is
+# 0.23 m ahead of the centre, its rear sonars sit on the body's edge), or at half their reach
+# when that is nearer.
+_AVOID_FULL = 0.35  # [m] laser hit from the robot centre
+_SONAR_FULL = 0.15  # [m] sonar range
 
 
 def _require(primitive: Primitive, field: str, ok: bool, rule: str) -> None:
@@ -63,6 +75,13 @@ def _repulsion(points: np.ndarray, distances: np.ndarray, strength: np.ndarray) 
     return unit(-(directions * strength[:, None]).sum(axis=0))
 
 
+def _ramp(value: float, start: float, end: float) -> float:
+    """0 at ``start``, 1 at ``end``, linear in between and clipped to [0, 1] outside."""
+    if end == start:
+        return float(value >= end)
+    return min(max((value - start) / (end - start), 0.0), 1.0)
+
+
 @dataclass(frozen=True)
 class Avoid(Primitive):
     """Laser obstacle avoidance: turn away from whatever the laser sees within ``distance``.
@@ -70,7 +89,9 @@ class Avoid(Primitive):
     With p_i the laser hit points (beams reading below max range) in the robot frame and
     d_i = |p_i| their distance from the robot centre, let N = {i : d_i < distance}.
     Precondition: N is not empty.
-    Vote: unit( sum_{i in N} -(p_i / d_i) * (1/d_i - 1/distance) ), nearer hits pushing harder.
+    Vote: unit( sum_{i in N} -(p_i / d_i) * (1/d_i - 1/distance) ), nearer hits pushing harder,
+    times the strength (distance - min_i d_i) / (distance - f) clipped to [0, 1]: 0 at
+    ``distance``, 1 from f = min(0.35 m, distance / 2) inwards.
     """
 
     name: ClassVar[str] = "avoid"
@@ -91,8 +112,12 @@ class Avoid(Primitive):
 
     def vote(self, obs: Observation) -> np.ndarray:
         points, distances = self._near(obs)
+        if distances.size == 0:
+            return np.zeros(2)
         strength = 1.0 / np.maximum(distances, 1e-3) - 1.0 / self.distance
-        return _repulsion(points, distances, strength)
+        full = min(_AVOID_FULL, self.distance / 2)
+        push = _ramp(self.distance - float(distances.min()), 0.0, self.distance - full)
+        return push * _repulsion(points, distances, strength)
 
 
 @dataclass(frozen=True)
@@ -100,7 +125,7 @@ class Attract(Primitive):
     """Attraction to a goal object: head for the nearest visible blob of ``color``.
 
     Precondition: the camera sees a blob of ``color``.
-    Vote: (cos b, sin b), b the bearing of the nearest such blob.
+    Vote: (cos b, sin b), b the bearing of the nearest such blob (full strength, length 1).
     """
 
     name: ClassVar[str] = "attract"
@@ -122,27 +147,40 @@ class Attract(Primitive):
 
 @dataclass(frozen=True)
 class Wander(Primitive):
-    """Attraction to unoccupied space: head where the laser sees farthest beyond ``open_range``.
+    """Attraction to unoccupied space: head where the laser sees open space.
 
     Over the beams i of the sector S (all beams; ``wander-left``: angle a_i > 0;
-    ``wander-right``: a_i < 0), with r_i the range clipped to the laser's max range:
+    ``wander-right``: a_i < 0), with r_i the range, a beam's openness is
+    o_i = ramp((r_i - open_range) / depth) in [0, 1]: 0 up to ``open_range``, 1 from
+    ``open_range + depth`` on, so every branch deeper than that counts the same, however long.
     Precondition: some i in S has r_i > open_range.
-    Vote: unit( sum_{i in S} (cos a_i, sin a_i) * max(0, r_i - open_range) ).
+    Vote: F = sum_{i in S} (cos a_i, sin a_i) o_i divided by |sum_{i in S} (cos a_i, sin a_i)|,
+    the pull of the sector were every beam open, so |F| <= 1 is the share of the sector that is
+    open, weighted toward where it is.
     """
 
     name: ClassVar[str] = "wander"
     side: ClassVar[Side] = "both"  # which beams the primitive looks at
 
     open_range: float = 2.0  # [m] laser range beyond which a beam counts as open space
+    depth: float = 2.0  # [m] beyond open_range over which a beam's openness grows to 1
 
     def __post_init__(self) -> None:
         _require(self, "open_range", self.open_range >= 0, ">= 0 m")
+        _require(self, "depth", self.depth >= 0, ">= 0 m")
+
+    def _sector(self, obs: Observation) -> np.ndarray:
+        """Mask of the beams the primitive looks at."""
+        return _on_side(obs.laser_angles, self.side)
 
     def _openness(self, obs: Observation) -> np.ndarray:
-        """Per beam max(0, r_i - open_range), zero outside the sector."""
+        """Per beam ramp((r_i - open_range) / depth), zero outside the sector."""
         ranges = np.clip(obs.laser, 0.0, obs.laser_max_range)
-        excess = np.maximum(ranges - self.open_range, 0.0)
-        return np.where(_on_side(obs.laser_angles, self.side), excess, 0.0)
+        if self.depth > 0:
+            open_ = np.clip((ranges - self.open_range) / self.depth, 0.0, 1.0)
+        else:
+            open_ = (ranges > self.open_range).astype(float)
+        return np.where(self._sector(obs), open_, 0.0)
 
     def precondition(self, obs: Observation) -> bool:
         return bool(np.any(self._openness(obs) > 0.0))
@@ -150,9 +188,12 @@ class Wander(Primitive):
     def vote(self, obs: Observation) -> np.ndarray:
         openness = self._openness(obs)
         angles = obs.laser_angles
-        return unit(
-            np.array([(np.cos(angles) * openness).sum(), (np.sin(angles) * openness).sum()])
-        )
+        rays = np.column_stack((np.cos(angles), np.sin(angles)))
+        full = float(np.hypot(*rays[self._sector(obs)].sum(axis=0)))
+        if full < 1e-12:
+            return np.zeros(2)
+        pull = openness @ rays / full
+        return pull / max(1.0, float(np.hypot(pull[0], pull[1])))
 
 
 @dataclass(frozen=True)
@@ -173,15 +214,18 @@ class WanderRight(Wander):
 
 @dataclass(frozen=True)
 class WallAttract(Primitive):
-    """Attraction to walls: head for the nearest laser hit in the side sector(s).
+    """Attraction to walls: a spring toward the nearest laser hit in the side sector(s).
 
     The sector S holds the beams with inner_angle <= |a_i| <= outer_angle, on both sides
     (``wall-attract``), only a_i > 0 (``wall-attract-left``) or only a_i < 0
     (``wall-attract-right``). With p_i the hit points and d_i = |p_i| from the robot centre,
     let N = {i in S : beam i hits and d_i < distance}.
     Precondition: N is not empty.
-    Vote: p_k / d_k with k = argmin_{i in N} d_i (the plain one has no side preference, so it
-    takes the nearest wall on either side).
+    Vote: (p_k / d_k) * ramp((d_k - rest) / stretch) with k = argmin_{i in N} d_i (the plain one
+    has no side preference, so it takes the nearest wall on either side): no pull at ``rest``
+    or nearer, growing like a spring to full strength at ``rest + stretch`` and beyond. Against
+    a far (saturated) wall on the other side, a weight ratio w_other / w_side = ramp(...) of
+    this side fixes the distance the robot settles at, whatever the corridor's width.
     """
 
     name: ClassVar[str] = "wall-attract"
@@ -190,9 +234,13 @@ class WallAttract(Primitive):
     distance: float = 2.5  # [m] from the robot centre; walls farther away do not attract
     inner_angle: float = math.pi / 6  # [rad] the side sector starts this far from ahead (30 deg)
     outer_angle: float = math.pi / 2  # [rad] and ends this far (90 deg), mirrored for the right
+    rest: float = 0.4  # [m] from the robot centre: the spring's rest length, no pull this near
+    stretch: float = 0.6  # [m] beyond rest over which the pull grows to full strength
 
     def __post_init__(self) -> None:
         _require(self, "distance", self.distance > 0, "> 0 m")
+        _require(self, "rest", 0 <= self.rest < self.distance, "in [0, distance) m")
+        _require(self, "stretch", self.stretch >= 0, ">= 0 m")
         _require(
             self, "inner_angle", 0 <= self.inner_angle < self.outer_angle, "in [0, outer_angle)"
         )
@@ -217,7 +265,9 @@ class WallAttract(Primitive):
         points, distances = self._near(obs)
         if distances.size == 0:
             return np.zeros(2)
-        return unit(points[int(np.argmin(distances))])
+        k = int(np.argmin(distances))
+        pull = _ramp(float(distances[k]), self.rest, self.rest + self.stretch)
+        return pull * unit(points[k])
 
 
 @dataclass(frozen=True)
@@ -245,7 +295,9 @@ class SonarAvoid(Primitive):
     frame and e_j = |q_j| its distance from the robot centre, let N = {j in R : r_j < distance}.
     Precondition: N is not empty.
     Vote: unit( sum_{j in N} -(q_j / e_j) * (1/r_j - 1/distance) ), pointing forwards, away from
-    what is behind. The strength uses the sonar range r_j, so every echo in N pushes (> 0).
+    what is behind, times (distance - min_j r_j) / (distance - f) clipped to [0, 1]: 0 at
+    ``distance``, 1 from f = min(0.15 m, distance / 2) inwards. The strength uses the sonar
+    range r_j, so every echo in N pushes.
     """
 
     name: ClassVar[str] = "sonar-avoid"
@@ -256,6 +308,7 @@ class SonarAvoid(Primitive):
     def __post_init__(self) -> None:
         _require(self, "distance", self.distance > 0, "> 0 m")
         _require(self, "min_angle", 0 <= self.min_angle < math.pi, "in [0, pi) rad")
+
 
     def _near(self, obs: Observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Echo points behind the robot inside ``distance``, their centre distances and ranges."""
@@ -269,5 +322,9 @@ class SonarAvoid(Primitive):
 
     def vote(self, obs: Observation) -> np.ndarray:
         points, distances, ranges = self._near(obs)
+        if ranges.size == 0:
+            return np.zeros(2)
         strength = 1.0 / np.maximum(ranges, 1e-3) - 1.0 / self.distance
-        return _repulsion(points, distances, strength)
+        full = min(_SONAR_FULL, self.distance / 2)
+        push = _ramp(self.distance - float(ranges.min()), 0.0, self.distance - full)
+        return push * _repulsion(points, distances, strength)
