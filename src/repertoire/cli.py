@@ -111,7 +111,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="record, drive and report the whole pipeline")
     demo.add_argument("--out", type=Path, help="output folder (default runs/<timestamp>/)")
     demo.add_argument("--seed", type=int, default=0)
-    demo.add_argument("--steps", type=int, default=2500, help="maximum steps per run")
+    demo.add_argument("--steps", type=int, default=2500,
+                      help="maximum steps per demonstration")
+    demo.add_argument("--runs", type=int, default=3, help="jittered runs per test drive")
     demo.add_argument("--map", type=Path,
                       help="a real ROS map YAML to drive in too (default: willow_garage from "
                            "../shared/data/maps when present)")
@@ -308,7 +310,14 @@ def cmd_demo(args: argparse.Namespace) -> int:
     """Run the end-to-end demonstration and write its report."""
     from repertoire.demo import run_demo
 
-    summary = run_demo(out=args.out, seed=args.seed, steps=args.steps, real_map=args.map)
+    if args.steps < 1 or args.runs < 1:
+        raise ParameterError(f"--steps and --runs must be at least 1, got {args.steps} and "
+                             f"{args.runs}")
+    if args.map is not None and not args.map.is_file():
+        raise ParameterError(f"--map {args.map} does not exist; pass a ROS map YAML file")
+    with _progress(1, "demo") as advance:
+        summary = run_demo(out=args.out, seed=args.seed, steps=args.steps, real_map=args.map,
+                           runs=args.runs, progress=lambda done, total: advance(done / total))
     print(json.dumps(summary))
     return 0
 

@@ -1,16 +1,16 @@
-"""The end-to-end demo: a teacher demonstrates, a fusion policy drives elsewhere, a report.
+"""The end-to-end demo: demonstrate two styles, learn them, drive them in unseen worlds.
 
     $ repertoire demo --out runs/first
 
-1. A scripted ``keep-right`` teacher drives through ``two-corridors`` to the green target while
-   every primitive's precondition and vote is recorded (the demonstration).
-2. A hand-written fusion policy drives the robot in ``corridor-floor``, a world it has never
-   seen, to its target; and, when a real ROS map is given or found at ../shared/data/maps, it
-   drives there too.
-3. Plots of every run and ``summary.json`` land in the output folder.
-
-Learning the fusion weights from the demonstration replaces step 2's hand-written policy once the
-particle-filter learner exists.
+1. Scripted ``keep-left`` and ``keep-right`` teachers drive through ``two-corridors`` to the
+   green target while every primitive's precondition and vote is recorded.
+2. The particle filter learns one fusion policy per demonstration over the primitives of the
+   paper's scenario 2 (avoid, attract, wander, wall-attract-left/right, sonar-avoid).
+3. Each learned policy drives in worlds it never saw: the T-junction of ``corridor-floor``, the
+   ``t-junction`` world and, when a real ROS map is given or found at ../shared/data/maps, the
+   Willow Garage office from random free starts.
+4. ``report.html`` holds the table of results and the paper-style figures; ``summary.json``
+   the same figures as data.
 """
 
 from __future__ import annotations
@@ -18,21 +18,35 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import logging
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from repertoire.behaviors.fusion import FusionPolicy, hand_tuned_policy
-from repertoire.demonstration.record import Recorder, Run, navigation_repertoire
-from repertoire.demonstration.teachers import make_teacher
 from repertoire.errors import MapError
 from repertoire.evaluation.plots import plot_run
+from repertoire.evaluation.report import HtmlReport
+from repertoire.evaluation.scenarios import (
+    FLOOR_T_APPROACH,
+    FLOOR_T_NORTH,
+    SCENARIOS,
+    T_JUNCTION,
+    DemoSpec,
+    TestSpec,
+    plot_test,
+    record_demonstration,
+    run_test,
+    slug,
+)
 from repertoire.files import provenance, write_text
-from repertoire.world.mobile import DiffDriveRobot
-from repertoire.world.worlds import World, load_world
+from repertoire.learning.fusion_pf import FusionEstimator
+from repertoire.world.worlds import load_world
 
 log = logging.getLogger(__name__)
 
 REAL_MAP = Path("maps") / "willow_garage" / "willow-full-0.05.yaml"
+PRIMITIVES = SCENARIOS["scenario2"].primitives
+DEMOS = (DemoSpec("keep-left", "keep-left", "two-corridors", (2.0, 5.0, 0.0), (18.0, 5.0)),
+         DemoSpec("keep-right", "keep-right", "two-corridors", (2.0, 5.0, 0.0), (18.0, 5.0)))
 
 
 def find_shared_map() -> Path | None:
@@ -44,57 +58,83 @@ def find_shared_map() -> Path | None:
     return None
 
 
-def _drive(world: World, source: Any, *, label: str, seed: int, steps: int,
-           repertoire: list | None = None) -> Run:
-    robot = DiffDriveRobot(world, sensor_noise=0.01)
-    recorder = Recorder(robot, repertoire or navigation_repertoire())
-    return recorder.record(source, steps=steps, seed=seed,
-                           start=world.start,
-                           meta={"teacher": label})
+def demo_tests(real_map: Path | None, runs: int) -> list[TestSpec]:
+    """The drives every learned policy is put through."""
+    tests = [
+        TestSpec("floor T-junction (straight or right)", "corridor-floor", FLOOR_T_APPROACH,
+                 300, runs=runs, junction=FLOOR_T_NORTH),
+        TestSpec("t-junction (left or right)", "t-junction", (8.0, 1.5, 1.5708), 450, runs=runs,
+                 junction=T_JUNCTION),
+    ]
+    if real_map is not None:
+        tests.append(TestSpec("Willow Garage tour", str(real_map), None, 800, runs=runs))
+    return tests
 
 
 def run_demo(out: Path | None = None, seed: int = 0, steps: int = 2500,
-             real_map: Path | None = None) -> dict[str, Any]:
+             real_map: Path | None = None, runs: int = 3,
+             progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
     """Run the demo pipeline into ``out`` and return its summary."""
     out = Path(out) if out else Path("runs") / _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     out.mkdir(parents=True, exist_ok=True)
-    summary: dict[str, Any] = {"output": str(out), "seed": seed, "runs": {}, **provenance()}
-
-    # 1. demonstration
-    teaching = load_world("two-corridors")
-    demo_run = _drive(teaching, make_teacher("keep-right"), label="keep-right", seed=seed,
-                      steps=steps)
-    demo_run.demonstration.write(out / "demonstration.parquet")
-    plot_run(demo_run.demonstration, teaching.grid, out / "demonstration.png",
-             targets=[(t.x, t.y) for t in teaching.targets],
-             title="demonstration: keep-right teacher in two-corridors")
-    summary["runs"]["demonstration"] = {"world": teaching.name, "teacher": "keep-right",
-                                        **demo_run.summary()}
-
-    # 2. a fusion policy in worlds it has never seen
-    policy = hand_tuned_policy()
-    policy.save(out / "policy.json")
-    policy = FusionPolicy.load(out / "policy.json")
-    # The goal sits in the cross corridor behind the north T-junction, where a policy that
-    # keeps right turns; the floor's own target needs a tour of the whole loop.
-    floor = load_world("corridor-floor").with_goal(20.0, 13.0)
-    worlds: list[tuple[str, World]] = [("corridor-floor", floor)]
     real = real_map if real_map is not None else find_shared_map()
     if real is not None:
         try:
-            worlds.append(("real-map", load_world(str(real))))
-            summary["real_map"] = str(real)
+            load_world(str(real))
         except MapError as err:
             log.warning("skipping the real map: %s", err)
-    for key, world in worlds:  # a real map has no default start: one is drawn from the seed
-        run = _drive(world, policy, label="hand-tuned fusion", seed=seed, steps=steps,
-                     repertoire=list(policy.primitives))
-        run.demonstration.write(out / f"policy-{key}.parquet")
-        plot_run(run.demonstration, world.grid, out / f"policy-{key}.png",
-                 targets=[(t.x, t.y) for t in world.targets],
-                 title=f"hand-tuned fusion policy in {world.name}")
-        summary["runs"][f"policy-{key}"] = {"world": world.name, "source": world.source,
-                                            **run.summary()}
+            real = None
+    tests = demo_tests(real, runs)
+    total = len(DEMOS) * (1 + runs * len(tests))
+    done = 0
+    summary: dict[str, Any] = {"output": str(out), "seed": seed, "real_map": str(real) if real
+                               else None, "demonstrations": {}, "tests": [], **provenance()}
+    report = HtmlReport("repertoire demo: learning keep-left and keep-right by demonstration")
+    report.paragraph(
+        "Two scripted teachers drive through two-corridors; a particle filter learns one fusion "
+        f"policy per demonstration over {', '.join(PRIMITIVES)}; the learned policies then "
+        "drive in worlds they never saw." + (f" Real map: {real}." if real else
+                                             " No real map was given or found."))
+
+    def tick() -> None:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(done, total)
+
+    policies = {}
+    report.heading("Demonstrations")
+    for k, spec in enumerate(DEMOS):
+        spec = DemoSpec(spec.label, spec.teacher, spec.world, spec.start, spec.goal, steps)
+        demo = record_demonstration(spec, PRIMITIVES, seed=seed + k)
+        demo.write(out / f"demo-{spec.label}.parquet")
+        estimator = FusionEstimator(primitives=list(PRIMITIVES), random_state=seed).fit([demo])
+        policies[spec.label] = estimator.policy_
+        estimator.policy_.save(out / f"policy-{spec.label}.json")
+        figure = plot_run(demo, load_world(spec.world).grid, out / f"demo-{spec.label}.png",
+                          targets=[spec.goal] if spec.goal else [],
+                          title=f"demonstration: {spec.label} teacher in {spec.world}")
+        report.figure(figure, f"{spec.label} demonstration ({len(demo)} steps)")
+        summary["demonstrations"][spec.label] = {
+            "rows": len(demo), "contexts": len(estimator.contexts_),
+            "agreement": round(estimator.score(demo), 4)}
+        tick()
+    report.table([{"demonstration": k, **v} for k, v in summary["demonstrations"].items()],
+                 caption="agreement: mean cosine of the learned fused direction and the "
+                         "teacher's command on the demonstration")
+
+    report.heading("The learned policies in unseen worlds")
+    figures = []
+    for label, policy in policies.items():
+        for test in tests:
+            result = run_test(policy, label, test, seed, on_run=tick)
+            summary["tests"].append(result.row())
+            name = f"run-{slug(label)}-{slug(test.name)}.png"
+            figures.append((plot_test(result, test, out / name),
+                            f"{label}: {test.name}"))
+    report.table(summary["tests"], caption="counts over jittered runs")
+    for figure, caption in figures:
+        report.figure(figure, caption)
+    summary["report"] = str(report.write(out / "report.html"))
     write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary
-

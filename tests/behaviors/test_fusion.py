@@ -122,11 +122,59 @@ def test_controller_slows_near_a_wall_ahead(scenes):
     controller = Controller()
     ahead = np.array([1.0, 0.0])
     far = controller.command(ahead, scenes.observe(scenes.wall_ahead(5.0)))
-    near = controller.command(ahead, scenes.observe(scenes.wall_ahead(0.17 + 0.3)))
-    touching = controller.command(ahead, scenes.observe(scenes.wall_ahead(0.17 + 0.01)))
+    near = controller.command(ahead, scenes.observe(scenes.wall_ahead(0.17 + 0.5)))
     assert far.v == pytest.approx(0.4)
-    assert near.v == pytest.approx(0.4 * 0.3 / 0.6)
-    assert touching.v == pytest.approx(0.4 * 0.2)
+    assert near.v == pytest.approx(0.4 * 0.5 / 0.6)
+    assert controller.slowdown(scenes.observe(scenes.wall_ahead(0.17 + 0.01))) == 0.2
+
+
+def test_reflex_never_drives_the_footprint_into_a_seen_wall(scenes):
+    controller = Controller()  # footprint 0.455 m long: its front edge is 0.23 m ahead
+    ahead = np.array([1.0, 0.0])
+    for gap in (0.4, 0.3, 0.1, 0.03):  # from the front edge to the wall
+        obs = scenes.observe(scenes.wall_ahead(0.2275 + gap))
+        command = controller.command(ahead, obs)
+        assert command.v * controller.horizon <= max(gap - controller.margin, 0.0) + 1e-9
+
+
+def test_reflex_backs_away_from_a_wall_it_cannot_turn_in_front_of(scenes):
+    controller = Controller()
+    # 2 cm from the body's front edge: every forward arc and a turn in place (the front
+    # corners swing out to 0.3 m) would touch it, and the way back is clear
+    obs = scenes.observe(scenes.wall_ahead(0.25))
+    command = controller.command(np.array([1.0, 0.05]), obs)
+    assert command.v < 0.0
+
+
+def test_reflex_turns_in_place_to_the_free_heading_nearest_the_fused_one(scenes):
+    controller = Controller()
+    # a box right ahead of the body, open space elsewhere: the wanted arc to the left clips
+    # the box, and so does the path along the fused direction; the robot turns further left
+    obs = scenes.observe(scenes.box(0.45, 0.1, 0.1, 0.12))
+    wanted = vector_to_command(np.array([1.0, 0.6]), speed=0.4, omega_max=5.24)
+    command = controller.reflex(wanted, obs)
+    assert command.v == 0.0
+    assert command.omega > wanted.omega > 0.0
+
+
+def test_reflex_lets_a_clear_command_through_and_can_be_switched_off(scenes):
+    obs = scenes.observe(scenes.corridor(1.0, 1.0))
+    vector = np.array([1.0, -0.3])
+    plain = vector_to_command(vector, speed=0.4, omega_max=5.24)
+    assert Controller().command(vector, obs) == pytest.approx(plain)
+    blocked = scenes.observe(scenes.wall_ahead(0.25))
+    assert Controller().command(np.array([1.0, 0.0]), blocked).v <= 0.0
+    assert Controller(horizon=0.0).command(np.array([1.0, 0.0]), blocked).v > 0.0
+
+
+def test_reflex_does_not_steer_a_robot_already_close_to_a_wall_closer(scenes):
+    controller = Controller()
+    # the right wall 2 cm from the body's side: turning toward it is vetoed, along it is not
+    obs = scenes.observe(scenes.corridor(left=1.5, right=0.19 + 0.02))
+    toward = controller.command(np.array([1.0, -0.4]), obs)
+    along = controller.command(np.array([1.0, 0.0]), obs)
+    assert toward.v == 0.0 or toward.omega >= 0.0
+    assert along == pytest.approx(Controller(horizon=0.0).command(np.array([1.0, 0.0]), obs))
 
 
 def test_controller_ignores_walls_beside_and_behind(scenes):

@@ -34,11 +34,24 @@ def test_all_nine_primitives_are_registered_in_paper_order():
 
 
 # -- avoid ---------------------------------------------------------------------------------------
+def length(vote: np.ndarray) -> float:
+    """Length of a vote: the strength of the primitive's field at the robot."""
+    return float(np.hypot(vote[0], vote[1]))
+
+
 def test_avoid_pushes_back_from_a_wall_ahead(scenes):
     avoid = make("avoid")
     obs = scenes.observe(scenes.wall_ahead(0.6))
     assert avoid.precondition(obs)
-    np.testing.assert_allclose(avoid.vote(obs), [-1.0, 0.0], atol=1e-9)
+    # full strength from 0.35 m in, none at 1 m: the nearest hit at 0.6 m pushes with 0.4 / 0.65
+    np.testing.assert_allclose(avoid.vote(obs), [-0.4 / 0.65, 0.0], atol=1e-9)
+
+
+def test_avoid_pushes_harder_as_the_obstacle_comes_closer(scenes):
+    avoid = make("avoid")
+    lengths = [length(avoid.vote(scenes.observe(scenes.wall_ahead(x)))) for x in (0.9, 0.6, 0.4)]
+    assert 0 < lengths[0] < lengths[1] < lengths[2] <= 1.0
+    assert length(avoid.vote(scenes.observe(scenes.wall_ahead(0.3)))) == pytest.approx(1.0)
 
 
 def test_avoid_pushes_right_from_a_wall_on_the_left(scenes):
@@ -109,6 +122,30 @@ def test_wander_sides_ignore_the_other_side(scenes):
     assert make("wander").precondition(obs)
 
 
+def test_wander_pulls_harder_the_more_open_its_sector_is(scenes):
+    wander = make("wander")
+    narrow = length(wander.vote(scenes.observe(scenes.corridor(0.8, 0.8))))
+    wide = length(wander.vote(scenes.observe(scenes.corridor(2.5, 2.5))))
+    open_space = length(wander.vote(scenes.observe()))
+    assert 0 < narrow < wide < open_space == pytest.approx(1.0)
+
+
+def test_wander_counts_every_branch_deeper_than_open_range_plus_depth_alike(scenes):
+    # a T whose right branch is endless and left branch ends 5 m away: both are fully open
+    left_end = [((-1.0, 5.0), (1.0, 5.0))]
+    obs = scenes.observe(scenes.t_junction(ahead=1.0) + left_end)
+    vote = make("wander").vote(obs)
+    assert abs(heading(vote)) < 5
+
+
+def test_wander_ignores_a_room_glimpsed_through_a_door(scenes):
+    # a corridor whose right wall has a 1 m door, 0.8 m away, onto an open room
+    wall = [((-50.0, -0.8), (0.5, -0.8)), ((1.5, -0.8), (50.0, -0.8))]
+    obs = scenes.observe([((-50.0, 1.2), (50.0, 1.2))] + wall)
+    assert abs(heading(make("wander").vote(obs))) < 10
+    assert heading(make("wander", half_width=0.0).vote(obs)) < -10  # plain rays see the room
+
+
 def test_wander_is_inactive_when_boxed_in(scenes):
     obs = scenes.observe(scenes.box(0.0, 0.0, 1.5, 1.5))
     for name in ("wander", "wander-left", "wander-right"):
@@ -137,6 +174,31 @@ def test_wall_attract_sides_are_inactive_without_their_wall(scenes):
     assert not make("wall-attract-right").precondition(only_left)
     assert not make("wall-attract").precondition(scenes.observe(scenes.corridor(3.0, 3.0)))
     np.testing.assert_array_equal(make("wall-attract-right").vote(only_left), [0.0, 0.0])
+
+
+def test_wall_attract_is_a_spring_with_a_rest_length(scenes):
+    right = make("wall-attract-right")  # rest 0.4 m, full strength 0.6 m beyond
+    at_rest = right.vote(scenes.observe(scenes.corridor(left=5.0, right=0.35)))
+    stretched = right.vote(scenes.observe(scenes.corridor(left=5.0, right=0.7)))
+    far = right.vote(scenes.observe(scenes.corridor(left=5.0, right=1.5)))
+    assert length(at_rest) == 0.0
+    # the nearest wall point is abeam of the laser, 0.17 m ahead of the centre
+    assert length(stretched) == pytest.approx((math.hypot(0.7, 0.17) - 0.4) / 0.6)
+    assert length(far) == pytest.approx(1.0)
+
+
+def test_a_wall_attract_weight_ratio_is_a_distance_from_the_wall(scenes):
+    # with weights 3 (right) : 1 (left) the lateral pulls cancel where the right spring is at
+    # a third of full strength, about 0.6 m from the right wall, in a 2 m and a 2.4 m corridor
+    left, right = make("wall-attract-left"), make("wall-attract-right")
+    for width in (2.0, 2.4):
+        lateral = [
+            (1.0 * left.vote(obs) + 3.0 * right.vote(obs))[1]
+            for obs in (
+                scenes.observe(scenes.corridor(left=width - d, right=d)) for d in (0.5, 0.7)
+            )
+        ]
+        assert lateral[0] > 0 > lateral[1]
 
 
 # -- sonar-avoid ---------------------------------------------------------------------------------
@@ -188,7 +250,7 @@ def situations(scenes):
 
 
 @pytest.mark.parametrize("name", NINE)
-def test_votes_are_unit_vectors_when_active_and_zero_when_not(name, scenes):
+def test_votes_have_lengths_in_0_1_when_active_and_are_zero_when_not(name, scenes):
     primitive = make(name)
     seen_active = False
     for obs in situations(scenes):
@@ -196,7 +258,9 @@ def test_votes_are_unit_vectors_when_active_and_zero_when_not(name, scenes):
         assert vote.shape == (2,)
         if active:
             seen_active = True
-            assert np.hypot(*vote) == pytest.approx(1.0)
+            assert 0.0 <= length(vote) <= 1.0 + 1e-12
+            if name == "attract":
+                assert length(vote) == pytest.approx(1.0)
         else:
             np.testing.assert_array_equal(vote, [0.0, 0.0])
     assert seen_active, f"{name} never fired in the test situations"
@@ -220,7 +284,7 @@ def test_primitives_work_with_any_laser_rig(scenes):
     assert abs(heading(make("wander").vote(obs))) < 1.0
     assert heading(make("wall-attract-right").vote(obs)) < -75
     near_wall = scenes.observe(scenes.wall_ahead(0.6), laser_angles=coarse)
-    np.testing.assert_allclose(make("avoid").vote(near_wall), [-1.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(make("avoid").vote(near_wall), [-0.4 / 0.65, 0.0], atol=1e-9)
 
 
 @pytest.mark.parametrize(
@@ -228,7 +292,9 @@ def test_primitives_work_with_any_laser_rig(scenes):
     [
         ("avoid", {"distance": 0.0}),
         ("wander", {"open_range": -1.0}),
+        ("wander-left", {"half_width": -0.1}),
         ("wall-attract", {"inner_angle": 2.0}),
+        ("wall-attract-right", {"rest": 3.0}),
         ("sonar-avoid", {"distance": -0.5}),
         ("attract", {"color": ""}),
     ],

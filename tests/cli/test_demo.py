@@ -1,20 +1,24 @@
-"""`repertoire demo`: the whole pipeline on built-in worlds, writing plots and a summary."""
+"""`repertoire demo`: demonstrate two styles, learn them, drive them in unseen worlds, report."""
 
 import json
 
 
-def test_demo_writes_plots_and_a_summary(cli, tmp_path):
+def test_demo_learns_both_styles_and_writes_the_report(cli, tmp_path):
     out = tmp_path / "run"
-    result = cli("demo", "--out", out, "--steps", "400", "--map", "none-given-skip")
-    assert result.code == 2  # a --map that does not exist is refused, not silently skipped
-    result = cli("demo", "--out", out, "--steps", "400")
+    refused = cli("demo", "--out", out, "--map", tmp_path / "no-such-map.yaml")
+    assert refused.code == 2 and "no-such-map.yaml" in refused.err
+    result = cli("demo", "--out", out, "--runs", "1")
     assert result.code == 0, result.err
     summary = json.loads((out / "summary.json").read_text())
     assert summary == json.loads(result.out.strip().splitlines()[-1])
-    runs = summary["runs"]
-    assert runs["demonstration"]["teacher"] == "keep-right"
-    assert runs["demonstration"]["collisions"] == 0
-    assert runs["policy-corridor-floor"]["collisions"] == 0
-    for name in ("demonstration.png", "demonstration.parquet", "policy.json",
-                 "policy-corridor-floor.png"):
+    assert set(summary["demonstrations"]) == {"keep-left", "keep-right"}
+    for figures in summary["demonstrations"].values():
+        assert figures["agreement"] > 0.95
+    tests = {(row["policy"], row["test"]): row for row in summary["tests"]}
+    assert all(row["collisions"] == 0 for row in tests.values())
+    assert tests[("keep-right", "t-junction (left or right)")]["turn_right"] == 1
+    assert tests[("keep-left", "t-junction (left or right)")]["turn_left"] == 1
+    html = (out / "report.html").read_text()
+    assert "keep-left" in html and "<img" in html
+    for name in ("demo-keep-left.png", "policy-keep-right.json", "demo-keep-right.parquet"):
         assert (out / name).stat().st_size > 0

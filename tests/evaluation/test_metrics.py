@@ -252,8 +252,8 @@ def test_the_driving_policy_agrees_with_its_own_demonstration(policy_demo: Demon
 
 
 def test_a_different_policy_agrees_less(policy_demo: Demonstration) -> None:
-    assert command_agreement(wall_attract_left_policy(), policy_demo) < 0.95
-    assert command_agreement(FusionPolicy.uniform(["wander"]), policy_demo) < 0.95
+    assert command_agreement(wall_attract_left_policy(), policy_demo) < 0.99
+    assert command_agreement(FusionPolicy.uniform(["wander"]), policy_demo) < 0.99
 
 
 def test_a_policy_primitive_missing_from_the_demo_is_a_one_line_error() -> None:

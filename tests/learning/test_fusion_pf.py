@@ -301,9 +301,9 @@ def test_demonstrations_recorded_with_different_parameters_are_refused(synthetic
 
 
 # -- the real thing: a robot driven by a known policy ---------------------------------------------
-KNOWN_WEIGHTS = {"avoid": 1.0, "wander": 0.6, "wall-attract-right": 0.4, "attract": 2.0,
+KNOWN_WEIGHTS = {"avoid": 2.0, "wander": 2.0, "wall-attract-right": 0.6, "attract": 2.0,
                  "sonar-avoid": 0.5}
-GOAL_IN_VIEW = KNOWN_WEIGHTS | {"attract": 3.0, "wall-attract-right": 0.2}
+GOAL_IN_VIEW = KNOWN_WEIGHTS | {"attract": 4.0, "wall-attract-right": 0.2}
 
 
 def known_policy() -> FusionPolicy:
@@ -317,11 +317,15 @@ def known_policy() -> FusionPolicy:
 
 
 def record(policy_path, world: str, seed: int, steps: int = 1500) -> Demonstration:
-    """A noise-free demonstration driven by the policy file."""
+    """A noise-free demonstration driven by the policy file, from the world's start moved by a
+    seeded jitter, so that the run sees the goal (contexts with attract) in training too."""
     policy = FusionPolicy.load(policy_path)
-    robot = DiffDriveRobot(load_world(world), sensor_noise=0.0)
+    built = load_world(world)
+    rng = np.random.default_rng(seed)
+    start = built.start + rng.uniform(-1.0, 1.0, 3) * (0.3, 0.3, 0.2)
+    robot = DiffDriveRobot(built, sensor_noise=0.0)
     run = Recorder(robot, policy.primitives).record(make_teacher(f"fusion:{policy_path}"),
-                                                    steps=steps, seed=seed)
+                                                    steps=steps, seed=seed, start=start)
     return run.demonstration
 
 
@@ -329,8 +333,9 @@ def record(policy_path, world: str, seed: int, steps: int = 1500) -> Demonstrati
 def recorded(tmp_path_factory):
     """The known policy's file, training demonstrations in two worlds, and fresh ones."""
     path = known_policy().save(tmp_path_factory.mktemp("known") / "known.json")
-    train = [record(path, "corridor-floor", seed=1), record(path, "two-corridors", seed=1)]
-    fresh = [record(path, "corridor-floor", seed=2), record(path, "two-corridors", seed=2)]
+    # two-corridors seeds 2 and 3 reach the goal (seed 1 circles the west hall): attract contexts
+    train = [record(path, "corridor-floor", seed=1), record(path, "two-corridors", seed=2)]
+    fresh = [record(path, "corridor-floor", seed=2), record(path, "two-corridors", seed=3)]
     return FusionPolicy.load(path), train, fresh
 
 
@@ -362,7 +367,7 @@ def test_the_learned_policy_keeps_the_recorded_primitives_and_drives(recorded, l
     known, _, _ = recorded
     policy = learned.policy_
     assert policy.names == known.names  # the repertoire the demonstrations recorded
-    assert policy.primitives[0].params()["distance"] == 0.75  # avoid as the metadata says
+    assert policy.primitives[0].params() == known.primitives[0].params()  # as the metadata says
     back = FusionPolicy.load(policy.save(tmp_path / "learned.json"))
     assert back.contexts == policy.contexts and back.default == policy.default
     assert back.metadata["demonstrations"][0]["world"] == "corridor-floor"

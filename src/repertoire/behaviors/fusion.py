@@ -21,7 +21,10 @@ The policy file (``repertoire.fusion-policy/1``)::
      "controller": {"speed": 0.4}, "metadata": {"learned_by": "..."}, "provenance": {...}}
 
 Votes and velocities meet in exactly one place, ``vector_to_command`` and its inverse
-``command_vector``; everything else works with unit direction vectors in the robot frame.
+``command_vector``; everything else works with vectors in the robot frame: votes whose length in
+[0, 1] is the strength of a primitive's field (navigation.py), the fused sum, and the
+demonstrated command as a unit direction. Between fusion and motors sits one reflex layer
+(``Controller.reflex``) that vetoes motion into what the sensors see.
 """
 
 from __future__ import annotations
@@ -59,8 +62,9 @@ def vector_to_command(
     """Turn a fused direction into (v, omega): steer onto it, drive only when roughly facing it.
 
     phi = atan2(y, x); omega = clip(heading_gain * phi, -omega_max, omega_max);
-    v = speed * max(0, cos phi). Only the direction counts (the paper normalises votes); a
-    (near) zero vector gives Command(0, 0). Inverse of ``command_vector`` in direction for
+    v = speed * max(0, cos phi). Only the direction counts (the paper normalises the fused
+    vector, eq. 8; the votes' lengths have already shaped that direction); a (near) zero vector
+    gives Command(0, 0). Inverse of ``command_vector`` in direction for
     |phi| <= omega_max / heading_gain.
     """
     x, y = float(vector[0]), float(vector[1])
@@ -144,8 +148,10 @@ class Controller:
         """``wanted`` if its arc is clear, else the nearest safe command (see the class doc).
 
         In order: ``wanted``; the same turn rate at 1/2, 1/4 and 1/10 of the speed; turning in
-        place at the wanted rate; turning in place toward the free heading nearest the wanted
-        one (free straight path >= footprint length); backing up slowly; standing still.
+        place toward the free heading (straight path free for 1.5 footprint lengths) nearest
+        the fused direction, which is the fused direction itself when that way is open, or
+        creeping on at 1/10 of the speed when that heading is straight ahead; the opposite
+        turn; backing up slowly; standing still.
         """
         points = _seen_points(obs)
         if not len(points):
@@ -501,13 +507,13 @@ def _primitive(entry: Any, index: int) -> Primitive:
 
 # -- a hand-written policy for the demo --------------------------------------------------------
 HAND_TUNED_WEIGHTS = {
-    "avoid": 1.0,
+    "avoid": 2.0,
     "attract": 1.5,
-    "wander": 1.0,
-    "wall-attract-right": 0.15,
+    "wander": 2.0,
+    "wall-attract-right": 0.4,
     "sonar-avoid": 0.5,
 }
-HAND_TUNED_PARAMS: dict[str, dict[str, Any]] = {"avoid": {"distance": 0.75}}
+HAND_TUNED_PARAMS: dict[str, dict[str, Any]] = {}
 
 
 def hand_tuned_policy() -> FusionPolicy:
@@ -517,8 +523,8 @@ def hand_tuned_policy() -> FusionPolicy:
     view (attract active) the goal weighs more and the wall pull fades, so the robot leaves the
     wall for the goal, as in the paper's Fig. 2.
     """
-    # avoid reaches 0.75 m, not its default 1.0 m, so in a 2 m corridor the right-wall pull
-    # settles the robot about 0.25 m right of the centre instead of chattering on the centre line
+    # votes have lengths (navigation.py): in a 2 m corridor the right-wall spring and the push
+    # of avoid, which grows as the wall comes closer, balance about 0.1 m right of the centre
     primitives = [make(name, **HAND_TUNED_PARAMS.get(name, {})) for name in HAND_TUNED_WEIGHTS]
     others = [name for name in HAND_TUNED_WEIGHTS if name != "attract"]
     goal_in_view = HAND_TUNED_WEIGHTS | {"attract": 3.0, "wall-attract-right": 0.05}

@@ -75,6 +75,23 @@ def _repulsion(points: np.ndarray, distances: np.ndarray, strength: np.ndarray) 
     return unit(-(directions * strength[:, None]).sum(axis=0))
 
 
+def _band_free_path(obs: Observation, half_width: float) -> np.ndarray:
+    """Per laser beam, the free path from the robot centre of a band ``half_width`` about it.
+
+    The nearest hit inside the band (along the beam's heading from the centre), never beyond
+    the beam's own hit; the laser's max range when nothing is in the way.
+    """
+    points, distances, hit = _laser_hits(obs)
+    reach = float(obs.laser_max_range)
+    c, s = np.cos(obs.laser_angles), np.sin(obs.laser_angles)
+    seen = points[hit]
+    along = seen[:, :1] * c + seen[:, 1:] * s
+    across = seen[:, 1:] * c - seen[:, :1] * s
+    inside = (along > 0.0) & (np.abs(across) <= half_width)
+    band = np.where(inside, along, reach).min(axis=0, initial=reach)
+    return np.minimum(band, np.where(hit, distances, reach))
+
+
 def _ramp(value: float, start: float, end: float) -> float:
     """0 at ``start``, 1 at ``end``, linear in between and clipped to [0, 1] outside."""
     if end == start:
@@ -150,8 +167,11 @@ class Wander(Primitive):
     """Attraction to unoccupied space: head where the laser sees open space.
 
     Over the beams i of the sector S (all beams; ``wander-left``: angle a_i > 0;
-    ``wander-right``: a_i < 0), with r_i the range, a beam's openness is
-    o_i = ramp((r_i - open_range) / depth) in [0, 1]: 0 up to ``open_range``, 1 from
+    ``wander-right``: a_i < 0), let r_i be the free path along beam i of a band ``half_width``
+    either side of it (from the robot centre to the nearest laser hit inside the band, the
+    laser's max range if none): how far the robot could drive that way, so a room glimpsed
+    through a door is not open space unless the beam goes through the door. A beam's openness
+    is o_i = ramp((r_i - open_range) / depth) in [0, 1]: 0 up to ``open_range``, 1 from
     ``open_range + depth`` on, so every branch deeper than that counts the same, however long.
     Precondition: some i in S has r_i > open_range.
     Vote: F = sum_{i in S} (cos a_i, sin a_i) o_i divided by |sum_{i in S} (cos a_i, sin a_i)|,
@@ -164,10 +184,12 @@ class Wander(Primitive):
 
     open_range: float = 2.0  # [m] laser range beyond which a beam counts as open space
     depth: float = 2.0  # [m] beyond open_range over which a beam's openness grows to 1
+    half_width: float = 0.3  # [m] half width of the band whose free path a beam measures
 
     def __post_init__(self) -> None:
         _require(self, "open_range", self.open_range >= 0, ">= 0 m")
         _require(self, "depth", self.depth >= 0, ">= 0 m")
+        _require(self, "half_width", self.half_width >= 0, ">= 0 m")
 
     def _sector(self, obs: Observation) -> np.ndarray:
         """Mask of the beams the primitive looks at."""
@@ -175,7 +197,7 @@ class Wander(Primitive):
 
     def _openness(self, obs: Observation) -> np.ndarray:
         """Per beam ramp((r_i - open_range) / depth), zero outside the sector."""
-        ranges = np.clip(obs.laser, 0.0, obs.laser_max_range)
+        ranges = _band_free_path(obs, self.half_width)
         if self.depth > 0:
             open_ = np.clip((ranges - self.open_range) / self.depth, 0.0, 1.0)
         else:

@@ -4,7 +4,10 @@ A primitive is stateless; its tuning lives in dataclass fields, so ``Primitive.p
 ``make(name, **params)`` round-trip through a policy file.
 
     >>> p = make("avoid", distance=0.8)
-    >>> p.precondition(obs), p.vote(obs)      # (True, array([-0.2, 0.98]))
+    >>> p.precondition(obs), p.vote(obs)      # (True, array([-0.12, 0.59]))
+
+A vote is a 2-D vector in the robot frame: its direction is where the primitive pulls, its
+length in [0, 1] how strongly (the potential field's strength); fusion weights scale it.
 
 User hooks, written by each primitive: ``precondition`` and ``vote``.
 Framework methods, not overridden: ``params``, ``evaluate`` and the registry functions.
@@ -42,7 +45,7 @@ class Primitive(abc.ABC):
 
     @abc.abstractmethod
     def vote(self, obs: Observation) -> np.ndarray:
-        """The primitive's preferred direction: a unit 2-D vector in the robot frame."""
+        """Where and how hard the primitive pulls: a robot-frame 2-D vector of length <= 1."""
 
     # -- framework ---------------------------------------------------------------------------
     def params(self) -> dict[str, float]:

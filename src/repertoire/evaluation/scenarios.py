@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import re
 import zlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -91,11 +92,12 @@ class Scenario:
 _BASE = ("avoid", "attract", "sonar-avoid")
 _FLOOR_START = (6.0, 8.0, np.pi / 2)
 _FLOOR_GOAL = (34.0, 12.5)
-_NORTH_EAST = (13.0, 19.0, 0.0)            # north corridor of the floor, heading east
+# North corridor of the floor heading east, past the last door before the T-junction.
+FLOOR_T_APPROACH = (17.3, 19.0, 0.0)
 _STEM = (8.0, 1.5, np.pi / 2)              # foot of the t-junction stem, heading north
 
 _SIDE_TESTS = (
-    TestSpec("floor T-junction (straight or right)", "corridor-floor", _NORTH_EAST, 450,
+    TestSpec("floor T-junction (straight or right)", "corridor-floor", FLOOR_T_APPROACH, 450,
              junction=FLOOR_T_NORTH),
     TestSpec("t-junction (left or right)", "t-junction", _STEM, 450, junction=T_JUNCTION),
     TestSpec("floor tour", "corridor-floor", None, 1200, runs=20),
@@ -155,6 +157,11 @@ def _test_world(spec: TestSpec) -> World:
     if spec.goal is not None:
         return world.with_goal(*spec.goal)
     return world if spec.keep_targets else dataclasses.replace(world, targets=[])
+
+
+def slug(text: str) -> str:
+    """``text`` as a file-name stem: lower case, runs of other characters as one hyphen."""
+    return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
 
 
 def jittered(start: Sequence[float], rng: np.random.Generator) -> np.ndarray:
@@ -286,16 +293,16 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
     training: list[dict[str, Any]] = []
     for k, demo_spec in enumerate(spec.demos):
         demo = record_demonstration(demo_spec, spec.primitives, seed=seed + k)
-        slug = demo_spec.label.replace(" ", "-")
-        demo.write(out / "demos" / f"{slug}.parquet")
+        name = slug(demo_spec.label)
+        demo.write(out / "demos" / f"{name}.parquet")
         world = load_world(demo_spec.world)
-        plot_run(demo, world.grid, out / "figures" / f"demo-{slug}.png",
+        plot_run(demo, world.grid, out / "figures" / f"demo-{name}.png",
                  targets=[demo_spec.goal] if demo_spec.goal else [],
                  title=f"demonstration: {demo_spec.label} ({demo_spec.world})")
         estimator = FusionEstimator(primitives=list(spec.primitives), method=method,
                                     n_particles=n_particles, random_state=seed).fit([demo])
         policy = estimator.policy_
-        policy.save(out / "policies" / f"{slug}.json")
+        policy.save(out / "policies" / f"{name}.json")
         demos[demo_spec.label], policies[demo_spec.label] = demo, policy
         training.append({"demonstration": demo_spec.label, "world": demo_spec.world,
                          "rows": len(demo), "contexts": len(estimator.contexts_),
@@ -308,8 +315,8 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
         for test in tests:
             result = run_test(policy, label, test, seed, on_run=tick)
             rows.append(result.row())
-            slug = f"{label}-{test.name}".replace(" ", "-").replace("(", "").replace(")", "")
-            figure = plot_test(result, test, out / "figures" / f"test-{slug}.png")
+            figure = plot_test(result, test,
+                               out / "figures" / f"test-{slug(label)}-{slug(test.name)}.png")
             figures.append((figure, f"{label}: {test.name}"))
 
     report = HtmlReport(spec.title)
@@ -318,7 +325,7 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
     report.heading("Demonstrations and learning")
     report.table(training, caption=f"one policy per demonstration ({method})")
     for label in demos:
-        report.figure(out / "figures" / f"demo-{label.replace(' ', '-')}.png", label)
+        report.figure(out / "figures" / f"demo-{slug(label)}.png", label)
     report.heading("Tests of the learned policies")
     report.table(rows, caption="counts over jittered runs")
     for figure, caption in figures:
