@@ -213,6 +213,7 @@ class TestResult:
                 row[f"turn_{side}"] = turns.count(side)
         if offsets:
             row["median_offset_m"] = float(np.median(offsets))
+            row["runs_in_corridors"] = len(offsets)
             row["right_of_centre"] = sum(1 for o in offsets if o < 0.0)
         if reached:
             row["reached_goal"] = sum(reached)
