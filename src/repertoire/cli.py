@@ -60,7 +60,8 @@ def _add_run_options(p: argparse.ArgumentParser) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
-    parser = _Parser(prog="repertoire", description=__doc__.split("\n\n")[0])
+    parser = _Parser(prog="repertoire", description="Teach a robot tasks by demonstration: "
+                     "record teachers, learn fusion policies, drive them, reproduce the paper.")
     parser.add_argument("--version", action="version", version=f"repertoire {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
