@@ -111,7 +111,7 @@ SCENARIOS: dict[str, Scenario] = {
               for t in ("keep-right", "center", "keep-left", "slalom")),
         (TestSpec("floor tour to the goal", "corridor-floor", _FLOOR_START, 2500, runs=10,
                   keep_targets=True),
-         TestSpec("pull toward a seen goal", "corridor-floor", (35.8, 7.0, np.pi / 2), 300,
+         TestSpec("pull toward a seen goal", "corridor-floor", (34.0, 6.5, np.pi / 2), 300,
                   runs=10, goal=(34.0, 12.5)),
          TestSpec("floor tour", "corridor-floor", None, 1200, runs=20)),
         "the robot navigates safely, reaches the goal when it sees it and pulls away from the "
