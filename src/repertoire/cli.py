@@ -229,17 +229,14 @@ def cmd_learn(args: argparse.Namespace) -> int:
     estimator = FusionEstimator(primitives=chosen, method=args.method,
                                 n_particles=args.particles, likelihood=args.likelihood,
                                 random_state=args.seed)
-    with _progress(len(demos) + 2, "learning fusion weights") as advance:
-        advance(len(demos))
-        estimator.fit(demos)
-        advance(len(demos) + 1)
-        policy_path = estimator.policy_.save(args.out)
-        report = None
-        if args.report:
-            from repertoire.evaluation.fusion_report import write_fusion_report
+    with _progress(1, "learning fusion weights per context") as advance:
+        estimator.fit(demos, progress=lambda done, total: advance(done / total))
+    policy_path = estimator.policy_.save(args.out)
+    report = None
+    if args.report:
+        from repertoire.evaluation.fusion_report import write_fusion_report
 
-            report = write_fusion_report(estimator, demos, args.report)
-        advance(len(demos) + 2)
+        report = write_fusion_report(estimator, demos, args.report)
     summary = {
         "policy": str(policy_path), "method": args.method, "primitives": estimator.primitives_,
         "contexts": len(estimator.contexts_),

@@ -376,3 +376,13 @@ def test_the_learned_policy_keeps_the_recorded_primitives_and_drives(recorded, l
     assert np.isfinite(command).all() and command.v > 0
     run = Recorder(robot, back.primitives).record(back, steps=600, seed=2)
     assert run.collisions == 0 and run.reached_goal
+
+
+def test_fit_reports_progress_once_per_context(recorded):
+    _, train, _ = recorded
+    calls = []
+    estimator = FusionEstimator(n_particles=200, random_state=0).fit(
+        train, progress=lambda done, total: calls.append((done, total)))
+    total = calls[-1][1]
+    assert calls == [(k, total) for k in range(1, total + 1)]
+    assert total >= len(estimator.contexts_)

@@ -80,7 +80,7 @@ from __future__ import annotations
 import inspect
 import logging
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -394,12 +394,14 @@ class FusionEstimator:
                 raise ParameterError(f"{name} must be {rule}, got {value!r}")
 
     # -- fitting ------------------------------------------------------------------------------
-    def fit(self, demos: Sequence[Demonstration]) -> FusionEstimator:
+    def fit(self, demos: Sequence[Demonstration],
+            progress: Callable[[int, int], None] | None = None) -> FusionEstimator:
         """Learn weights for every context seen in ``demos`` and build ``policy_``.
 
         Checks the demonstrations, segments them where a precondition changes, fits each
         context on its usable rows (all its segments in all demonstrations) and builds the
         policy over the primitives with the parameters the demonstrations recorded.
+        ``progress(done, total)`` is called after each context, for progress bars.
         """
         self._check_params()
         demos = list(demos)
@@ -419,13 +421,15 @@ class FusionEstimator:
 
         self.contexts_: dict[frozenset[str], ContextFit] = {}
         self.posterior_: dict[frozenset[str], Posterior] = {}
-        for context, parts in groups.items():
+        for done, (context, parts) in enumerate(groups.items(), start=1):
             rows = np.concatenate(parts)
             if rows.size == 0:
                 logger.info("context [%s] has no usable rows (the robot stood still); skipped",
                             ", ".join(_ordered(context, names)))
-                continue
-            self.contexts_[context] = self._fit_context(context, names, table, rows, rng)
+            else:
+                self.contexts_[context] = self._fit_context(context, names, table, rows, rng)
+            if progress is not None:
+                progress(done, len(groups))
         if not self.contexts_:
             raise DemonstrationError(
                 "no usable rows: in every row either no primitive was active or the robot stood "
