@@ -7,7 +7,6 @@ from pathlib import Path
 
 import pytest
 
-SHARED = Path(__file__).resolve().parents[2].parent / "shared" / "data"
 
 
 class Result:
@@ -28,9 +27,3 @@ def cli(tmp_path):
 
     return run
 
-
-@pytest.fixture
-def shared_data():
-    if not SHARED.is_dir():
-        pytest.skip("../shared/data is not beside the clone")
-    return SHARED

@@ -73,9 +73,9 @@ def test_show_draws_a_png(cli, tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
 
 
-def test_record_on_a_shared_real_map(cli, tmp_path, shared_data):
+def test_record_on_a_shared_real_map(cli, tmp_path, shared_maps):
     out = tmp_path / "willow.parquet"
-    yaml = shared_data / "maps" / "willow_garage" / "willow-full-0.05.yaml"
+    yaml = shared_maps / "willow_garage" / "willow-full-0.05.yaml"
     result = cli("record", "nav", "--world", yaml, "--teacher", "keep-right", "--out", out,
                  "--steps", "100", "--seed", "1")
     assert result.code == 0, result.err

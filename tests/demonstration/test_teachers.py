@@ -20,8 +20,6 @@ from repertoire.world.mobile import PIONEER_3DX, DiffDriveRobot
 from repertoire.world.observation import Command
 from repertoire.world.worlds import World, load_world
 
-SHARED_DATA = Path(__file__).resolve().parents[2].parent / "shared" / "data"
-WILLOW = SHARED_DATA / "maps" / "willow_garage" / "willow-full-0.05.yaml"
 STYLES = ("keep-right", "keep-left", "center", "slalom")
 TOUR_STEPS = 1500
 
@@ -119,10 +117,9 @@ def test_tours_are_collision_free_and_cover_ground(world_name: str, style: str) 
     assert math.hypot(*span) > 10.0   # it goes places rather than shuttling on the spot
 
 
-@pytest.mark.skipif(not WILLOW.is_file(), reason="shared map data (willow_garage) is not present")
 @pytest.mark.parametrize("style", STYLES)
-def test_tours_a_real_ros_map_without_collision(style: str) -> None:
-    world = load_world(str(WILLOW))
+def test_tours_a_real_ros_map_without_collision(style: str, shared_maps) -> None:
+    world = load_world(str(shared_maps / "willow_garage" / "willow-full-0.05.yaml"))
     run = drive(world, style, 1000, seed=3, noise=0.01, start=None)
     assert run.collisions == 0
     assert run.distance > 20.0

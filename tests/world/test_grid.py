@@ -14,7 +14,6 @@ from repertoire import __version__
 from repertoire.errors import MapError, PoseError
 from repertoire.world.grid import OccupancyGrid
 
-SHARED_MAPS = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "maps"
 CELL_DIAGONAL = 0.05 * np.sqrt(2.0)
 
 # (columns, rows, resolution) of every shared map, as documented in shared/data/maps/SOURCES.md
@@ -127,11 +126,10 @@ def test_origin_yaw_is_kept_but_ignored_with_a_warning(tmp_path, caplog):
     assert grid.bounds == pytest.approx((0.0, 0.0, 0.15, 0.1))
 
 
-@pytest.mark.skipif(not SHARED_MAPS.is_dir(), reason="shared/data is not beside the clone")
 @pytest.mark.parametrize("relative", sorted(DOCUMENTED_MAPS))
-def test_every_shared_map_loads_with_its_documented_size(relative):
+def test_every_shared_map_loads_with_its_documented_size(relative, shared_maps):
     cols, rows, resolution = DOCUMENTED_MAPS[relative]
-    grid = OccupancyGrid.from_yaml(SHARED_MAPS / relative)
+    grid = OccupancyGrid.from_yaml(shared_maps / relative)
     assert grid.shape == (rows, cols)
     assert grid.resolution == resolution
     xmin, ymin, xmax, ymax = grid.bounds
@@ -139,10 +137,8 @@ def test_every_shared_map_loads_with_its_documented_size(relative):
     assert grid.occupied.any() and (~grid.blocked).any()
 
 
-def test_every_shared_map_is_listed_here():
-    if not SHARED_MAPS.is_dir():
-        pytest.skip("shared/data is not beside the clone")
-    found = {str(p.relative_to(SHARED_MAPS)) for p in SHARED_MAPS.glob("*/*.yaml")}
+def test_every_shared_map_is_listed_here(shared_maps):
+    found = {str(p.relative_to(shared_maps)) for p in shared_maps.glob("*/*.yaml")}
     assert found == set(DOCUMENTED_MAPS)
 
 
@@ -263,9 +259,8 @@ def test_saved_files_are_map_server_trinary_with_provenance(tmp_path):
     assert not list(tmp_path.glob(".*"))                  # no temporary files left behind
 
 
-@pytest.mark.skipif(not SHARED_MAPS.is_dir(), reason="shared/data is not beside the clone")
-def test_shared_map_round_trips(tmp_path):
-    grid = OccupancyGrid.from_yaml(SHARED_MAPS / "turtlebot3_world" / "map.yaml")
+def test_shared_map_round_trips(tmp_path, shared_maps):
+    grid = OccupancyGrid.from_yaml(shared_maps / "turtlebot3_world" / "map.yaml")
     back = OccupancyGrid.from_yaml(grid.save(tmp_path / "copy.yaml"))
     np.testing.assert_array_equal(back.occupied, grid.occupied)
     np.testing.assert_array_equal(back.unknown, grid.unknown)
@@ -429,9 +424,8 @@ def test_raycast_vectorises_over_origins_and_angles():
     assert grid.raycast(origins[:0], angles[:0], 6.0).shape == (0,)
 
 
-@pytest.mark.skipif(not SHARED_MAPS.is_dir(), reason="shared/data is not beside the clone")
-def test_raycast_on_a_real_map_matches_fine_sampling():
-    grid = OccupancyGrid.from_yaml(SHARED_MAPS / "willow_garage" / "willow-full-0.05.yaml")
+def test_raycast_on_a_real_map_matches_fine_sampling(shared_maps):
+    grid = OccupancyGrid.from_yaml(shared_maps / "willow_garage" / "willow-full-0.05.yaml")
     rng = np.random.default_rng(5)
     origins = np.array([grid.sample_free_pose(rng, 0.3)[:2] for _ in range(60)])
     angles = rng.uniform(-np.pi, np.pi, 60)

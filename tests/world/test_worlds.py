@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,7 +11,6 @@ from repertoire.errors import PoseError, UnknownNameError
 from repertoire.world.grid import OccupancyGrid
 from repertoire.world.worlds import WORLDS, Target, World, describe_worlds, load_world, world_names
 
-SHARED_MAPS = Path(__file__).resolve().parents[2].parent / "shared" / "data" / "maps"
 ROBOT_CLEARANCE = 0.3      # [m] a Pioneer 3DX swing radius (0.26 m) plus a little
 
 
@@ -153,9 +151,8 @@ def test_load_world_from_a_map_yaml(tmp_path):
     np.testing.assert_array_equal(world.grid.occupied, grid.occupied)
 
 
-@pytest.mark.skipif(not SHARED_MAPS.is_dir(), reason="shared/data is not beside the clone")
-def test_load_world_from_a_shared_map():
-    world = load_world(str(SHARED_MAPS / "lse_arena" / "lse_arena.yaml"))
+def test_load_world_from_a_shared_map(shared_maps):
+    world = load_world(str(shared_maps / "lse_arena" / "lse_arena.yaml"))
     assert world.name == "lse_arena" and world.grid.shape == (60, 80)
 
 
