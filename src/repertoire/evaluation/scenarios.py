@@ -24,6 +24,7 @@ says so.
 from __future__ import annotations
 
 import dataclasses
+import json
 import logging
 import re
 import zlib
@@ -41,6 +42,9 @@ from repertoire.demonstration.teachers import make_teacher
 from repertoire.errors import UnknownNameError
 from repertoire.evaluation import metrics
 from repertoire.evaluation.plots import plot_run
+from repertoire.evaluation.report import HtmlReport
+from repertoire.files import write_text
+from repertoire.learning.fusion_pf import FusionEstimator
 from repertoire.world.mobile import DiffDriveRobot
 from repertoire.world.worlds import World, load_world
 
@@ -271,10 +275,6 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
     ``runs`` overrides every test's number of runs (for quick looks); ``progress(done, total)``
     is called after each demonstration and each test run.
     """
-    from repertoire.evaluation.report import HtmlReport
-    from repertoire.files import write_text
-    from repertoire.learning.fusion_pf import FusionEstimator
-
     spec = scenario(name)
     out = Path(out)
     for sub in ("demos", "policies", "figures"):
@@ -332,8 +332,6 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
     for figure, caption in figures:
         report.figure(figure, caption)
     page = report.write(out / "report.html")
-    import json
-
     write_text(out / "results.json", json.dumps({"scenario": name, "training": training,
                                                  "tests": rows}, indent=2) + "\n")
     return ScenarioResult(spec, demos, policies, rows, training, page)
