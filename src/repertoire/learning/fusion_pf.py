@@ -93,6 +93,7 @@ from repertoire.behaviors.primitive import Primitive, make
 from repertoire.demonstration.dataset import Demonstration, vote_columns
 from repertoire.errors import DemonstrationError, ParameterError, RepertoireError
 from repertoire.files import provenance
+from repertoire.learning import fast_normal, fusion_kernel
 from repertoire.learning.segments import segments_of
 
 logger = logging.getLogger(__name__)
@@ -102,7 +103,6 @@ LIKELIHOODS = ("paper", "von-mises")
 ESTIMATORS = ("mean", "max", "robust-mean")
 KAPPA = 50.0  # von Mises concentration of the sharper kernel (about 8 deg of heading noise)
 _MAD_TO_STD = 1.4826  # median absolute deviation -> standard deviation of a normal
-_CHUNK = 16  # filter steps whose diffusion noise is drawn in one call (fits in cache)
 _NO_DIRECTION = 1e-12  # vectors shorter than this have no direction
 
 
@@ -151,10 +151,10 @@ def run_filter(
 
     Particles start uniform on the simplex (Dirichlet(1)); see the module docstring for the
     step. With ``sweeps`` > 1 the filter passes over the rows again, carrying its particles,
-    and returns the estimates of the last pass. Vectorised over particles (the loop over rows
-    is sequential by nature); the rows' geometry is precomputed for all steps at once and the
-    diffusion noise is drawn in blocks. With 5 primitives and 2,000 particles it runs about 1e7
-    particle-steps per second on one core, half of it drawing the Gaussian diffusion noise.
+    and returns the estimates of the last pass. The rows' geometry is precomputed for all steps
+    at once in NumPy; the loop over rows (sequential by nature) is compiled, ``fusion_kernel``.
+    With 5 primitives and 2,000 particles it runs about 3e7 particle-steps per second on one
+    core, half of it drawing the Gaussian diffusion noise (``benchmarks/bench_fusion.py``).
     """
     votes = np.asarray(votes, dtype=float)
     targets = unit_rows(targets)
@@ -168,56 +168,17 @@ def run_filter(
         raise ParameterError(f"sweeps must be an integer >= 1, got {sweeps!r}")
     rng = np.random.default_rng(rng)
     steps, n, _ = votes.shape
-    m = int(n_particles)
-    # each vote in the frame of its row's target, x along V_r and y across it: the fused vote of
-    # the particles (columns of S) is frames[t] @ S, and cos angle = x / |(x, y)|
+    # each vote in the frame of its row's target, x along V_r and y across it: the fused vote of a
+    # particle S is frames[t] @ S, and cos angle = x / |(x, y)|
     frames = np.einsum("tnd,tde->ten", votes,
                        np.stack((targets, targets @ np.array([[0.0, 1.0], [-1.0, 0.0]])), axis=2))
-    estimates = np.empty((steps, n))
-    spread = np.empty((steps, n))
-    particles = rng.dirichlet(np.ones(n), size=m).T.copy()  # (N, M): one particle per column
-    weights = np.full(m, 1.0 / m)
-    index = np.arange(m)
     total_steps = steps * int(sweeps)
+    start = rng.dirichlet(np.ones(n), size=int(n_particles)).T
     shifts = 1.0 - rng.random(total_steps)  # systematic resampling offsets 1 - u, u in [0, 1)
-    noise = np.empty((min(_CHUNK, total_steps), n, m))
-    for step in range(total_steps):
-        t = step % steps
-        if step % _CHUNK == 0:
-            rng.standard_normal(out=noise)
-            noise *= diffusion
-        if step > 0:
-            # systematic resampling: particle i is drawn once for each point (j + u) / M,
-            # j = 0..M-1, in [cdf_{i-1}, cdf_i), i.e. floor(M cdf_i + 1 - u) minus the same at i-1
-            cdf = np.cumsum(weights)
-            edges = (cdf * (m / cdf[-1]) + shifts[step]).astype(np.intp)
-            edges[-1] = m
-            particles = particles.take(np.repeat(index, np.diff(edges, prepend=0)), axis=1)
-            particles += noise[step % _CHUNK]
-            np.abs(particles, out=particles)
-            particles *= 1.0 / (particles.sum(axis=0) + _NO_DIRECTION)
-        fused = frames[t] @ particles
-        along, across = fused[0], fused[1]
-        norm = np.sqrt(along * along + across * across)
-        np.maximum(norm, _NO_DIRECTION, out=norm)
-        weights = likelihood_of(along / norm, likelihood, kappa)
-        total = weights.sum()
-        if total > 0.0 and math.isfinite(total):
-            weights /= total
-        else:
-            weights = np.full(m, 1.0 / m)
-        mean = particles @ weights
-        spread[t] = np.sqrt(np.maximum((particles * particles) @ weights - mean * mean, 0.0))
-        if estimator == "mean":
-            estimates[t] = mean
-        else:
-            best = particles[:, int(np.argmax(weights))]
-            if estimator == "max":
-                estimates[t] = best
-            else:
-                offset = particles - best[:, None]
-                near = (offset * offset).sum(axis=0) <= spread[t] @ spread[t]
-                estimates[t] = particles[:, near] @ weights[near] / weights[near].sum()
+    estimates, spread = fusion_kernel.filter_rows(
+        frames, start, shifts, fast_normal.seed_state(rng), diffusion=diffusion,
+        paper=likelihood == "paper", kappa=kappa, estimator=ESTIMATORS.index(estimator),
+        total_steps=total_steps)
     return FilterResult(estimates, spread)
 
 

@@ -1,0 +1,56 @@
+"""The compiled filter rows: resampling, degenerate rows and estimators behave as specified."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from repertoire.learning import fusion_kernel
+from repertoire.learning.fast_normal import seed_state
+from repertoire.learning.fusion_pf import run_filter
+
+
+def _frames(votes: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """Votes (T, N, 2) in the frames of unit targets (T, 2), as run_filter builds them."""
+    across = targets @ np.array([[0.0, 1.0], [-1.0, 0.0]])
+    return np.einsum("tnd,tde->ten", votes, np.stack((targets, across), axis=2))
+
+
+def test_without_diffusion_resampling_keeps_only_particles_that_explain_the_rows():
+    # two primitives voting east and north; the teacher steers east: only s = (1, 0)-like
+    # particles explain it, and with no diffusion they take over the population
+    steps = 30
+    votes = np.tile(np.array([[1.0, 0.0], [0.0, 1.0]]), (steps, 1, 1))
+    targets = np.tile(np.array([1.0, 0.0]), (steps, 1))
+    start = np.array([[0.05, 0.5, 0.95, 0.5], [0.95, 0.5, 0.05, 0.5]])  # columns are particles
+    estimates, spread = fusion_kernel.filter_rows(
+        _frames(votes, targets), start, 1.0 - np.zeros(steps), seed_state(np.random.default_rng(0)),
+        diffusion=0.0, paper=False, kappa=50.0, estimator=fusion_kernel.MEAN, total_steps=steps)
+    np.testing.assert_allclose(estimates[-1], [0.95, 0.05], atol=1e-12)
+    np.testing.assert_allclose(spread[-1], 0.0, atol=1e-6)
+
+
+def test_a_row_no_particle_explains_falls_back_to_equal_weights():
+    # a vote of length zero: every particle's fused vote has no direction; paper kernel at
+    # cos 0 is still positive, so use von Mises with a huge kappa to underflow every weight
+    votes = np.zeros((3, 2, 2))
+    votes[:, 0] = [-1.0, 0.0]
+    votes[:, 1] = [-1.0, 0.0]
+    targets = np.tile(np.array([1.0, 0.0]), (3, 1))
+    start = np.array([[0.2, 0.8], [0.8, 0.2]])
+    estimates, _ = fusion_kernel.filter_rows(
+        _frames(votes, targets), start, np.ones(3), seed_state(np.random.default_rng(0)),
+        diffusion=0.0, paper=False, kappa=1e6, estimator=fusion_kernel.MEAN, total_steps=3)
+    assert np.all(np.isfinite(estimates))
+    np.testing.assert_allclose(estimates[0], [0.5, 0.5])
+
+
+def test_estimators_agree_on_a_sharp_posterior():
+    rng = np.random.default_rng(1)
+    weights = np.array([0.6, 0.3, 0.1])
+    votes = rng.normal(size=(400, 3, 2))
+    targets = np.einsum("n,tnd->td", weights, votes)
+    found = {name: run_filter(votes, targets, n_particles=2000, diffusion=0.01, estimator=name,
+                              rng=2).estimates[200:].mean(axis=0)
+             for name in ("mean", "max", "robust-mean")}
+    for estimate in found.values():
+        np.testing.assert_allclose(estimate, weights, atol=0.03)
