@@ -31,3 +31,11 @@ class PolicyError(RepertoireError):
 
 class ParameterError(RepertoireError):
     """A parameter value is out of its valid range."""
+
+
+class SceneError(RepertoireError):
+    """A simulation scene (MJCF) failed to compile or lacks a part the robot needs."""
+
+
+class RenderingError(RepertoireError):
+    """Camera images were asked for but no OpenGL backend (EGL, OSMesa) is available."""

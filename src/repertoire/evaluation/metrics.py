@@ -156,15 +156,19 @@ def goal_reached(poses: np.ndarray, goal: tuple[float, float], radius: float = 0
 
 
 def pulls_toward_goal(demo: Demonstration, goal_color: str = "green", *,
-                      window: float = 2.0, margin: float = 0.05) -> dict[str, Any]:
+                      window: float = 2.0, margin: float = 0.05,
+                      near: float = 4.0) -> dict[str, Any]:
     """Whether the robot leaves the wall and turns to the goal once it sees it (paper Fig. 2).
 
     At the first row whose camera sees a ``goal_color`` blob (time t0), compares the wall
-    clearance, the mean over rows of the nearest laser range at least 60 deg off the axis, in
-    [t0 - window, t0) with that in (t0, t0 + window]; and the heading error to the goal,
-    |bearing of the goal from the pose|, at t0 with that at the last row by t0 + window. The
-    goal is the ``goal_color`` target in the metadata nearest the robot, else the point the
-    first detection puts it at. ``pulls_away``: clearance grew by more than ``margin`` [m].
+    clearance (the nearest laser range at least 60 deg off the axis) averaged over
+    [t0 - window, t0) with that over the ``window`` seconds up to the robot's first coming within
+    ``near`` metres of the goal (over (t0, t0 + window] if it never does): the pull toward a
+    goal seen far away builds up on the way, so the second window is where it shows. Also the
+    heading error to the goal, |bearing of the goal from the pose|, at t0 and at the end of the
+    second window. The goal is the ``goal_color`` target in the metadata nearest the robot,
+    else the point the first detection puts it at. ``pulls_away``: clearance grew by more than
+    ``margin`` [m]; None when the goal is seen from the first row (no "before").
     """
     empty: dict[str, Any] = {
         "detected": False, "t_detect_s": None, "wall_clearance_before_m": None,
@@ -180,16 +184,18 @@ def pulls_toward_goal(demo: Demonstration, goal_color: str = "green", *,
     t = demo.column("t")
     poses = demo.poses()
     t0 = float(t[first])
+    goal = _goal_position(demo, goal_color, poses[first], seen[first])
+    distance = np.hypot(poses[:, 0] - goal[0], poses[:, 1] - goal[1])
+    close = np.flatnonzero((t > t0) & (distance <= near))
+    t1 = float(t[close[0]]) if len(close) else t0 + window
     side = _side_clearance(demo)
     before = side[(t >= t0 - window) & (t < t0)]
-    after = side[(t > t0) & (t <= t0 + window)]
+    after = side[(t > max(t0, t1 - window)) & (t <= t1)]
     clearance_before = float(before.mean()) if len(before) else None
     clearance_after = float(after.mean()) if len(after) else None
     gain = (clearance_after - clearance_before
             if clearance_before is not None and clearance_after is not None else None)
-
-    goal = _goal_position(demo, goal_color, poses[first], seen[first])
-    later = int(np.flatnonzero(t <= t0 + window)[-1])
+    later = int(np.flatnonzero(t <= t1)[-1])
     error_at = _heading_error(poses[first], goal)
     error_after = _heading_error(poses[later], goal) if later > first else None
     return {

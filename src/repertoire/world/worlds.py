@@ -137,6 +137,20 @@ def t_junction() -> World:
                  "with_goal) so the turn taken shows a policy's side preference.")
 
 
+def goal_corridor() -> World:
+    """A straight 2 m corridor passing a room whose wide door shows the goal, for the goal pull."""
+    grid = _rock("goal-corridor", 26.0, 10.0)
+    _carve(grid,
+           (0.2, 2.0, 25.8, 4.0),                              # corridor, 2 m wide
+           (11.0, 4.2, 18.0, 9.8),                             # room north of the corridor
+           (11.5, 4.0, 14.5, 4.2))                             # its 3 m door
+    return World("goal-corridor", grid, [Target(15.0, 6.0)], np.array([1.5, 3.0, 0.0]),
+                 "A straight 2 m corridor heading east past a room with a 3 m door on its left, "
+                 "the green goal in the room coming into the camera's view through the door about "
+                 "9 m along: does a wall-keeping robot leave the wall for the goal (paper Fig. 2) "
+                 "or drive on past.")
+
+
 def open_room() -> World:
     """A 12 x 10 m hall with four round pillars, for wandering and obstacle avoidance."""
     grid = _rock("open-room", 12.0, 10.0)
@@ -152,6 +166,7 @@ WORLDS: dict[str, Callable[[], World]] = {
     "corridor-floor": corridor_floor,
     "two-corridors": two_corridors,
     "t-junction": t_junction,
+    "goal-corridor": goal_corridor,
     "open-room": open_room,
 }
 

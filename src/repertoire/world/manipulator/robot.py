@@ -1,0 +1,455 @@
+"""The force-controlled mobile manipulator: whole-body tool-twist control, grasping, door, window.
+
+    >>> robot = MobileManipulator("door", seed=2)          # physics 500 Hz, control 50 Hz
+    >>> obs = robot.reset()
+    >>> pos, rot = robot.handle_grasp_pose()
+    >>> obs = robot.step(pose_twist(pos, rot, obs.ee_pos, obs.ee_rot), gripper=1.0)
+    >>> robot.apply_hand_force(np.array([0, 0, 15.0]))      # a person lifts the gripper
+    >>> obs = robot.step(admittance_twist(obs.wrench_world(), 2.0, 0.2, 0.01, 0.1))
+
+Gymnasium-style contract: ``reset(seed)`` lays out the scene and returns the first
+``ManipObservation``; ``step(twist, gripper)`` tracks a tool twist (world frame) for one control
+period and returns the next one. Data flow of one ``step``::
+
+    twist (world) --DLS on the tool-site Jacobian (base x, y, yaw + 6 arm joints)--> qdot
+    qdot --limits--> integrated-velocity servos --MuJoCo, n substeps--> state
+    state --> grasp / latch / wipe bookkeeping --> ManipObservation (wrench at the tool site)
+
+The wrench is the external wrench on the tool subtree (everything behind the wrist F/T sensor:
+contacts, grasp constraints, a hand's push), summed from MuJoCo's ``cfrc_ext`` and moved to the
+tool site: it is the F/T sensor reading with the tool's gravity and inertia removed (the raw
+sensor is ``raw_ft()``), and exactly zero when nothing touches the tool.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import mujoco
+import numpy as np
+
+from repertoire.errors import ParameterError
+from repertoire.world.manipulator.control import dead_band
+from repertoire.world.manipulator.observation import ManipObservation
+from repertoire.world.manipulator.rendering import SceneCamera
+from repertoire.world.manipulator.scene import (
+    ARM_HOME,
+    FINGER_TRAVEL,
+    SPONGE_HALF,
+    Scene,
+    build_scene,
+)
+
+log = logging.getLogger(__name__)
+
+MIN_PHYSICS_RATE = 200.0       # [Hz] below this the servos and contacts are not stable
+GRASP_RADIUS = 0.03            # tool site within this of a grasp point when closing [m]
+GRASP_WINDOW = 0.4             # a grasp can catch only this long after the close command [s]
+LATCH_ANGLE = 0.4              # handle angle that frees the door [rad]
+LATCH_CLOSED = 0.02            # door angle below which the latch re-engages [rad]
+WIPE_CELL = 0.02               # wipe grid resolution on the pane [m]
+BASE_SPEED = 0.5               # [m/s]
+BASE_TURN = 0.8                # [rad/s]
+ARM_SPEED = 2.0                # [rad/s] per joint
+# mobility weights of (base x, base y, base yaw, 6 arm joints): the arm does most of the work
+BODY_WEIGHTS = np.array([0.04, 0.04, 0.03, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+DLS_DAMPING = 0.04
+POSTURE_GAIN = 0.6             # [1/s] null-space pull of the arm toward its home posture
+POSTURE_BAND = 0.3             # [rad] posture errors below this norm are left alone
+LIMIT_MARGIN = 0.05            # [rad] joints stop this far from their limits
+
+
+class MobileManipulator:
+    """A planar mobile base with a UR5-like arm, parallel gripper and wrist F/T sensor."""
+
+    def __init__(self, task: str = "door", seed: int = 0, physics_rate: float = 500.0,
+                 control_rate: float = 50.0) -> None:
+        """Check the rates, build the seeded scene and reset to the home pose."""
+        if not math.isfinite(physics_rate) or physics_rate < MIN_PHYSICS_RATE:
+            raise ParameterError(f"physics rate {physics_rate} Hz is too low to be stable; use "
+                                 f"{MIN_PHYSICS_RATE:.0f} Hz or more (500 Hz is the default)")
+        if not math.isfinite(control_rate) or control_rate <= 0 or control_rate > physics_rate:
+            raise ParameterError(f"control rate {control_rate} Hz must be positive and at most "
+                                 f"the physics rate {physics_rate} Hz; lower it")
+        substeps = physics_rate / control_rate
+        if abs(substeps - round(substeps)) > 1e-6:
+            raise ParameterError(f"control rate {control_rate} Hz does not divide the physics "
+                                 f"rate {physics_rate} Hz; pick one that does (e.g. "
+                                 f"{physics_rate / max(1, round(substeps)):g} Hz)")
+        self._task = task
+        self._seed = int(seed)
+        self._physics_rate = float(physics_rate)
+        self._substeps = int(round(substeps))
+        self._dt = self._substeps / self._physics_rate
+        self._build(build_scene(task, self._seed))
+        self.reset()
+
+    # -- properties -----------------------------------------------------------------------
+    @property
+    def scene(self) -> Scene:
+        """The compiled scene (model, layout, ids)."""
+        return self._scene
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        """The MuJoCo model."""
+        return self._model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The MuJoCo state."""
+        return self._data
+
+    @property
+    def dt(self) -> float:
+        """The control period [s]."""
+        return self._dt
+
+    @property
+    def task(self) -> str:
+        """The scene's task name."""
+        return self._task
+
+    @property
+    def seed(self) -> int:
+        """The seed of the current layout."""
+        return self._seed
+
+    # -- episode --------------------------------------------------------------------------
+    def reset(self, seed: int | None = None) -> ManipObservation:
+        """Back to the home pose; a new ``seed`` rebuilds the scene with a new random layout."""
+        if seed is not None and int(seed) != self._seed:
+            self._seed = int(seed)
+            self._build(build_scene(self._task, self._seed))
+        m, d = self._model, self._data
+        mujoco.mj_resetData(m, d)
+        s = self._scene
+        d.qpos[s.arm_qpos] = ARM_HOME
+        d.qpos[s.base_qpos] = 0.0
+        for j in ("finger_left", "finger_right"):
+            d.qpos[m.jnt_qposadr[s.ids[j]]] = FINGER_TRAVEL
+        d.act[self._act_adr] = d.qpos[self._servo_qpos]
+        d.ctrl[:] = 0.0
+        d.ctrl[[s.ids["finger_left_act"], s.ids["finger_right_act"]]] = FINGER_TRAVEL
+        d.eq_active[:] = 0
+        if "door_latch" in s.ids:
+            d.eq_active[s.ids["door_latch"]] = 1
+        self._gripper_cmd = 1.0
+        self._close_t: float | None = None
+        self._held: str | None = None
+        self._hand = np.zeros(6)
+        self._wiped = np.zeros(self._wipe_shape, dtype=bool) if self._wipe_shape else None
+        mujoco.mj_forward(m, d)
+        return self.observation()
+
+    def step(self, twist: np.ndarray, gripper: float | None = None) -> ManipObservation:
+        """Track the world-frame tool ``twist`` for one control period; ``gripper`` 1 open, 0 closed."""
+        twist = np.asarray(twist, dtype=float)
+        if twist.shape != (6,) or not np.all(np.isfinite(twist)):
+            raise ParameterError(f"a twist is 6 finite numbers (vx, vy, vz, wx, wy, wz), got "
+                                 f"{twist.shape} {twist if twist.size <= 6 else ''}")
+        m, d, s = self._model, self._data, self._scene
+        if gripper is not None:
+            g = float(gripper)
+            if not math.isfinite(g):
+                raise ParameterError("the gripper command must be a number in [0, 1]")
+            g = min(1.0, max(0.0, g))
+            if g < 0.5 <= self._gripper_cmd:
+                self._close_t = float(d.time)
+            self._gripper_cmd = g
+        d.ctrl[[s.ids["finger_left_act"], s.ids["finger_right_act"]]] = self._gripper_cmd * FINGER_TRAVEL
+        qdot = self.body_velocities(twist)
+        d.ctrl[self._pos_act] = qdot
+        d.ctrl[self._vel_act] = qdot
+        self._apply_hand()
+        mujoco.mj_step(m, d, nstep=self._substeps)
+        mujoco.mj_forward(m, d)
+        self._update_grasp()
+        self._update_latch()
+        self._update_wipe()
+        return self.observation()
+
+    # -- control --------------------------------------------------------------------------
+    def tool_jacobian(self) -> np.ndarray:
+        """(6, 9) tool-site Jacobian (linear rows first, world frame) over base x, y, yaw + arm."""
+        jacp, jacr = self._jacp, self._jacr
+        mujoco.mj_jacSite(self._model, self._data, jacp, jacr, self._scene.ids["tool_site"])
+        dof = self._body_dof
+        return np.vstack((jacp[:, dof], jacr[:, dof]))
+
+    def body_velocities(self, twist: np.ndarray) -> np.ndarray:
+        """Base (vx, vy, yaw rate) and arm joint velocities for a world tool twist, within limits.
+
+        Weighted damped least squares (``control.dls_velocities``) with the arm 25-30 times more
+        mobile than the base, plus a null-space pull of the arm toward its home posture (beyond a
+        dead band of POSTURE_BAND) in which the base takes the slack (so the base follows when the arm stretches). Joints about to
+        cross a limit are locked and the solve repeated; then all speeds scale down together
+        until every base and joint speed limit holds.
+        """
+        jac = self.tool_jacobian()
+        weights = BODY_WEIGHTS.copy()
+        q = self._data.qpos[self._scene.arm_qpos]
+        posture = np.zeros(9)
+        posture[3:] = POSTURE_GAIN * dead_band(self._home - q, POSTURE_BAND)
+        for _ in range(3):
+            qdot = _weighted_dls(jac, twist, DLS_DAMPING ** 2, weights)
+            mobility = np.where(weights > 0, 1.0 / np.maximum(weights, 1e-9), 0.0)
+            qdot += posture - _weighted_dls(jac, jac @ posture, 1e-6, mobility)
+            nxt = q + qdot[3:] * self._dt
+            bad = ((nxt < self._arm_lo) & (qdot[3:] < 0)) | ((nxt > self._arm_hi) & (qdot[3:] > 0))
+            if not bad.any():
+                break
+            weights[3:][bad] = 0.0
+            posture[3:][bad] = 0.0
+            qdot[3:][bad] = 0.0
+        scale = max(1.0, math.hypot(qdot[0], qdot[1]) / BASE_SPEED, abs(qdot[2]) / BASE_TURN,
+                    float(np.max(np.abs(qdot[3:]))) / ARM_SPEED)
+        return qdot / scale
+
+    def apply_hand_force(self, force_world: np.ndarray,
+                         torque_world: np.ndarray | None = None) -> None:
+        """A person's hand pushes the tool (at the tool site) until the next call changes it."""
+        f = np.asarray(force_world, dtype=float)
+        t = np.zeros(3) if torque_world is None else np.asarray(torque_world, dtype=float)
+        if f.shape != (3,) or t.shape != (3,) or not (np.all(np.isfinite(f)) and np.all(np.isfinite(t))):
+            raise ParameterError("a hand force and torque are 3 finite numbers each (world frame)")
+        self._hand = np.concatenate((f, t))
+        self._apply_hand()
+
+    def _apply_hand(self) -> None:
+        """Write the hand wrench as xfrc_applied on the tool body (at its COM, so shift the torque)."""
+        d, tool = self._data, self._scene.ids["tool_body"]
+        f, t = self._hand[:3], self._hand[3:]
+        r = d.site_xpos[self._scene.ids["tool_site"]] - d.xipos[tool]
+        d.xfrc_applied[tool, :3] = f
+        d.xfrc_applied[tool, 3:] = t + _cross(r, f)
+
+    # -- bookkeeping ----------------------------------------------------------------------
+    def _update_grasp(self) -> None:
+        """Close near a grasp point: weld it to the tool; open: let go."""
+        d, s = self._data, self._scene
+        if self._gripper_cmd >= 0.5:
+            if self._held is not None:
+                d.eq_active[s.grasp_eq[self._held]] = 0
+                log.debug("released %s at t=%.2f", self._held, d.time)
+                self._held = None
+            return
+        if self._held is not None or self._close_t is None or d.time - self._close_t > GRASP_WINDOW:
+            return
+        tool = d.site_xpos[s.ids["tool_site"]]
+        best, best_dist = None, GRASP_RADIUS
+        for name in s.grasp_eq:
+            dist = float(np.linalg.norm(self._grasp_point(name) - tool))
+            if dist <= best_dist:
+                best, best_dist = name, dist
+        if best is None:
+            return
+        eq = s.grasp_eq[best]
+        body1, body2 = s.ids["tool_body"], int(self._model.eq_obj2id[eq])
+        # weld relpose: pose of body2 in the frame of body1, at the moment of grasping
+        r1 = d.xmat[body1].reshape(3, 3)
+        rel_pos = r1.T @ (d.xpos[body2] - d.xpos[body1])
+        q1_inv = np.zeros(4)
+        mujoco.mju_negQuat(q1_inv, d.xquat[body1])
+        rel_quat = np.zeros(4)
+        mujoco.mju_mulQuat(rel_quat, q1_inv, d.xquat[body2])
+        data = self._model.eq_data[eq]
+        data[0:3] = 0.0
+        data[3:6] = rel_pos
+        data[6:10] = rel_quat
+        data[10] = 1.0
+        d.eq_active[eq] = 1
+        self._held = best
+        log.debug("grasped %s at t=%.2f (%.1f mm)", best, d.time, best_dist * 1e3)
+
+    def _grasp_point(self, name: str) -> np.ndarray:
+        """World position where the tool site must be to grasp ``name``."""
+        s, d = self._scene, self._data
+        if name == "handle":
+            return d.site_xpos[s.ids["handle_grasp"]]
+        return d.xpos[s.ids[f"{name}_body"]]
+
+    def _update_latch(self) -> None:
+        """The lever frees the door past the latch angle; a closed door with the lever up locks."""
+        s, d = self._scene, self._data
+        if "door_latch" not in s.ids:
+            return
+        eq = s.ids["door_latch"]
+        handle, door = self._joint_angle("handle_hinge"), self._joint_angle("door_hinge")
+        if d.eq_active[eq] and handle >= LATCH_ANGLE:
+            d.eq_active[eq] = 0
+            log.debug("door unlatched at t=%.2f", d.time)
+        elif not d.eq_active[eq] and handle < LATCH_ANGLE and door < LATCH_CLOSED:
+            d.eq_active[eq] = 1
+
+    def _update_wipe(self) -> None:
+        """Mark the pane cells under the sponge while the sponge touches the pane."""
+        if self._wiped is None:
+            return
+        d, s = self._data, self._scene
+        n = d.ncon
+        if n == 0:
+            return
+        geoms = d.contact.geom[:n]
+        sponge, pane = s.ids["sponge"], s.ids["pane"]
+        touching = ((geoms[:, 0] == sponge) & (geoms[:, 1] == pane)) | (
+            (geoms[:, 0] == pane) & (geoms[:, 1] == sponge))
+        if not touching.any():
+            return
+        centre, _, half, tangents = self.window_region()
+        rel = d.geom_xpos[sponge] - centre
+        u, v = tangents @ rel
+        hit = ((self._wipe_u[:, None] - u) ** 2 + (self._wipe_v[None, :] - v) ** 2) <= SPONGE_HALF ** 2
+        self._wiped |= hit
+
+    def _joint_angle(self, name: str) -> float:
+        """Angle of a scene joint by id name (0 when the scene lacks it)."""
+        s = self._scene
+        if name not in s.ids:
+            return 0.0
+        return float(self._data.qpos[self._model.jnt_qposadr[s.ids[name]]])
+
+    # -- sensing --------------------------------------------------------------------------
+    def observation(self) -> ManipObservation:
+        """The current sensor snapshot."""
+        m, d, s = self._model, self._data, self._scene
+        site = s.ids["tool_site"]
+        pos = d.site_xpos[site].copy()
+        rot = d.site_xmat[site].reshape(3, 3).copy()
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, d.site_xmat[site])
+        vel = np.zeros(6)
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, site, vel, 0)
+        fingers = (d.qpos[m.jnt_qposadr[s.ids["finger_left"]]]
+                   + d.qpos[m.jnt_qposadr[s.ids["finger_right"]]]) / (2 * FINGER_TRAVEL)
+        wiped = float(self._wiped.mean()) if self._wiped is not None else 0.0
+        task = {
+            "door.angle": self._joint_angle("door_hinge"),
+            "handle.angle": self._joint_angle("handle_hinge"),
+            "door.latched": float(d.eq_active[s.ids["door_latch"]]) if "door_latch" in s.ids else 0.0,
+            "window.wiped": wiped,
+        }
+        return ManipObservation(
+            t=float(d.time), ee_pos=pos, ee_quat=quat, ee_rot=rot,
+            ee_twist=np.concatenate((vel[3:], vel[:3])),
+            wrench=self.tool_wrench(), joints=d.qpos[s.arm_qpos].copy(),
+            base=d.qpos[s.base_qpos].copy(), gripper=float(np.clip(fingers, 0.0, 1.0)),
+            grasped=self._held, task=task,
+        )
+
+    def tool_wrench(self) -> np.ndarray:
+        """External wrench on the tool subtree about the tool site, tool frame (fx..tz)."""
+        d, s = self._data, self._scene
+        ext = d.cfrc_ext[s.tool_bodies].sum(axis=0)          # (torque, force) about the c-point
+        c = d.subtree_com[self._model.body_rootid[s.ids["tool_body"]]]
+        site = s.ids["tool_site"]
+        p = d.site_xpos[site]
+        rot = d.site_xmat[site].reshape(3, 3)
+        force = ext[3:]
+        torque = ext[:3] + _cross(c - p, force)
+        return np.concatenate((rot.T @ force, rot.T @ torque))
+
+    def raw_ft(self) -> np.ndarray:
+        """The MuJoCo wrist force/torque sensor as mounted (flange frame, gravity and inertia in)."""
+        d, m, s = self._data, self._model, self._scene
+        fa = m.sensor_adr[s.ids["ft_force"]]
+        ta = m.sensor_adr[s.ids["ft_torque"]]
+        return np.concatenate((d.sensordata[fa:fa + 3], d.sensordata[ta:ta + 3]))
+
+    def render(self, camera: str = "head", width: int = 320, height: int = 240) -> np.ndarray:
+        """An (height, width, 3) uint8 image from the ``head`` or ``wrist`` camera."""
+        return self._camera.render(self._data, camera, width, height)
+
+    # -- geometry for scripted demonstrators -------------------------------------------------
+    def handle_grasp_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """World pose (position, rotation world <- tool) the tool must take to grasp the lever."""
+        s, d = self._scene, self._data
+        self._require("handle_grasp", "door")
+        site = s.ids["handle_grasp"]
+        return d.site_xpos[site].copy(), d.site_xmat[site].reshape(3, 3).copy()
+
+    def handle_axis(self) -> tuple[np.ndarray, np.ndarray]:
+        """The lever's pivot point and axis (world); turning the handle down is positive about it."""
+        self._require("handle_hinge", "door")
+        j = self._scene.ids["handle_hinge"]
+        return self._data.xanchor[j].copy(), self._data.xaxis[j].copy()
+
+    def door_hinge(self) -> tuple[np.ndarray, np.ndarray]:
+        """A point on the door hinge axis and its direction (world); opening is positive about it."""
+        self._require("door_hinge", "door")
+        j = self._scene.ids["door_hinge"]
+        return self._data.xanchor[j].copy(), self._data.xaxis[j].copy()
+
+    def window_region(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Wipe region: centre, normal (toward the robot), half extents, tangent axes (2, 3)."""
+        self._require("window_centre", "window")
+        s, d = self._scene, self._data
+        centre = d.site_xpos[s.ids["window_centre"]].copy()
+        rot = d.xmat[s.ids["window_body"]].reshape(3, 3)
+        return centre, -rot[:, 0].copy(), np.array(s.wipe_half), rot[:, 1:].T.copy()
+
+    def wiped_grid(self) -> np.ndarray | None:
+        """The boolean wipe grid (u along the first tangent, v along the second), or None."""
+        return None if self._wiped is None else self._wiped.copy()
+
+    def grasp_point(self, name: str) -> np.ndarray:
+        """Where the tool site must be to grasp ``name`` ("handle" or a table object)."""
+        if name not in self._scene.grasp_eq:
+            from repertoire.errors import UnknownNameError
+            raise UnknownNameError(f"nothing graspable is called {name!r}; choose one of "
+                                   f"{', '.join(self._scene.grasp_eq) or '(none in this task)'}")
+        return self._grasp_point(name).copy()
+
+    def _require(self, key: str, fixture: str) -> None:
+        """ParameterError when the scene lacks the fixture a helper needs."""
+        if key not in self._scene.ids:
+            raise ParameterError(f"the {self._task!r} scene has no {fixture}; use a task with "
+                                 f"one (door, household for the door; window, household for the "
+                                 "window)")
+
+    # -- construction -------------------------------------------------------------------------
+    def _build(self, scene: Scene) -> None:
+        """Adopt a compiled scene: model, data, actuator maps, wipe grid, camera."""
+        self._scene = scene
+        m = self._model = scene.model
+        m.opt.timestep = 1.0 / self._physics_rate
+        self._data = mujoco.MjData(m)
+        self._body_dof = scene.body_dof
+        self._jacp = np.zeros((3, m.nv))
+        self._jacr = np.zeros((3, m.nv))
+        names = ("base_x", "base_y", "base_yaw", "shoulder_pan", "shoulder_lift", "elbow",
+                 "wrist_1", "wrist_2", "wrist_3")
+        aid = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n)  # noqa: E731
+        self._pos_act = np.array([aid(f"{n}_pos") for n in names])
+        self._vel_act = np.array([aid(f"{n}_vel") for n in names])
+        self._act_adr = m.actuator_actadr[self._pos_act]
+        self._home = np.asarray(ARM_HOME, dtype=float)
+        self._servo_qpos = np.concatenate((scene.base_qpos, scene.arm_qpos))
+        arm_j = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names[3:]]
+        self._arm_lo = m.jnt_range[arm_j, 0] + LIMIT_MARGIN
+        self._arm_hi = m.jnt_range[arm_j, 1] - LIMIT_MARGIN
+        if "pane" in scene.ids:
+            hu, hv = scene.wipe_half
+            nu, nv = int(round(2 * hu / WIPE_CELL)), int(round(2 * hv / WIPE_CELL))
+            self._wipe_u = -hu + WIPE_CELL * (np.arange(nu) + 0.5)
+            self._wipe_v = -hv + WIPE_CELL * (np.arange(nv) + 0.5)
+            self._wipe_shape: tuple[int, int] | None = (nu, nv)
+        else:
+            self._wipe_shape = None
+        self._camera = SceneCamera(m)
+
+
+def _weighted_dls(jac: np.ndarray, v: np.ndarray, damping_sq: float,
+                  weights: np.ndarray) -> np.ndarray:
+    """``control.dls_velocities`` without input checks, for the control loop."""
+    jw = jac * weights
+    gram = jw @ jac.T
+    gram.flat[::7] += damping_sq
+    return jw.T @ np.linalg.solve(gram, v)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """3-vector cross product (np.cross is slow on single vectors)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])

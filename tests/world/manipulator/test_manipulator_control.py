@@ -1,0 +1,98 @@
+"""Damped least squares, admittance and the twist/wrench frame helpers (pure NumPy)."""
+
+import numpy as np
+import pytest
+
+from repertoire.errors import ParameterError
+from repertoire.world.manipulator.control import (
+    admittance_twist,
+    dls_velocities,
+    pose_twist,
+    rotation_error,
+    shift_twist,
+    shift_wrench,
+    twist_tool_to_world,
+    twist_world_to_tool,
+    wrench_tool_to_world,
+    wrench_world_to_tool,
+)
+
+
+def random_rotation(rng: np.random.Generator) -> np.ndarray:
+    """A uniformly random rotation matrix."""
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q *= np.sign(np.diag(r))
+    return q if np.linalg.det(q) > 0 else -q
+
+
+def test_dls_tracks_a_reachable_twist_and_matches_the_pseudo_inverse():
+    rng = np.random.default_rng(0)
+    jac = rng.normal(size=(6, 9))
+    twist = rng.normal(size=6)
+    qdot = dls_velocities(jac, twist, damping=1e-6)
+    np.testing.assert_allclose(jac @ qdot, twist, atol=1e-8)
+    np.testing.assert_allclose(qdot, np.linalg.pinv(jac) @ twist, atol=1e-6)
+
+
+def test_dls_weights_lock_and_share_joints():
+    rng = np.random.default_rng(1)
+    jac = rng.normal(size=(6, 9))
+    twist = rng.normal(size=6)
+    weights = np.ones(9)
+    weights[:3] = 0.0
+    qdot = dls_velocities(jac, twist, damping=1e-6, weights=weights)
+    assert np.all(qdot[:3] == 0.0)
+    np.testing.assert_allclose(jac @ qdot, twist, atol=1e-6)
+    light = dls_velocities(jac, twist, 1e-6, np.r_[np.full(3, 0.05), np.ones(6)])
+    heavy = dls_velocities(jac, twist, 1e-6, np.ones(9))
+    assert np.linalg.norm(light[:3]) < np.linalg.norm(heavy[:3])
+
+
+def test_dls_damping_keeps_a_singular_jacobian_bounded():
+    jac = np.zeros((6, 6))
+    jac[0, 0] = 1e-9           # nearly singular
+    qdot = dls_velocities(jac, np.ones(6), damping=0.05)
+    assert np.all(np.isfinite(qdot)) and np.abs(qdot).max() < 1e-3
+    with pytest.raises(ParameterError):
+        dls_velocities(jac, np.ones(5), damping=0.05)
+    with pytest.raises(ParameterError):
+        dls_velocities(jac, np.ones(6), damping=0.05, weights=-np.ones(6))
+
+
+def test_admittance_dead_band_and_direction():
+    assert np.all(admittance_twist(np.r_[1.5, 0, 0, 0.1, 0, 0], 2.0, 0.2, 0.01, 0.1) == 0.0)
+    twist = admittance_twist(np.r_[0, 12.0, 0, 0, 0, 1.2], 2.0, 0.2, 0.01, 0.1)
+    np.testing.assert_allclose(twist, [0, 0.1, 0, 0, 0, 0.1], atol=1e-12)
+    with pytest.raises(ParameterError):
+        admittance_twist(np.zeros(3), 1, 1, 1, 1)
+
+
+def test_frame_changes_round_trip_and_rotate():
+    rng = np.random.default_rng(2)
+    rot = random_rotation(rng)
+    t = rng.normal(size=6)
+    np.testing.assert_allclose(twist_world_to_tool(twist_tool_to_world(t, rot), rot), t)
+    np.testing.assert_allclose(wrench_world_to_tool(wrench_tool_to_world(t, rot), rot), t)
+    np.testing.assert_allclose(wrench_tool_to_world(t, rot)[:3], rot @ t[:3])
+
+
+def test_shifting_reference_points_follows_rigid_body_rules():
+    force = np.array([0.0, 0.0, -10.0])
+    w = shift_wrench(np.r_[force, 0, 0, 0], from_point=np.array([1.0, 0, 0]),
+                     to_point=np.zeros(3))
+    np.testing.assert_allclose(w[3:], [0, 10.0, 0])      # 10 N down, 1 m out along x
+    tw = shift_twist(np.r_[0, 0, 0, 0, 0, 1.0], np.zeros(3), np.array([1.0, 0, 0]))
+    np.testing.assert_allclose(tw[:3], [0, 1.0, 0])       # spin about z: a point on x moves +y
+
+
+def test_pose_twist_points_at_the_target_and_rotation_error_inverts():
+    rng = np.random.default_rng(3)
+    a, b = random_rotation(rng), random_rotation(rng)
+    err = rotation_error(a, b)
+    angle = np.linalg.norm(err)
+    k = err / angle
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    turn = np.eye(3) + np.sin(angle) * kx + (1 - np.cos(angle)) * kx @ kx
+    np.testing.assert_allclose(turn @ b, a, atol=1e-9)
+    tw = pose_twist(np.array([1.0, 0, 0]), np.eye(3), np.zeros(3), np.eye(3), max_lin=0.2)
+    np.testing.assert_allclose(tw, [0.2, 0, 0, 0, 0, 0])
