@@ -147,7 +147,7 @@ def goal_corridor() -> World:
     return World("goal-corridor", grid, [Target(15.0, 6.0)], np.array([1.5, 3.0, 0.0]),
                  "A straight 2 m corridor heading east past a room with a 3 m door on its left, "
                  "the green goal in the room coming into the camera's view through the door about "
-                 "9 m along: does a wall-keeping robot leave the wall for the goal (paper Fig. 2) "
+                 "9 m along: does a wall-keeping robot leave the wall for the goal, as in the paper, "
                  "or drive on past.")
 
 
