@@ -4,6 +4,10 @@ from pathlib import Path
 
 import pytest
 
+# Chooses MuJoCo's headless OpenGL backend (MUJOCO_GL) before any test module imports mujoco,
+# which fixes the backend at its first import.
+import repertoire.world.manipulator  # noqa: F401
+
 SHARED_MAPS = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "maps"
 
 

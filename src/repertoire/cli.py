@@ -5,6 +5,8 @@
     $ repertoire learn fusion demo.parquet --out policy.json --report report/
     $ repertoire run nav --world corridor-floor --policy policy.json --out run.parquet
     $ repertoire show demo.parquet --out demo.png
+    $ repertoire record manip --task door --out door.parquet --seed 3
+    $ repertoire show door.parquet                 # channels over time with the label bands
     $ repertoire demo
 
 Bad input (an unknown name, a malformed file, an impossible pose) prints one line on stderr and
@@ -74,6 +76,21 @@ def build_parser() -> argparse.ArgumentParser:
     _add_run_options(nav)
     nav.add_argument("--teacher", required=True,
                      help="keep-right, keep-left, center, slalom, or fusion:POLICY.json")
+
+    manip = record_kind.add_parser(
+        "manip", help="a scripted person teleoperates the mobile manipulator (door, window)")
+    manip.add_argument("--task", required=True,
+                       help="door, window or household (the paper's behavior sequences)")
+    manip.add_argument("--out", required=True, type=Path, help="output Parquet file")
+    manip.add_argument("--seed", type=int, default=0,
+                       help="seed of the scene layout and of the demonstrator's style")
+    manip.add_argument("--rate", type=float, default=50.0,
+                       help="control rate [Hz]: one row per control step (25 Hz up to the "
+                            "physics rate, dividing it)")
+    manip.add_argument("--physics-rate", type=float, default=500.0,
+                       help="MuJoCo physics rate [Hz] (500 or more recommended)")
+    manip.add_argument("--max-seconds", type=float, default=240.0,
+                       help="stop the recording after this much simulated time [s]")
 
     run = sub.add_parser("run", help="drive a learned or hand-written policy")
     run_kind = run.add_subparsers(dest="kind", required=True, parser_class=_Parser)
@@ -193,9 +210,43 @@ def cmd_record(args: argparse.Namespace) -> int:
     """Record a demonstration with a scripted teacher and print its summary."""
     from repertoire.demonstration.teachers import make_teacher
 
+    if args.kind == "manip":
+        return cmd_record_manip(args)
     _check_common(args)
     teacher = make_teacher(args.teacher)
     print(json.dumps(_drive(args, teacher, args.teacher)))
+    return 0
+
+
+def cmd_record_manip(args: argparse.Namespace) -> int:
+    """Record a teleoperated manipulator demonstration and print one JSON line of figures."""
+    import time
+
+    from repertoire.demonstration.demonstrators import make_demonstrator
+    from repertoire.demonstration.record_manip import ManipRecorder, check_rates
+
+    if args.out.suffix != ".parquet":
+        raise ParameterError(f"--out must be a .parquet file, got {args.out}")
+    if not (args.max_seconds > 0 and math.isfinite(args.max_seconds)):
+        raise ParameterError(f"--max-seconds must be > 0, got {args.max_seconds}")
+    demonstrator = make_demonstrator(args.task, seed=args.seed)  # an unknown task fails first
+    check_rates(args.rate, args.physics_rate)
+    from repertoire.world.manipulator.robot import MobileManipulator
+
+    robot = MobileManipulator(task=args.task, seed=args.seed, physics_rate=args.physics_rate,
+                              control_rate=args.rate)
+    recorder = ManipRecorder(robot, max_seconds=args.max_seconds)
+    start = time.perf_counter()
+    total = math.ceil(args.max_seconds * args.rate)
+    with _progress(total, f"{args.task} demonstration, seed {args.seed}") as advance:
+        run = recorder.record(demonstrator, seed=args.seed,
+                              on_step=lambda n, _total: advance(n))
+    wall = time.perf_counter() - start
+    run.demonstration.write(args.out)
+    summary = run.summary()
+    summary["real_time_factor"] = round(run.seconds / wall, 1) if wall > 0 else None
+    summary["out"] = str(args.out)
+    print(json.dumps(summary))
     return 0
 
 
@@ -248,16 +299,26 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
 
 def cmd_show(args: argparse.Namespace) -> int:
-    """Draw a recorded run over its map."""
+    """Draw a recorded run over its map, or a manipulator run's channels with label bands."""
     from repertoire.demonstration.dataset import Demonstration
-    from repertoire.evaluation.plots import plot_run
-    from repertoire.world.worlds import load_world
 
     demo = Demonstration.read(args.file)
     demo.require_rows(1)
     out = args.out or args.file.with_suffix(".png")
     if out.suffix != ".png":
         raise ParameterError(f"--out must be a .png file, got {out}")
+    if demo.meta.get("kind") == "manip":
+        from repertoire.demonstration.record_manip import plot_channels
+
+        if args.map:
+            raise ParameterError("--map is for navigation runs; a manipulator demonstration "
+                                 "has no map, leave it out")
+        plot_channels(demo, out)
+        print(out)
+        return 0
+    from repertoire.evaluation.plots import plot_run
+    from repertoire.world.worlds import load_world
+
     grid, targets = None, []
     spec = args.map or _recorded_world(demo)
     if spec is not None:

@@ -302,3 +302,19 @@ def test_primitives_work_with_any_laser_rig(scenes):
 def test_invalid_parameters_are_rejected_with_the_field_named(name, params):
     with pytest.raises(ParameterError, match=next(iter(params))):
         make(name, **params)
+
+
+
+def test_wander_sides_pull_fully_toward_a_branch_at_the_edge_of_the_scan():
+    from repertoire.world.mobile import DiffDriveRobot
+    from repertoire.world.worlds import load_world
+
+    # middle of the t-junction world's T, facing the left branch: the right branch shows only
+    # in the last beams on the right
+    robot = DiffDriveRobot(load_world("t-junction"), sensor_noise=0.0)
+    obs = robot.reset(seed=0, start=np.array([8.0, 8.6, np.pi / 2 + 0.35]))
+    right, left = make("wander-right").vote(obs), make("wander-left").vote(obs)
+    assert length(right) > 0.9 and heading(right) < -80
+    assert length(left) > 0.9 and 0 < heading(left) < 90
+    # the plain wander still weighs the share of the scan that is open
+    assert length(make("wander").vote(obs)) < 0.5

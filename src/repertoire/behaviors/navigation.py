@@ -17,7 +17,8 @@ or sonar rig works. Distances to hit points are measured from the robot centre (
 
 A primitive whose precondition fails votes the zero vector; an active one votes a vector of
 length in [0, 1]: ``attract`` always 1, ``avoid`` and ``sonar-avoid`` growing as the obstacle
-comes closer, ``wander`` with the amount of open space in its sector, ``wall-attract`` like a
+comes closer, ``wander`` with the share of its scan that is open (``wander-left`` and
+``wander-right`` with how open the most open way on their side is), ``wall-attract`` like a
 spring, with the distance of the wall beyond a rest length. Because the lengths carry distances,
 the direction of a weighted sum depends on where the robot is: a ratio of wall-attract weights
 is a lateral equilibrium (a distance from the wall), not a constant sideways pull.
@@ -174,9 +175,17 @@ class Wander(Primitive):
     is o_i = ramp((r_i - open_range) / depth) in [0, 1]: 0 up to ``open_range``, 1 from
     ``open_range + depth`` on, so every branch deeper than that counts the same, however long.
     Precondition: some i in S has r_i > open_range.
-    Vote: F = sum_{i in S} (cos a_i, sin a_i) o_i divided by |sum_{i in S} (cos a_i, sin a_i)|,
-    the pull of the sector were every beam open, so |F| <= 1 is the share of the sector that is
-    open, weighted toward where it is.
+    Vote of ``wander`` (all beams): F = sum_{i in S} (cos a_i, sin a_i) o_i divided by
+    |sum_{i in S} (cos a_i, sin a_i)|, the pull of the sector were every beam open, so |F| <= 1
+    is the share of the sector that is open, weighted toward where it is: with nothing else,
+    the robot follows the larger open space.
+    Vote of ``wander-left`` / ``wander-right``: F = max_{i in S} o_i * unit(sum_{i in S}
+    (cos a_i, sin a_i) o_i), the openness-weighted bearing of the side's open space, as strong
+    as the most open way on that side. A side primitive seeks its side's open space however
+    narrow the laser's view of it is (a branch at the edge of the 180 deg scan, seen through a
+    few beams), so the ratio of the two side weights, not the share of the scan each side's
+    opening fills, sets which of the two pulls harder (paper V-C: the preferred side should win
+    "even in the case in which the robot had more open space in the opposite direction").
     """
 
     name: ClassVar[str] = "wander"
@@ -211,6 +220,8 @@ class Wander(Primitive):
         openness = self._openness(obs)
         angles = obs.laser_angles
         rays = np.column_stack((np.cos(angles), np.sin(angles)))
+        if self.side != "both":  # the side's opening, as open as its most open beam
+            return float(openness.max(initial=0.0)) * unit(openness @ rays)
         full = float(np.hypot(*rays[self._sector(obs)].sum(axis=0)))
         if full < 1e-12:
             return np.zeros(2)

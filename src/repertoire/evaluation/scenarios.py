@@ -99,6 +99,18 @@ _FLOOR_GOAL = (34.0, 12.5)
 # North corridor of the floor heading east, past the last door before the T-junction.
 FLOOR_T_APPROACH = (17.3, 19.0, 0.0)
 _STEM = (8.0, 1.5, np.pi / 2)              # foot of the t-junction stem, heading north
+# Scenario 1 demonstration starts: each style's tour ends at the goal, as the paper's did (the
+# teacher sees the goal and drives to it), so attract is active in the last ~150 rows. A wall
+# follower enters every door on its side, so it starts where its wall leads to the east
+# corridor: keep-right in the cross corridor heading north (right turn onto the north corridor,
+# two rooms, right turn into the east corridor), keep-left on the south corridor east of the
+# cross corridor (left turn into the east corridor); center and slalom tour from the floor start.
+_S1_STARTS: dict[str, tuple[float, float, float]] = {
+    "keep-right": (20.0, 10.5, np.pi / 2),
+    "center": _FLOOR_START,
+    "keep-left": (22.0, 6.0, 0.0),
+    "slalom": _FLOOR_START,
+}
 
 _SIDE_TESTS = (
     TestSpec("floor T-junction (straight or right)", "corridor-floor", FLOOR_T_APPROACH, 450,
@@ -111,12 +123,14 @@ SCENARIOS: dict[str, Scenario] = {
     "scenario1": Scenario(
         "scenario1", "Scenario 1: one wall-attract, tours of the office floor",
         ("avoid", "attract", "wander", "wall-attract", "sonar-avoid"),
-        tuple(DemoSpec(t, t, "corridor-floor", _FLOOR_START, _FLOOR_GOAL)
-              for t in ("keep-right", "center", "keep-left", "slalom")),
+        tuple(DemoSpec(t, t, "corridor-floor", start, _FLOOR_GOAL, steps=3000)
+              for t, start in _S1_STARTS.items()),
         (TestSpec("floor tour to the goal", "corridor-floor", _FLOOR_START, 2500, runs=10,
                   keep_targets=True),
-         TestSpec("pull toward a seen goal", "corridor-floor", (34.0, 6.5, np.pi / 2), 300,
-                  runs=10, goal=(34.0, 12.5)),
+         TestSpec("goal in view down the corridor", "corridor-floor", (34.0, 6.5, np.pi / 2),
+                  300, runs=10, goal=(34.0, 12.5)),
+         TestSpec("goal seen through a door", "goal-corridor", (1.5, 3.0, 0.0), 450, runs=10,
+                  keep_targets=True),
          TestSpec("floor tour", "corridor-floor", None, 1200, runs=20)),
         "the robot navigates safely, reaches the goal when it sees it and pulls away from the "
         "wall toward it; with one wall-attract it stays near walls whatever the demonstration"),
