@@ -7,6 +7,10 @@
     $ repertoire show demo.parquet --out demo.png
     $ repertoire record manip --task door --out door.parquet --seed 3
     $ repertoire show door.parquet                 # channels over time with the label bands
+    $ repertoire learn recognizer door.parquet window.parquet --out rec.model
+    $ repertoire recognize rec.model household.parquet --json --diagram household.xml
+    $ repertoire run diagram household.xml --task household --seed 12
+    $ repertoire experiment recognition --out runs/recognition
     $ repertoire demo
 
 Bad input (an unknown name, a malformed file, an impossible pose) prints one line on stderr and
@@ -97,6 +101,16 @@ def build_parser() -> argparse.ArgumentParser:
     run_nav = run_kind.add_parser("nav", help="drive the mobile robot by a fusion policy")
     _add_run_options(run_nav)
     run_nav.add_argument("--policy", required=True, type=Path, help="fusion policy JSON file")
+    run_diagram = run_kind.add_parser(
+        "diagram", help="the mobile manipulator executes a recognised behavior diagram")
+    run_diagram.add_argument("diagram", type=Path, help="behavior diagram XML "
+                             "(`repertoire recognize ... --diagram D.xml`)")
+    run_diagram.add_argument("--task", required=True, help="door, window or household scene")
+    run_diagram.add_argument("--seed", type=int, default=0, help="seed of the scene layout")
+    run_diagram.add_argument("--out", type=Path, help="write the executed run as Parquet")
+    run_diagram.add_argument("--timeout-factor", type=float, default=3.0,
+                             help="a segment times out after this many times its "
+                                  "demonstrated duration (plus 5 s)")
 
     learn = sub.add_parser("learn", help="learn from demonstrations")
     learn_kind = learn.add_subparsers(dest="kind", required=True, parser_class=_Parser)
@@ -112,6 +126,29 @@ def build_parser() -> argparse.ArgumentParser:
                         help="particle likelihood kernel")
     fusion.add_argument("--seed", type=int, default=0, help="seed of the particle filter")
     fusion.add_argument("--report", type=Path, help="folder for plots and report.html")
+    rec = learn_kind.add_parser("recognizer", help="behavior recognizer (features + SVM) from "
+                                "labelled manipulator demonstrations")
+    rec.add_argument("demos", nargs="*", type=Path, help="labelled demonstration Parquet files")
+    rec.add_argument("--out", required=True, type=Path, help="model file to write (.model)")
+    rec.add_argument("--svm", default="linear", choices=("linear", "rbf", "crammer-singer"),
+                     help="one-against-all linear or RBF, or the Crammer-Singer multi-class SVM")
+    rec.add_argument("--window", type=int, default=10, help="feature window [samples]")
+    rec.add_argument("--seed", type=int, default=0, help="random state of selection and CV")
+    rec.add_argument("--add", nargs="+", type=Path, default=[],
+                     help="new demonstrations to add to the --base model (retrains on the "
+                          "merged data, so the old labels keep working)")
+    rec.add_argument("--base", type=Path, help="the model to extend with --add")
+
+    recognize = sub.add_parser("recognize", help="recognise the behaviors of a demonstration")
+    recognize.add_argument("model", type=Path, help="model from `repertoire learn recognizer`")
+    recognize.add_argument("demo", type=Path, help="demonstration Parquet file")
+    recognize.add_argument("--window", type=int, default=15, help="vote window [samples]")
+    recognize.add_argument("--hits", type=int, default=13,
+                           help="votes a behavior needs in the window to take over")
+    recognize.add_argument("--json", action="store_true", help="print one JSON line")
+    recognize.add_argument("--plot", type=Path, help="PNG of demonstrated, raw, final labels")
+    recognize.add_argument("--diagram", type=Path,
+                           help="write the diagram, with learned switching conditions, as XML")
 
     show = sub.add_parser("show", help="draw a demonstration or run")
     show.add_argument("file", type=Path, help="demonstration Parquet file")
@@ -119,7 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("--map", help="map to draw under the path (default: the recorded world)")
 
     experiment = sub.add_parser("experiment", help="reproduce one of the paper's experiments")
-    experiment.add_argument("name", help="scenario1, scenario2 or scenario3")
+    experiment.add_argument("name", help="scenario1, scenario2, scenario3 or recognition")
     experiment.add_argument("--out", type=Path, help="output folder (default runs/<name>-<stamp>/)")
     experiment.add_argument("--seed", type=int, default=0)
     experiment.add_argument("--method", default="pf", choices=("pf", "lsq", "nnls"))
@@ -254,6 +291,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Drive a fusion policy, write the trajectory and print one JSON line of figures."""
     from repertoire.behaviors.fusion import FusionPolicy
 
+    if args.kind == "diagram":
+        return cmd_run_diagram(args)
     _check_common(args)
     policy = FusionPolicy.load(args.policy)
     print(json.dumps(_drive(args, policy, f"policy:{args.policy.name}")))
@@ -267,6 +306,8 @@ def cmd_learn(args: argparse.Namespace) -> int:
     from repertoire.errors import UnknownNameError
     from repertoire.learning.fusion_pf import FusionEstimator
 
+    if args.kind == "recognizer":
+        return cmd_learn_recognizer(args)
     if args.out.suffix != ".json":
         raise ParameterError(f"--out must be a .json policy file, got {args.out}")
     chosen = None
@@ -348,6 +389,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     from repertoire.evaluation.report import text_table
     from repertoire.evaluation.scenarios import run_scenario, scenario
 
+    if args.name == "recognition":
+        return cmd_experiment_recognition(args)
     scenario(args.name)  # an unknown name fails before any work
     if args.runs is not None and args.runs < 1:
         raise ParameterError(f"--runs must be at least 1, got {args.runs}")
@@ -361,6 +404,168 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     print(text_table(result.training, title=f"{result.scenario.title}: learning"))
     print()
     print(text_table(result.rows, title="tests of the learned policies"))
+    print(f"\nreport: {result.report}")
+    return 0
+
+
+def cmd_run_diagram(args: argparse.Namespace) -> int:
+    """Execute a behavior diagram on the manipulator and print one JSON line of figures."""
+    from repertoire.behaviors.sequencer import DiagramExecutor
+    from repertoire.demonstration.demonstrators import make_demonstrator
+    from repertoire.learning.diagram import BehaviorDiagram
+
+    if args.out is not None and args.out.suffix != ".parquet":
+        raise ParameterError(f"--out must be a .parquet file, got {args.out}")
+    make_demonstrator(args.task)  # an unknown task fails before any work
+    diagram = BehaviorDiagram.from_xml(args.diagram)
+    needs = {"turning": "door", "pulling": "door", "plane-move": "window"}
+    scenes = {"door": {"door"}, "window": {"window"}, "household": {"door", "window"}}
+    for label in diagram.sequence:
+        if label in needs and needs[label] not in scenes[args.task]:
+            raise ParameterError(f"the diagram has a {label} segment but the {args.task!r} "
+                                 f"scene has no {needs[label]}; pick --task "
+                                 f"{'household' if args.task != 'household' else needs[label]}")
+    from repertoire.world.manipulator.robot import MobileManipulator
+
+    robot = MobileManipulator(task=args.task, seed=args.seed)
+    executor = DiagramExecutor(diagram, robot, timeout_factor=args.timeout_factor)
+    with _progress(1, f"executing {args.diagram.name} on {args.task} seed {args.seed}") as adv:
+        run = executor.run(on_step=lambda n, total: adv(n / total))
+    summary = run.summary()
+    if args.out is not None:
+        run.demonstration.write(args.out)
+        summary["out"] = str(args.out)
+    print(json.dumps(summary))
+    return 0
+
+
+def _read_labelled(paths: Sequence[Path], window: int) -> list[Any]:
+    """Demonstrations to train on, each long enough for the feature window."""
+    from repertoire.demonstration.dataset import Demonstration
+
+    demos = []
+    for path in paths:
+        demo = Demonstration.read(path)
+        demo.require_rows(1)
+        if window > len(demo):
+            raise ParameterError(f"--window {window} is larger than {path} ({len(demo)} "
+                                 f"samples); use a window of at most {len(demo)}")
+        demos.append(demo)
+    return demos
+
+
+def cmd_learn_recognizer(args: argparse.Namespace) -> int:
+    """Train (or extend) a behavior recognizer, save it, and print one JSON line."""
+    from repertoire.learning.recognition import BehaviorRecognizer
+
+    if args.out.suffix != ".model":
+        raise ParameterError(f"--out must be a .model file, got {args.out}")
+    if args.window < 2:
+        raise ParameterError(f"--window must be at least 2 samples, got {args.window}")
+    if bool(args.add) != (args.base is not None):
+        raise ParameterError("--add and --base go together: --base MODEL --add NEW.parquet "
+                             "retrains MODEL on its data merged with the new demonstrations")
+    if not args.demos and not args.add:
+        raise ParameterError("pass at least one labelled demonstration (or --base and --add)")
+    with _progress(1, "training the behavior recognizer") as advance:
+        if args.base is not None:
+            model = BehaviorRecognizer.load(args.base)
+            new = _read_labelled([*args.demos, *args.add], int(model.window))
+            model.extend(new)
+        else:
+            new = _read_labelled(args.demos, args.window)
+            model = BehaviorRecognizer(svm=args.svm, window=args.window,
+                                       random_state=args.seed).fit(new)
+        advance(1)
+    path = model.save(args.out)
+    print(json.dumps({
+        "model": str(path), "svm": model.svm, "window": int(model.window),
+        "labels": list(model.labels_), "features": list(model.features_),
+        "cv_score": None if model.cv_score_ is None else round(float(model.cv_score_), 4),
+        "missing_features": model.missing_features_,
+        "demonstrations": [d.name for d in new], "extended": args.base is not None}))
+    return 0
+
+
+def cmd_recognize(args: argparse.Namespace) -> int:
+    """Recognise the behaviors of a demonstration: sequence, segments, and scores when labelled."""
+    from repertoire.demonstration.dataset import Demonstration
+    from repertoire.demonstration.record_manip import label_sequence
+    from repertoire.learning.diagram import segment_edit_distance
+    from repertoire.learning.recognition import BehaviorRecognizer, check_vote
+
+    for flag, path, suffix in (("--plot", args.plot, ".png"), ("--diagram", args.diagram,
+                                                               ".xml")):
+        if path is not None and path.suffix != suffix:
+            raise ParameterError(f"{flag} must be a {suffix} file, got {path}")
+    check_vote(args.window, args.hits)  # hits > window fails before any reading
+    model = BehaviorRecognizer.load(args.model)
+    demo = Demonstration.read(args.demo)
+    demo.require_rows(1)
+    check_vote(args.window, args.hits, len(demo))
+    result = model.recognize(demo, window=args.window, hits=args.hits)
+    diagram = result.diagram
+    summary: dict[str, Any] = {
+        "sequence": diagram.sequence,
+        "segments": [{"label": s.label, "start": round(s.start, 3), "end": round(s.end, 3)}
+                     for s in diagram.segments],
+    }
+    if demo.has("label"):
+        import numpy as np
+
+        truth = np.asarray(demo.column("label")).astype(str)
+        true_sequence = label_sequence(truth)
+        summary.update(
+            frame_accuracy_raw=round(float(np.mean(result.raw == truth)), 4),
+            frame_accuracy_final=round(float(np.mean(result.final == truth)), 4),
+            true_sequence=true_sequence,
+            segment_edit_distance=int(segment_edit_distance(diagram.sequence, true_sequence)))
+    if result.missing_features:
+        summary["missing_features"] = result.missing_features
+    if args.plot is not None:
+        diagram.plot(args.plot, result.t,
+                     demonstrated=demo.column("label") if demo.has("label") else None,
+                     raw=result.raw, final=result.final)
+        summary["plot"] = str(args.plot)
+    if args.diagram is not None:
+        from repertoire.learning.switching import learn_conditions
+
+        learn_conditions(diagram, demo).to_xml(args.diagram)
+        summary["diagram"] = str(args.diagram)
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    print(" -> ".join(summary["sequence"]))
+    for seg in summary["segments"]:
+        print(f"  {seg['label']:<16} {seg['start']:8.2f} s .. {seg['end']:8.2f} s")
+    if "true_sequence" in summary:
+        print(f"frame accuracy raw {summary['frame_accuracy_raw']:.3f}, final "
+              f"{summary['frame_accuracy_final']:.3f}; segment edit distance "
+              f"{summary['segment_edit_distance']} to {' -> '.join(summary['true_sequence'])}")
+    for key in ("plot", "diagram"):
+        if key in summary:
+            print(f"{key}: {summary[key]}")
+    return 0
+
+
+def cmd_experiment_recognition(args: argparse.Namespace) -> int:
+    """The behavior-recognition experiment: tables on stdout, report.html in --out."""
+    import datetime as dt
+
+    from repertoire.evaluation.recognition_report import run_recognition
+    from repertoire.evaluation.report import text_table
+
+    if args.runs is not None and args.runs < 1:
+        raise ParameterError(f"--runs must be at least 1, got {args.runs}")
+    out = args.out or Path("runs") / f"recognition-{dt.datetime.now():%Y%m%d-%H%M%S}"
+    with _progress(1, "recognition experiment") as advance:
+        result = run_recognition(out, seed=args.seed, runs=args.runs or 5,
+                                 progress=lambda done, total: advance(done / total))
+    print(text_table(result.rows, title="recognition on held-out seeds and styles"))
+    print()
+    print(text_table(result.importances, title="per-behavior feature importances"))
+    print()
+    print(text_table(result.execution, title="executing recognised diagrams on new seeds"))
     print(f"\nreport: {result.report}")
     return 0
 
@@ -382,7 +587,8 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 COMMANDS = {"worlds": cmd_worlds, "record": cmd_record, "run": cmd_run, "learn": cmd_learn,
-            "show": cmd_show, "experiment": cmd_experiment, "demo": cmd_demo}
+            "show": cmd_show, "experiment": cmd_experiment, "demo": cmd_demo,
+            "recognize": cmd_recognize}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -39,3 +39,11 @@ class SceneError(RepertoireError):
 
 class RenderingError(RepertoireError):
     """Camera images were asked for but no OpenGL backend (EGL, OSMesa) is available."""
+
+
+class ModelError(RepertoireError):
+    """A behavior-recognition model file is not ours, is corrupt, or was never trained."""
+
+
+class DiagramError(RepertoireError):
+    """A behavior diagram XML file is malformed or lacks the parts a diagram needs."""

@@ -51,6 +51,7 @@ from repertoire.world.worlds import World, load_world
 log = logging.getLogger(__name__)
 
 T_JUNCTION = (8.0, 9.2)          # centre of the t-junction world's junction
+T_JUNCTION_MIRRORED = (16.0, 9.2)  # and of its mirror image
 FLOOR_T_NORTH = (20.0, 19.0)     # corridor-floor: the cross corridor leaves the north corridor
 JITTER = (0.25, 0.25, 0.12)      # start jitter: x, y [m], theta [rad], uniform +-
 
@@ -152,13 +153,19 @@ SCENARIOS: dict[str, Scenario] = {
          "wall-attract-right", "sonar-avoid"),
         tuple(DemoSpec(t, t, "corridor-floor", _FLOOR_START, _FLOOR_GOAL)
               for t in ("keep-right", "center", "keep-left")),
-        (TestSpec("middle of the T, facing right", "t-junction", (8.0, 8.6, np.pi / 2 - 0.35), 250,
+        (TestSpec("middle of the T, more space right", "t-junction", (8.0, 8.6, np.pi / 2), 250,
                   junction=T_JUNCTION),
-         TestSpec("middle of the T, facing left", "t-junction", (8.0, 8.6, np.pi / 2 + 0.35), 250,
-                  junction=T_JUNCTION),
+         TestSpec("middle of the T, more space left", "t-junction-mirrored",
+                  (16.0, 8.6, np.pi / 2), 250, junction=T_JUNCTION_MIRRORED),
+         TestSpec("middle of the T, facing right (stricter)", "t-junction",
+                  (8.0, 8.6, np.pi / 2 - 0.35), 250, junction=T_JUNCTION),
+         TestSpec("middle of the T, facing left (stricter)", "t-junction",
+                  (8.0, 8.6, np.pi / 2 + 0.35), 250, junction=T_JUNCTION),
          *_SIDE_TESTS),
         "in the middle of a T-junction the learned wander-left/right preference picks the "
-        "demonstrated side even when the robot faces the other, more open, side"),
+        "demonstrated side even when the other side has more open space, where equal weights "
+        "would follow the larger space (our stricter test also starts the robot facing the "
+        "other side)"),
 }
 
 

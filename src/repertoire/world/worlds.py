@@ -137,6 +137,18 @@ def t_junction() -> World:
                  "with_goal) so the turn taken shows a policy's side preference.")
 
 
+def t_junction_mirrored() -> World:
+    """The t-junction world mirrored left to right: here the left branch is the longer one."""
+    grid = _rock("t-junction-mirrored", 24.0, 13.0)
+    _carve(grid,
+           (15.0, 0.2, 17.0, 8.2),                             # stem, 2 m wide, 8 m long
+           (6.0, 8.2, 22.0, 10.2),                             # crossbar: 9 m left, 5 m right
+           (0.2, 5.0, 6.0, 12.8))                              # room at the end of the left branch
+    return World("t-junction-mirrored", grid, [], np.array([16.0, 1.0, np.pi / 2]),
+                 "The t-junction world mirrored, so the longer branch and its room are on the "
+                 "left: a right-turning policy has to turn away from the larger open space.")
+
+
 def goal_corridor() -> World:
     """A straight 2 m corridor passing a room whose wide door shows the goal, for the goal pull."""
     grid = _rock("goal-corridor", 26.0, 10.0)
@@ -166,6 +178,7 @@ WORLDS: dict[str, Callable[[], World]] = {
     "corridor-floor": corridor_floor,
     "two-corridors": two_corridors,
     "t-junction": t_junction,
+    "t-junction-mirrored": t_junction_mirrored,
     "goal-corridor": goal_corridor,
     "open-room": open_room,
 }

@@ -1,0 +1,223 @@
+"""``BehaviorDiagram``: a recognised task as a sequence of behaviors with their time spans.
+
+    >>> diagram = BehaviorDiagram.from_labels(t, final_labels, task="household")
+    >>> diagram.sequence            # ['stand-still', 'force-following', 'plane-move', ...]
+    >>> diagram.to_xml("household.xml"); BehaviorDiagram.from_xml("household.xml")
+    >>> diagram.plot("household.png", t, demonstrated=labels, raw=raw, final=final)
+
+The XML is in the family of the behavior database of the graphical-programming paper
+(``<BEHAVIORS>`` of ``<BEHAVIOR>`` elements with ``<VARIABLES>``, ``<PRECOND>``, ``<EFFECT>``):
+the task is one ``<BEHAVIOR>`` whose ``<SEQUENCE>`` holds one ``<BEHAVIOR>`` per segment, with
+its start and end time and its conditions::
+
+    <BEHAVIORS format="repertoire.diagram/1" software="robot-repertoire 0.1.0" command="...">
+      <BEHAVIOR name="household" type="sequence">
+        <VARIABLES />
+        <PRECOND>stand-still</PRECOND>
+        <EFFECT>stand-still</EFFECT>
+        <SEQUENCE>
+          <BEHAVIOR name="stand-still" index="0" start="0.0" end="1.48">
+            <CONDITION name="confidence" value="0.98" />
+          </BEHAVIOR>
+          ...
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from repertoire.errors import DiagramError, ParameterError
+from repertoire.files import atomic_path, provenance, write_text
+
+FORMAT = "repertoire.diagram/1"
+
+
+@dataclass(frozen=True)
+class DiagramSegment:
+    """One behavior of the diagram, active from ``start`` to ``end`` [s]."""
+
+    label: str
+    start: float
+    end: float
+    conditions: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        """Length of the segment [s]."""
+        return self.end - self.start
+
+
+@dataclass
+class BehaviorDiagram:
+    """The sequence of behaviors a demonstration is made of, executable as a template."""
+
+    segments: list[DiagramSegment]
+    task: str | None = None
+    meta: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def sequence(self) -> list[str]:
+        """The behavior labels in order (consecutive segments always differ)."""
+        return [s.label for s in self.segments]
+
+    def __len__(self) -> int:
+        return len(self.segments)
+
+    @classmethod
+    def from_labels(cls, t: Sequence[float] | np.ndarray, labels: Sequence[str] | np.ndarray,
+                    task: str | None = None) -> BehaviorDiagram:
+        """Collapse per-sample labels into segments; a segment ends where the next starts."""
+        t = np.asarray(t, dtype=float)
+        labels = np.asarray(labels).astype(str)
+        if len(t) != len(labels):
+            raise ParameterError(f"t has {len(t)} samples but labels {len(labels)}; pass one "
+                                 "label per sample")
+        if len(t) == 0:
+            return cls([], task)
+        change = np.flatnonzero(labels[1:] != labels[:-1]) + 1
+        starts = np.concatenate([[0], change])
+        step = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+        ends_t = np.concatenate([t[change], [t[-1] + step]])
+        segments = [DiagramSegment(str(labels[s]), float(t[s]), float(e))
+                    for s, e in zip(starts, ends_t, strict=True)]
+        return cls(segments, task)
+
+    def labels_at(self, t: Sequence[float] | np.ndarray) -> np.ndarray:
+        """The behavior active at each time (the last segment holds past its end)."""
+        t = np.asarray(t, dtype=float)
+        if not self.segments:
+            return np.full(len(t), "", dtype=object)
+        starts = np.array([s.start for s in self.segments])
+        index = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(starts) - 1)
+        return np.array(self.sequence, dtype=object)[index]
+
+    # -- XML -------------------------------------------------------------------------------------
+    def to_element(self) -> ET.Element:
+        """The diagram as a ``<BEHAVIORS>`` element of the behavior-database family."""
+        root = ET.Element("BEHAVIORS", {"format": FORMAT, **provenance()})
+        task = ET.SubElement(root, "BEHAVIOR", {"name": self.task or "demonstrated-task",
+                                               "type": "sequence"})
+        ET.SubElement(task, "VARIABLES")
+        ET.SubElement(task, "PRECOND").text = self.sequence[0] if self.segments else ""
+        ET.SubElement(task, "EFFECT").text = self.sequence[-1] if self.segments else ""
+        if self.meta:
+            ET.SubElement(task, "META").text = json.dumps(self.meta, default=str)
+        sequence = ET.SubElement(task, "SEQUENCE")
+        for k, segment in enumerate(self.segments):
+            node = ET.SubElement(sequence, "BEHAVIOR", {
+                "name": segment.label, "index": str(k), "start": repr(float(segment.start)),
+                "end": repr(float(segment.end))})
+            for name, value in segment.conditions.items():
+                ET.SubElement(node, "CONDITION", {"name": str(name), "value": repr(float(value))})
+        ET.indent(root)
+        return root
+
+    def to_xml(self, path: str | Path) -> Path:
+        """Write the diagram as XML, atomically."""
+        text = ET.tostring(self.to_element(), encoding="unicode", xml_declaration=True)
+        return write_text(path, text + "\n")
+
+    @classmethod
+    def from_xml(cls, path: str | Path) -> BehaviorDiagram:
+        """Read a diagram written by ``to_xml``; DiagramError names what is wrong."""
+        path = Path(path)
+        if not path.is_file():
+            raise DiagramError(f"behavior diagram {path} does not exist; write one with "
+                               "BehaviorDiagram.to_xml")
+        try:
+            root = ET.parse(path).getroot()
+        except ET.ParseError as err:
+            raise DiagramError(f"{path} is not well-formed XML ({err}); re-write it with "
+                               "BehaviorDiagram.to_xml") from None
+        task = root.find("BEHAVIOR") if root.tag == "BEHAVIORS" else None
+        sequence = task.find("SEQUENCE") if task is not None else None
+        if sequence is None:
+            raise DiagramError(f"{path} is not a behavior diagram (no <BEHAVIORS><BEHAVIOR>"
+                               "<SEQUENCE>); re-write it with BehaviorDiagram.to_xml")
+        segments = []
+        for k, node in enumerate(sequence.findall("BEHAVIOR")):
+            name = node.get("name")
+            try:
+                start, end = float(node.get("start", "")), float(node.get("end", ""))
+                conditions = {c.get("name", ""): float(c.get("value", ""))
+                              for c in node.findall("CONDITION")}
+            except ValueError:
+                raise DiagramError(f"{path}: segment {k} has a start, end or condition value "
+                                   "that is not a number; fix or re-write the file") from None
+            if not name or not (math.isfinite(start) and math.isfinite(end)) or end < start:
+                raise DiagramError(f"{path}: segment {k} needs a name and finite start <= end; "
+                                   "fix or re-write the file")
+            segments.append(DiagramSegment(name, start, end, conditions))
+        meta_node = task.find("META")  # type: ignore[union-attr]
+        meta: dict[str, Any] = {}
+        if meta_node is not None and meta_node.text:
+            try:
+                meta = json.loads(meta_node.text)
+            except json.JSONDecodeError:
+                raise DiagramError(f"{path}: <META> is not JSON; fix or re-write the "
+                                   "file") from None
+        name = task.get("name")  # type: ignore[union-attr]
+        return cls(segments, None if name == "demonstrated-task" else name, meta)
+
+    # -- figure ----------------------------------------------------------------------------------
+    def plot(self, path: str | Path, t: Sequence[float] | np.ndarray,
+             demonstrated: Sequence[str] | np.ndarray | None = None,
+             raw: Sequence[str] | np.ndarray | None = None,
+             final: Sequence[str] | np.ndarray | None = None,
+             labels: Sequence[str] | None = None) -> Path:
+        """Draw like the paper's Fig. 3: demonstrated, raw and final behavior index over time."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        t = np.asarray(t, dtype=float)
+        if final is None:
+            final = self.labels_at(t)
+        rows = [(title, np.asarray(v).astype(str)) for title, v in
+                (("demonstrated behavior", demonstrated), ("raw classification", raw),
+                 ("final classification", final)) if v is not None]
+        order = list(labels) if labels is not None else []
+        for _, values in rows:
+            order += [v for v in dict.fromkeys(values) if v not in order]
+        index = {name: k + 1 for k, name in enumerate(order)}
+        fig, axes = plt.subplots(len(rows), 1, figsize=(10, 1.9 * len(rows) + 0.6), sharex=True,
+                                 squeeze=False)
+        for ax, (title, values) in zip(axes[:, 0], rows, strict=True):
+            ax.step(t, [index[v] for v in values], where="post", lw=1.2)
+            ax.set_title(title, fontsize=9)
+            ax.set_yticks(range(1, len(order) + 1))
+            ax.set_yticklabels([f"B{k} {n}" for k, n in enumerate(order, 1)], fontsize=7)
+            ax.set_ylim(0.5, len(order) + 0.5)
+            ax.grid(alpha=0.3)
+        axes[-1, 0].set_xlabel("t [s]")
+        fig.suptitle(f"behavior recognition{': ' + self.task if self.task else ''}", fontsize=10)
+        fig.tight_layout()
+        path = Path(path)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=110)
+        plt.close(fig)
+        return path
+
+
+def segment_edit_distance(a: BehaviorDiagram | Sequence[str],
+                          b: BehaviorDiagram | Sequence[str]) -> int:
+    """Levenshtein distance between two behavior sequences (insert, delete, substitute)."""
+    x = a.sequence if isinstance(a, BehaviorDiagram) else list(a)
+    y = b.sequence if isinstance(b, BehaviorDiagram) else list(b)
+    previous = list(range(len(y) + 1))
+    for i, xi in enumerate(x, 1):
+        current = [i]
+        for j, yj in enumerate(y, 1):
+            current.append(min(previous[j] + 1, current[j - 1] + 1,
+                               previous[j - 1] + (xi != yj)))
+        previous = current
+    return previous[-1]

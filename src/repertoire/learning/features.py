@@ -1,0 +1,422 @@
+"""The feature pool of behavior recognition: virtual sensors over a sliding window of samples.
+
+    >>> table = extract(Demonstration.read("door.parquet"), window=10)
+    >>> table.X.shape, table.columns[:3], table.missing     # (T, F), ['plane', 'line', ...], {}
+
+Each ``Feature`` declares the demonstration channels it reads, so a demonstration that holds
+only some of them (say position and velocity, no wrist force) gets every feature it can and
+``FeatureTable.missing`` names the rest. The paper's four (plane, eq. 2; line, eq. 3; velocity,
+eq. 4; force, eq. 5) come first, then the ones a careful engineer adds: torque, angular
+velocity, norms, tool-frame twists, force-velocity relations, the operator's command and how
+far the constrained robot departs from it, and window means and spreads of the noisy channels.
+
+Everything is vectorized over the whole demonstration. Window features at row i use the rows
+max(0, i - n + 1) .. i, so the first rows use the partial window and X has one row per sample:
+
+    positions (T, 3) --edge pad + mask--> windows (T, n, 3) --weighted scatter--> (T, 3, 3)
+        --batched eigh--> normals, directions, spreads --|n_i . n_{i-1}|--> plane, line, ...
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from repertoire.errors import DemonstrationError, ParameterError, UnknownNameError
+
+log = logging.getLogger(__name__)
+
+XYZ = ("x", "y", "z")
+POSITION = tuple(f"ee.{a}" for a in XYZ)
+QUATERNION = ("ee.qw", "ee.qx", "ee.qy", "ee.qz")
+VELOCITY = tuple(f"ee.v{a}" for a in XYZ)
+ANGULAR = tuple(f"ee.w{a}" for a in XYZ)
+FORCE = tuple(f"wrench.f{a}" for a in XYZ)
+TORQUE = tuple(f"wrench.t{a}" for a in XYZ)
+COMMAND = tuple(f"cmd.v{a}" for a in XYZ)
+COMMAND_ANGULAR = tuple(f"cmd.w{a}" for a in XYZ)
+
+Channels = Mapping[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class Feature:
+    """One virtual sensor: the channels it needs and how to compute its (T, width) columns."""
+
+    name: str
+    channels: tuple[str, ...]
+    width: int
+    compute: Callable[[Channels, int], np.ndarray]  # (channels, window) -> (T, width)
+    parts: tuple[str, ...] = ()  # column suffixes when width > 1 ("x", "y", "z")
+    doc: str = ""
+
+    @property
+    def columns(self) -> list[str]:
+        """Column names of this feature in a FeatureTable (``velocity.x``, or ``plane``)."""
+        if self.width == 1:
+            return [self.name]
+        parts = self.parts or tuple(str(k) for k in range(self.width))
+        return [f"{self.name}.{p}" for p in parts]
+
+
+@dataclass
+class FeatureTable:
+    """Features of one demonstration: one row per sample, one column per feature component."""
+
+    X: np.ndarray  # (T, F) float64
+    columns: list[str]
+    features: list[str]  # feature names computed, in pool order
+    missing: dict[str, list[str]] = field(default_factory=dict)  # feature -> missing channels
+
+    def select(self, columns: Sequence[str]) -> np.ndarray:
+        """The (T, len(columns)) block of the named columns, in that order."""
+        index = {c: k for k, c in enumerate(self.columns)}
+        return self.X[:, [index[c] for c in columns]]
+
+
+# -- helpers -------------------------------------------------------------------------------------
+def _stack(data: Channels, names: Sequence[str]) -> np.ndarray:
+    return np.column_stack([np.asarray(data[n], dtype=float) for n in names])
+
+
+def _windows(values: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray]:
+    """(T, n, d) trailing windows (edge padded at the start) and their (T, n) validity mask."""
+    n = max(1, int(window))
+    padded = np.concatenate([np.repeat(values[:1], n - 1, axis=0), values], axis=0)
+    view = np.lib.stride_tricks.sliding_window_view(padded, n, axis=0)  # (T, d, n)
+    rows = np.arange(len(values))[:, None] - (n - 1) + np.arange(n)[None, :]
+    return np.moveaxis(view, -1, 1), rows >= 0
+
+
+def _window_mean(values: np.ndarray, window: int) -> np.ndarray:
+    """Mean over the trailing (partial) window, via cumulative sums: O(T)."""
+    values = values.reshape(len(values), -1)
+    csum = np.cumsum(np.vstack([np.zeros((1, values.shape[1])), values]), axis=0)
+    rows = np.arange(1, len(values) + 1)
+    lo = np.maximum(rows - int(window), 0)
+    return (csum[rows] - csum[lo]) / (rows - lo)[:, None]
+
+
+def _window_std(values: np.ndarray, window: int) -> np.ndarray:
+    """Standard deviation over the trailing (partial) window."""
+    values = values.reshape(len(values), -1)
+    shift = values[:1]  # keeps the cumulative sums small
+    mean = _window_mean(values - shift, window)
+    square = _window_mean((values - shift) ** 2, window)
+    return np.sqrt(np.maximum(square - mean**2, 0.0))
+
+
+def _scatter(positions: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (T, 3) ascending and eigenvectors (T, 3, 3) of each window's scatter M^T M."""
+    view, mask = _windows(positions - positions.mean(axis=0), window)
+    weight = mask.astype(float)
+    count = weight.sum(axis=1)
+    mean = np.einsum("tn,tnd->td", weight, view) / count[:, None]
+    centred = (view - mean[:, None, :]) * weight[:, :, None]
+    scatter = np.einsum("tnd,tne->tde", centred, centred)
+    return np.linalg.eigh(scatter)  # eigh of M^T M == SVD of M: V, sigma^2
+
+
+def _cached_scatter(data: Channels, window: int) -> tuple[np.ndarray, np.ndarray]:
+    """One eigen-decomposition per window, kept in the channel dict for the geometric features."""
+    key = ("__scatter__", window)
+    cached = data.get(key) if isinstance(data, dict) else None  # type: ignore[call-overload]
+    if cached is None:
+        cached = _scatter(_stack(data, POSITION), window)
+        if isinstance(data, dict):
+            data[key] = cached  # type: ignore[index]
+    return cached
+
+
+def _successive_cosine(vectors: np.ndarray) -> np.ndarray:
+    """|v_i . v_{i-1}| for unit vectors, 1 at the first row (eqs. 2-3)."""
+    out = np.ones(len(vectors))
+    out[1:] = np.abs(np.einsum("td,td->t", vectors[1:], vectors[:-1]))
+    return out[:, None]
+
+
+def _rotate_to_tool(data: Channels, vectors: np.ndarray) -> np.ndarray:
+    """World-frame vectors in the tool frame, R(q)^T v, for unit quaternions w first."""
+    q = _stack(data, QUATERNION)
+    q = q / np.maximum(np.linalg.norm(q, axis=1, keepdims=True), 1e-12)
+    w, u = q[:, :1], -q[:, 1:]  # the inverse rotation
+    t = 2.0 * np.cross(u, vectors)
+    return vectors + w * t + np.cross(u, t)
+
+
+def _rotate_to_world(data: Channels, vectors: np.ndarray) -> np.ndarray:
+    """Tool-frame vectors in the world frame, R(q) v."""
+    q = _stack(data, QUATERNION)
+    q = q / np.maximum(np.linalg.norm(q, axis=1, keepdims=True), 1e-12)
+    w, u = q[:, :1], q[:, 1:]
+    t = 2.0 * np.cross(u, vectors)
+    return vectors + w * t + np.cross(u, t)
+
+
+def _norm(data: Channels, names: Sequence[str]) -> np.ndarray:
+    return np.linalg.norm(_stack(data, names), axis=1)[:, None]
+
+
+# -- feature computations ------------------------------------------------------------------------
+def _plane(data: Channels, window: int) -> np.ndarray:
+    return _successive_cosine(_cached_scatter(data, window)[1][:, :, 0])
+
+
+def _line(data: Channels, window: int) -> np.ndarray:
+    return _successive_cosine(_cached_scatter(data, window)[1][:, :, 2])
+
+
+def _flatness(data: Channels, window: int) -> np.ndarray:
+    sigma = np.sqrt(np.maximum(_cached_scatter(data, window)[0], 0.0))
+    top = np.maximum(sigma[:, 2:3], 1e-9)
+    return np.column_stack([sigma[:, 0] / top[:, 0], sigma[:, 1] / top[:, 0]])
+
+
+def _extent(data: Channels, window: int) -> np.ndarray:
+    values, _ = _cached_scatter(data, window)
+    count = np.minimum(np.arange(1, len(values) + 1), window)
+    return np.sqrt(np.maximum(values[:, 2], 0.0) / count)[:, None]
+
+
+def _power(data: Channels, window: int) -> np.ndarray:
+    force = _rotate_to_world(data, _stack(data, FORCE))
+    return np.einsum("td,td->t", force, _stack(data, VELOCITY))[:, None]
+
+
+def _force_velocity_cosine(data: Channels, window: int) -> np.ndarray:
+    force = _window_mean(_rotate_to_world(data, _stack(data, FORCE)), window)
+    velocity = _window_mean(_stack(data, VELOCITY), window)
+    scale = np.linalg.norm(force, axis=1) * np.linalg.norm(velocity, axis=1)
+    dot = np.einsum("td,td->t", force, velocity)
+    return np.where(scale > 1e-9, dot / np.maximum(scale, 1e-12), 0.0)[:, None]
+
+
+def _gap(command: tuple[str, ...], measured: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
+    def compute(data: Channels, window: int) -> np.ndarray:
+        diff = _stack(data, command) - _stack(data, measured)
+        return _window_mean(np.linalg.norm(diff, axis=1), window)
+    return compute
+
+
+def _plain(names: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
+    return lambda data, window: _stack(data, names)
+
+
+def _plain_norm(names: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
+    return lambda data, window: _norm(data, names)
+
+
+def _mean_norm(names: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
+    return lambda data, window: _window_mean(_norm(data, names), window)
+
+
+def _std_norm(names: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
+    return lambda data, window: _window_std(_norm(data, names), window)
+
+
+def _mean_of(names: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
+    return lambda data, window: _window_mean(_stack(data, names), window)
+
+
+def _tool(names: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
+    return lambda data, window: _window_mean(_rotate_to_tool(data, _stack(data, names)), window)
+
+
+def _axial_lateral(names: tuple[str, ...], tool: bool) -> Callable[[Channels, int], np.ndarray]:
+    """Window mean of the tool-z component (signed) and of the tool-xy magnitude."""
+    def compute(data: Channels, window: int) -> np.ndarray:
+        vectors = _stack(data, names)
+        if tool:
+            vectors = _rotate_to_tool(data, vectors)
+        pair = np.column_stack([vectors[:, 2], np.hypot(vectors[:, 0], vectors[:, 1])])
+        return _window_mean(pair, window)
+    return compute
+
+
+def _axis_cosines(data: Channels, window: int) -> np.ndarray:
+    """Cosines of the window-mean force and velocity with the tool axis (0 when negligible)."""
+    force = _window_mean(_stack(data, FORCE), window)
+    velocity = _window_mean(_rotate_to_tool(data, _stack(data, VELOCITY)), window)
+    out = []
+    for vectors, floor in ((force, 0.5), (velocity, MOVING_SPEED)):
+        size = np.linalg.norm(vectors, axis=1)
+        out.append(np.where(size > floor, vectors[:, 2] / np.maximum(size, 1e-12), 0.0))
+    return np.column_stack(out)
+
+
+#: [m/s] speed above which the tool counts as moving, and [s] cap of the idle time
+MOVING_SPEED = 0.005
+IDLE_CAP = 3.0
+
+
+def _motion_history(data: Channels, window: int) -> np.ndarray:
+    """Whether the tool has moved yet, and seconds since it last moved (capped; cap before)."""
+    t = np.asarray(data["t"], dtype=float)
+    moving = np.linalg.norm(_stack(data, VELOCITY), axis=1) > MOVING_SPEED
+    last = np.maximum.accumulate(np.where(moving, np.arange(len(t)), -1))
+    ever = last >= 0
+    idle = np.where(ever, t - t[np.maximum(last, 0)], IDLE_CAP)
+    return np.column_stack([ever.astype(float), np.minimum(idle, IDLE_CAP)])
+
+
+def _last_motion(data: Channels, window: int) -> np.ndarray:
+    """Tool-axis cosine of the window-mean velocity when the tool last moved (0 before)."""
+    velocity = _window_mean(_rotate_to_tool(data, _stack(data, VELOCITY)), window)
+    speed = np.linalg.norm(velocity, axis=1)
+    moving = speed > MOVING_SPEED
+    last = np.maximum.accumulate(np.where(moving, np.arange(len(speed)), -1))
+    cosine = np.where(moving, velocity[:, 2] / np.maximum(speed, 1e-12), 0.0)
+    return np.where(last >= 0, cosine[np.maximum(last, 0)], 0.0)[:, None]
+
+
+def _pool() -> dict[str, Feature]:
+    f = [
+        Feature("plane", POSITION, 1, _plane,
+                doc="eq. 2: |cos| between successive normals of the window's best-fit plane"),
+        Feature("line", POSITION, 1, _line,
+                doc="eq. 3: |cos| between successive directions of the window's best-fit line"),
+        Feature("flatness", POSITION, 2, _flatness, ("plane", "line"),
+                doc="singular value ratios s_min/s_max and s_mid/s_max of the window"),
+        Feature("extent", POSITION, 1, _extent,
+                doc="RMS spread of the window's points along its main direction [m]"),
+        Feature("velocity", VELOCITY, 3, _plain(VELOCITY), XYZ, doc="eq. 4: tool velocity"),
+        Feature("force", FORCE, 3, _plain(FORCE), XYZ, doc="eq. 5: wrist force, tool frame"),
+        Feature("torque", TORQUE, 3, _plain(TORQUE), XYZ, doc="wrist torque, tool frame"),
+        Feature("angular-velocity", ANGULAR, 3, _plain(ANGULAR), XYZ,
+                doc="tool angular velocity, world frame"),
+        Feature("speed", VELOCITY, 1, _plain_norm(VELOCITY), doc="|v|"),
+        Feature("force-norm", FORCE, 1, _plain_norm(FORCE), doc="|f|"),
+        Feature("torque-norm", TORQUE, 1, _plain_norm(TORQUE), doc="|tau|"),
+        Feature("angular-speed", ANGULAR, 1, _plain_norm(ANGULAR), doc="|omega|"),
+        Feature("speed-mean", VELOCITY, 1, _mean_norm(VELOCITY), doc="window mean of |v|"),
+        Feature("force-mean", FORCE, 1, _mean_norm(FORCE), doc="window mean of |f|"),
+        Feature("torque-mean", TORQUE, 1, _mean_norm(TORQUE), doc="window mean of |tau|"),
+        Feature("angular-speed-mean", ANGULAR, 1, _mean_norm(ANGULAR),
+                doc="window mean of |omega|"),
+        Feature("force-spread", FORCE, 1, _std_norm(FORCE), doc="window std of |f|"),
+        Feature("velocity-mean", VELOCITY, 3, _mean_of(VELOCITY), XYZ,
+                doc="window mean of the velocity"),
+        Feature("force-window", FORCE, 3, _mean_of(FORCE), XYZ, doc="window mean of the force"),
+        Feature("torque-window", TORQUE, 3, _mean_of(TORQUE), XYZ,
+                doc="window mean of the torque"),
+        Feature("tool-velocity", VELOCITY + QUATERNION, 3, _tool(VELOCITY), XYZ,
+                doc="window mean of the velocity in the tool frame (the constraint frame)"),
+        Feature("tool-angular-velocity", ANGULAR + QUATERNION, 3, _tool(ANGULAR), XYZ,
+                doc="window mean of the angular velocity in the tool frame"),
+        Feature("power", FORCE + VELOCITY + QUATERNION, 1, _power,
+                doc="f . v: power the environment puts into the tool [W]"),
+        Feature("force-velocity-cosine", FORCE + VELOCITY + QUATERNION, 1,
+                _force_velocity_cosine, doc="cosine between window-mean force and velocity"),
+        Feature("command", COMMAND, 3, _plain(COMMAND), XYZ,
+                doc="the operator's velocity command (the intention)"),
+        Feature("command-gap", COMMAND + VELOCITY, 1, _gap(COMMAND, VELOCITY),
+                doc="window mean of |v_cmd - v|: how much a constraint overrides the operator"),
+        Feature("command-angular-gap", COMMAND_ANGULAR + ANGULAR, 1,
+                _gap(COMMAND_ANGULAR, ANGULAR), doc="window mean of |omega_cmd - omega|"),
+        Feature("force-axial", FORCE, 2, _axial_lateral(FORCE, tool=False),
+                ("axial", "lateral"), doc="window mean of tool-z force and of |tool-xy force|: "
+                "invariant to the direction of travel"),
+        Feature("torque-axial", TORQUE, 2, _axial_lateral(TORQUE, tool=False),
+                ("axial", "lateral"), doc="window mean of tool-z torque and of |tool-xy torque|"),
+        Feature("tool-speed", VELOCITY + QUATERNION, 2, _axial_lateral(VELOCITY, tool=True),
+                ("axial", "lateral"), doc="window mean of tool-z velocity and |tool-xy velocity|"),
+        Feature("tool-turn", ANGULAR + QUATERNION, 2, _axial_lateral(ANGULAR, tool=True),
+                ("axial", "lateral"), doc="window mean of tool-z and |tool-xy| angular velocity"),
+        Feature("axis-cosine", FORCE + VELOCITY + QUATERNION, 2, _axis_cosines,
+                ("force", "velocity"), doc="cosines of force and velocity with the tool axis: "
+                "press, pull or slide, whatever the speed or force scale of the demonstrator"),
+        Feature("motion-history", ("t",) + VELOCITY, 2, _motion_history, ("moved", "idle"),
+                doc="whether the tool has moved yet and seconds since it last moved (capped): "
+                "tells a pause inside a behavior from standing still before the task"),
+        Feature("last-motion", VELOCITY + QUATERNION, 1, _last_motion,
+                doc="tool-axis cosine of the last motion: a pause after sliding along the "
+                "surface differs from the stop after backing away from it"),
+        Feature("gripper", ("gripper",), 1, _plain(("gripper",)), doc="gripper opening"),
+    ]
+    return {feature.name: feature for feature in f}
+
+
+#: Every feature of the pool, by name, in pool order.
+FEATURES: dict[str, Feature] = _pool()
+
+
+def feature_names() -> list[str]:
+    """Names of every feature in the pool, in pool order."""
+    return list(FEATURES)
+
+
+# -- extraction ----------------------------------------------------------------------------------
+def channels_of(source: Any) -> dict[str, np.ndarray]:
+    """The float channels of a Demonstration, Arrow table, pandas DataFrame or mapping."""
+    table = getattr(source, "table", source)  # a Demonstration holds an Arrow table
+    if hasattr(table, "column_names") and hasattr(table, "column"):  # pyarrow.Table
+        names = list(table.column_names)
+        get = lambda n: table.column(n).to_numpy(zero_copy_only=False)
+    elif hasattr(table, "columns") and hasattr(table, "__getitem__"):  # pandas.DataFrame
+        names = [str(c) for c in table.columns]
+        get = lambda n: np.asarray(table[n])
+    elif isinstance(table, Mapping):
+        names = list(table)
+        get = lambda n: np.asarray(table[n])
+    else:
+        raise DemonstrationError(
+            f"cannot read channels from a {type(source).__name__}; pass a Demonstration, a "
+            "pyarrow Table or a pandas DataFrame")
+    out: dict[str, np.ndarray] = {}
+    for name in names:
+        values = get(name)
+        if values.dtype.kind in "fiub":
+            out[name] = values.astype(float, copy=False)
+    return out
+
+
+def missing_channels(feature: Feature, available: set[str] | Mapping[str, Any]) -> list[str]:
+    """The channels ``feature`` needs that ``available`` lacks."""
+    return [c for c in feature.channels if c not in available]
+
+
+def extract(demo_or_table: Any, window: int = 10,
+            features: Sequence[str] | None = None) -> FeatureTable:
+    """Compute the pool's features (or the named ones) the source has channels for."""
+    if isinstance(window, bool) or int(window) != window or window < 1:
+        raise ParameterError(f"feature window must be a whole number of samples >= 1, got "
+                             f"{window}")
+    window = int(window)
+    names = list(FEATURES) if features is None else list(dict.fromkeys(features))
+    unknown = [n for n in names if n not in FEATURES]
+    if unknown:
+        raise UnknownNameError(f"unknown feature {unknown[0]!r}; pick from "
+                               f"{', '.join(FEATURES)}")
+    data = channels_of(demo_or_table)
+    rows = len(next(iter(data.values()))) if data else 0
+    if rows == 0:
+        raise DemonstrationError("the demonstration has no rows or no numeric columns; "
+                                 "record a run with `repertoire record manip`")
+    for name, values in data.items():
+        if not np.all(np.isfinite(values)) and any(name in FEATURES[n].channels for n in names):
+            bad = int(np.argmax(~np.isfinite(values)))
+            raise DemonstrationError(f"column {name!r} holds a non-finite value at row {bad}; "
+                                     "re-record the demonstration or drop that row")
+    blocks, columns, used, missing = [], [], [], {}
+    for name in names:
+        feature = FEATURES[name]
+        lacking = missing_channels(feature, data)
+        if lacking:
+            missing[name] = lacking
+            continue
+        block = np.asarray(feature.compute(data, window), dtype=float).reshape(rows, -1)
+        if block.shape[1] != feature.width:
+            raise AssertionError(f"feature {name} gave {block.shape[1]} columns, not "
+                                 f"{feature.width}")
+        blocks.append(block)
+        columns.extend(feature.columns)
+        used.append(name)
+    if missing:
+        log.info("features left out for lack of channels: %s", ", ".join(
+            f"{n} ({', '.join(c)})" for n, c in missing.items()))
+    X = np.hstack(blocks) if blocks else np.zeros((rows, 0))
+    return FeatureTable(X=X, columns=columns, features=used, missing=missing)

@@ -1,0 +1,540 @@
+"""Behavior recognition: feature selection, a multi-class SVM and vote smoothing -> a diagram.
+
+    >>> model = BehaviorRecognizer(svm="linear", random_state=0).fit([door, window])
+    >>> result = model.recognize(household, window=15, hits=13)
+    >>> result.diagram.sequence, result.final[:3], model.features_[:4]
+    >>> model.save("household.model"); BehaviorRecognizer.load("household.model")
+
+The pipeline of the paper, per sample::
+
+    demonstration --features.extract (window n)--> pool X (T, F)
+      --decision tree (entropy, C4.5-like) importances--> selected columns
+      --standardize--> multi-class SVM (one-against-all linear or RBF, eqs. 6-7, or the
+        Crammer-Singer joint formulation the paper's structural SVM builds on) --> raw labels
+      --vote: sliding-window counts (eqs. 8-9) + hit threshold (eq. 10)--> final labels
+      --BehaviorDiagram.from_labels--> diagram
+
+Labels are data: the label set is whatever the training demonstrations' ``label`` column holds,
+in order of first appearance. ``extend`` retrains on the stored training features merged with
+new demonstrations (the paper adds the window-cleaning behaviors to the door-opening model this
+way), so the old labels keep working. Inference uses the SVM's decision function directly
+(weights, or support vectors and dual coefficients in one BLAS product), not scikit-learn's
+per-estimator predict, which is what makes it fast; the model file is an ``.npz`` archive with a
+JSON header and arrays only (no pickle), so loading cannot run code.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import pickle
+import warnings
+import zipfile
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from sklearn.base import BaseEstimator
+
+from repertoire import __version__
+from repertoire.demonstration.dataset import FORMAT as DEMO_FORMAT
+from repertoire.demonstration.dataset import Demonstration
+from repertoire.errors import DemonstrationError, ModelError, ParameterError
+from repertoire.files import atomic_path, provenance
+from repertoire.learning.diagram import BehaviorDiagram, DiagramSegment
+from repertoire.learning.features import FEATURES, FeatureTable, extract
+
+log = logging.getLogger(__name__)
+
+MODEL_FORMAT = "repertoire.recognizer/1"
+SVM_KINDS = ("linear", "rbf", "crammer-singer")
+#: feature column -> the pool feature that makes it
+COLUMN_FEATURE = {c: f.name for f in FEATURES.values() for c in f.columns}
+#: parameter grids searched by cross-validation when C (or gamma) is None
+C_GRID = {"linear": (0.01, 0.1, 1.0, 10.0), "crammer-singer": (0.01, 0.1, 1.0, 10.0),
+          "rbf": (1.0, 10.0, 100.0)}
+GAMMA_GRID = (0.3, 1.0, 3.0)  # times 1 / n_features (scikit-learn's "auto" on standardized X)
+#: signed per-axis features whose sign follows the direction of travel or the world layout
+#: (a door opening left or right); the default pool uses their invariant forms instead
+#: (norms, tool-axial and tool-lateral parts), after the paper's rule that features must not
+#: depend on absolute environmental information
+DIRECTIONAL = ("velocity", "force", "torque", "angular-velocity", "velocity-mean",
+               "force-window", "torque-window", "tool-velocity", "tool-angular-velocity",
+               "command")
+DEFAULT_POOL = tuple(name for name in FEATURES if name not in DIRECTIONAL)
+
+
+class ModelVersionWarning(UserWarning):
+    """A model file was written by another version of the software."""
+
+
+# -- post-processing -----------------------------------------------------------------------------
+def check_vote(window: int, hits: int, length: int | None = None) -> None:
+    """Raise ParameterError unless 1 <= hits <= window (<= length, when given)."""
+    for name, value in (("window", window), ("hits", hits)):
+        if isinstance(value, bool) or int(value) != value or value < 1:
+            raise ParameterError(f"vote {name} must be a whole number >= 1, got {value}")
+    if hits > window:
+        raise ParameterError(f"hits {hits} is greater than the vote window {window}; use "
+                             f"hits <= window (the paper uses window 15, hits 13)")
+    if length is not None and window > length:
+        raise ParameterError(f"vote window {window} is longer than the demonstration "
+                             f"({length} samples); use a window of at most {length}")
+
+
+def vote(raw_labels: Sequence[str] | np.ndarray, window: int = 15, hits: int = 13,
+         labels: Sequence[str] | None = None, compensate: bool = False) -> np.ndarray:
+    """Final labels: change only when a class has >= hits of the last window raw votes (eq. 10).
+
+    ``compensate`` (offline use) moves every change back by hits - 1 samples, the delay the
+    vote adds, so the final labels line up with the raw ones instead of lagging them.
+    """
+    raw = np.asarray(raw_labels).astype(str)
+    check_vote(window, hits, len(raw))
+    order = list(labels) if labels is not None else []
+    order += [v for v in dict.fromkeys(raw.tolist()) if v not in order]
+    values, inverse = np.unique(raw, return_inverse=True)
+    codes = np.array([order.index(v) for v in values.tolist()], dtype=np.intp)[inverse]
+    onehot = np.zeros((len(raw) + 1, len(order)), dtype=np.int32)
+    onehot[np.arange(1, len(raw) + 1), codes] = 1
+    totals = np.cumsum(onehot, axis=0)  # eq. 9 unrolled: c_k = S_k - S_{k-n}
+    rows = np.arange(1, len(raw) + 1)
+    counts = totals[rows] - totals[np.maximum(rows - int(window), 0)]  # eq. 8
+    best = np.argmax(counts, axis=1)
+    reached = counts[np.arange(len(raw)), best] >= hits
+    last = np.maximum.accumulate(np.where(reached, np.arange(len(raw)), -1))
+    final = np.where(last >= 0, best[np.maximum(last, 0)], codes[0])
+    if compensate and hits > 1:
+        final = np.concatenate([final[hits - 1:], np.repeat(final[-1:], hits - 1)])
+    return np.asarray(order)[final]
+
+
+@dataclass
+class Recognition:
+    """What recognition found in one demonstration: per-sample labels and the diagram."""
+
+    raw: np.ndarray  # SVM label per sample
+    final: np.ndarray  # after the vote
+    t: np.ndarray
+    diagram: BehaviorDiagram
+    missing_features: dict[str, list[str]] = field(default_factory=dict)
+
+
+# -- input handling ------------------------------------------------------------------------------
+def as_demonstration(source: Any) -> Demonstration:
+    """A Demonstration from a Demonstration, a Parquet path, a pyarrow Table or a DataFrame."""
+    if isinstance(source, Demonstration):
+        return source
+    if isinstance(source, str | Path):
+        return Demonstration.read(source)
+    import pyarrow as pa
+
+    if not isinstance(source, pa.Table) and hasattr(source, "columns"):
+        source = pa.Table.from_pandas(source, preserve_index=False)
+    if isinstance(source, pa.Table):
+        log.warning("a table without repertoire metadata; assuming the rate from its 't' column")
+        return Demonstration(source.replace_schema_metadata(None), {"format": DEMO_FORMAT})
+    raise DemonstrationError(f"cannot recognise behaviors in a {type(source).__name__}; pass a "
+                             "Demonstration, a Parquet path, a pyarrow Table or a DataFrame")
+
+
+def sample_rate(demo: Demonstration) -> float:
+    """Control rate [Hz]: from the 't' column when it has one, else the metadata."""
+    if demo.has("t") and len(demo) > 2:
+        step = float(np.median(np.diff(demo.column("t"))))
+        if step > 0 and math.isfinite(step):
+            return 1.0 / step
+    return demo.rate
+
+
+def labels_of(demo: Demonstration) -> np.ndarray:
+    """The demonstrated behavior of every row, as strings."""
+    if not demo.has("label"):
+        raise DemonstrationError(f"{demo.name} has no 'label' column; training needs the "
+                                 "demonstrated behavior of every row")
+    labels = demo.table.column("label").to_pylist()
+    if any(v is None for v in labels):
+        bad = labels.index(None)
+        raise DemonstrationError(f"{demo.name}: 'label' is empty at row {bad}; label every row")
+    return np.asarray([str(v) for v in labels])
+
+
+def times_of(demo: Demonstration) -> np.ndarray:
+    """The 't' column, or sample times from the rate."""
+    return demo.column("t") if demo.has("t") else np.arange(len(demo)) / demo.rate
+
+
+def first_appearance(values: np.ndarray, start: Sequence[str] = ()) -> list[str]:
+    """``start`` followed by the values not in it, in order of first appearance."""
+    order = list(start)
+    order += [v for v in dict.fromkeys(values.tolist()) if v not in order]
+    return order
+
+
+def balanced_rows(y: np.ndarray, cap: int) -> np.ndarray:
+    """At most ``cap`` evenly spaced rows per class (consecutive rows are near duplicates)."""
+    keep = []
+    for code in np.unique(y):
+        rows = np.flatnonzero(y == code)
+        if len(rows) > cap:
+            rows = rows[np.linspace(0, len(rows) - 1, cap).round().astype(int)]
+        keep.append(rows)
+    return np.sort(np.concatenate(keep))
+
+
+# -- the recognizer ------------------------------------------------------------------------------
+class BehaviorRecognizer(BaseEstimator):
+    """Per-sample behavior classifier over the feature pool, with the paper's post-processing."""
+
+    def __init__(self, svm: str = "linear", window: int = 10, C: float | None = None,
+                 gamma: float | None = None, cv: int = 3, select: bool = True,
+                 random_state: int | None = None, max_samples: int = 4000,
+                 min_importance: float = 0.0, pool: Sequence[str] | None = None) -> None:
+        self.svm = svm  # "linear" | "rbf" (one-against-all, eqs. 6-7) | "crammer-singer"
+        self.window = window  # feature window [samples]
+        self.C = C  # SVM penalty; None: chosen by cross-validation
+        self.gamma = gamma  # RBF width on standardized features; None: chosen by CV
+        self.cv = cv  # folds, grouped by demonstration (< 2: no CV, defaults C=1, gamma=1/F)
+        self.select = select  # decision-tree feature selection (else every pool column)
+        self.random_state = random_state
+        self.max_samples = max_samples  # training rows (balanced per class, evenly spaced)
+        self.min_importance = min_importance  # select columns whose tree importance exceeds it
+        self.pool = pool  # features to select from; None: DEFAULT_POOL (the whole pool: FEATURES)
+
+    # -- training --------------------------------------------------------------------------------
+    def fit(self, demos: Sequence[Any]) -> BehaviorRecognizer:
+        """Learn from labelled demonstrations; the label set is what their label columns hold."""
+        self._check_params()
+        X, y, groups, columns, missing, rates = self._tables(demos)
+        self._train_X, self._train_y, self._train_groups = X, y, groups
+        self._train_columns = columns
+        self.missing_features_ = missing
+        self.rate_ = float(np.median(rates))
+        self._fit_stored(first_appearance(y))
+        return self
+
+    def extend(self, demos: Sequence[Any]) -> BehaviorRecognizer:
+        """Retrain on the stored training data merged with new demonstrations (new behaviors)."""
+        self._check_fitted()
+        X, y, groups, columns, missing, _rates = self._tables(demos)
+        shared = [c for c in self._train_columns if c in set(columns)]
+        if not shared:
+            raise DemonstrationError("the new demonstrations share no feature column with the "
+                                     "model's training data; record them with the same channels")
+        dropped = [c for c in self._train_columns if c not in set(columns)]
+        if dropped:
+            log.warning("new demonstrations lack %d feature columns of the model (%s); "
+                        "retraining without them", len(dropped), ", ".join(dropped[:6]))
+        old = [self._train_columns.index(c) for c in shared]
+        new = [columns.index(c) for c in shared]
+        start = int(self._train_groups.max()) + 1 if len(self._train_groups) else 0
+        self._train_X = np.vstack([self._train_X[:, old], X[:, new]])
+        self._train_y = np.concatenate([self._train_y, y])
+        self._train_groups = np.concatenate([self._train_groups, groups + start])
+        self._train_columns = shared
+        for name, chans in missing.items():
+            self.missing_features_[name] = sorted(set(self.missing_features_.get(name, []))
+                                                  | set(chans))
+        self._fit_stored(first_appearance(y, self.labels_))
+        return self
+
+    def _check_params(self) -> None:
+        if self.svm not in SVM_KINDS:
+            raise ParameterError(f"unknown svm {self.svm!r}; pick one of {', '.join(SVM_KINDS)}")
+        if isinstance(self.window, bool) or int(self.window) != self.window or self.window < 2:
+            raise ParameterError(f"feature window must be a whole number of samples >= 2, got "
+                                 f"{self.window}")
+        for name in ("C", "gamma"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise ParameterError(f"{name} must be a positive number or None (chosen by "
+                                     f"cross-validation), got {value}")
+        if self.max_samples < 10:
+            raise ParameterError(f"max_samples must be >= 10, got {self.max_samples}")
+
+    def _tables(self, demos: Sequence[Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                      list[str], dict[str, list[str]],
+                                                      list[float]]:
+        """Pool features of every demonstration on their shared columns, labels and groups."""
+        if isinstance(demos, Demonstration | str | Path) or not len(demos):
+            demos = [demos] if isinstance(demos, Demonstration | str | Path) else []
+        if not demos:
+            raise DemonstrationError("no demonstrations to train on; pass at least one "
+                                     "labelled demonstration")
+        demos = [as_demonstration(d) for d in demos]
+        tables: list[FeatureTable] = []
+        labels, missing, rates = [], {}, []
+        for demo in demos:
+            labels.append(labels_of(demo))
+            table = extract(demo, window=int(self.window),
+                            features=list(self.pool) if self.pool is not None else DEFAULT_POOL)
+            if not table.columns:
+                raise DemonstrationError(
+                    f"{demo.name} has none of the channels any feature needs (e.g. ee.x/y/z, "
+                    "ee.vx/vy/vz, wrench.fx/fy/fz); record it with `repertoire record manip`")
+            tables.append(table)
+            rates.append(sample_rate(demo))
+            for name, chans in table.missing.items():
+                missing[name] = sorted(set(missing.get(name, [])) | set(chans))
+        columns = [c for c in tables[0].columns if all(c in t.columns for t in tables[1:])]
+        for name in {COLUMN_FEATURE[c] for t in tables for c in t.columns} - \
+                {COLUMN_FEATURE[c] for c in columns}:
+            missing.setdefault(name, ["(absent from some demonstrations)"])
+        if missing:
+            log.warning("features unavailable (missing channels): %s",
+                        "; ".join(f"{n}: {', '.join(c)}" for n, c in missing.items()))
+        if max(rates) > 1.1 * min(rates):
+            log.warning("training demonstrations have different rates (%s Hz); the feature "
+                        "window is in samples", ", ".join(f"{r:g}" for r in rates))
+        X = np.vstack([t.select(columns) for t in tables]).astype(np.float32)
+        y = np.concatenate(labels)
+        groups = np.concatenate([np.full(len(t.X), k) for k, t in enumerate(tables)])
+        return X, y, groups, columns, missing, rates
+
+    def _fit_stored(self, labels: list[str]) -> None:
+        """Select features, standardize, cross-validate and fit the SVM on the stored data."""
+        if len(labels) < 2:
+            raise DemonstrationError(
+                f"the training labels hold a single behavior ({labels[0]!r}); add "
+                "demonstrations of at least one other behavior")
+        from sklearn.preprocessing import StandardScaler
+        from sklearn.tree import DecisionTreeClassifier
+
+        code = {name: k for k, name in enumerate(labels)}
+        y = np.array([code[v] for v in self._train_y])
+        rows = balanced_rows(y, max(1, int(self.max_samples) // len(labels)))
+        X = self._train_X[rows].astype(float)
+        y, groups = y[rows], self._train_groups[rows]
+        columns = self._train_columns
+        tree = DecisionTreeClassifier(criterion="entropy", min_samples_leaf=5,
+                                      random_state=self.random_state).fit(X, y)
+        self.importances_ = {c: float(v) for c, v in zip(columns, tree.feature_importances_,
+                                                         strict=True)}
+        if self.select:
+            chosen = [k for k, c in enumerate(columns)
+                      if self.importances_[c] > self.min_importance]  # 0: those the tree uses
+            chosen = chosen or [int(np.argmax(tree.feature_importances_))]
+        else:
+            chosen = list(range(len(columns)))
+        self.features_ = [columns[k] for k in chosen]
+        self.labels_ = labels
+        scaler = StandardScaler().fit(X[:, chosen])
+        self._mean, self._scale = scaler.mean_, scaler.scale_
+        Z = (X[:, chosen] - self._mean) / self._scale
+        self.params_, self.cv_score_ = self._search(Z, y, groups)
+        estimator = self._estimator(**self.params_).fit(Z, y)
+        self._decision_from(estimator, Z, len(labels))
+        log.info("trained %s SVM on %d rows, %d of %d feature columns, labels %s, params %s, "
+                 "cv %.3f", self.svm, len(y), len(chosen), len(columns), labels, self.params_,
+                 self.cv_score_ if self.cv_score_ is not None else float("nan"))
+
+    def _estimator(self, C: float, gamma: float | None = None) -> Any:
+        """The scikit-learn SVM for ``self.svm`` with these parameters."""
+        from sklearn.multiclass import OneVsRestClassifier
+        from sklearn.svm import SVC, LinearSVC
+
+        if self.svm == "rbf":
+            return OneVsRestClassifier(SVC(kernel="rbf", C=C, gamma=gamma,
+                                           class_weight="balanced", cache_size=500))
+        multi = "crammer_singer" if self.svm == "crammer-singer" else "ovr"
+        return LinearSVC(C=C, multi_class=multi, class_weight="balanced", max_iter=5000,
+                         dual="auto", random_state=self.random_state)
+
+    def _search(self, Z: np.ndarray, y: np.ndarray,
+                groups: np.ndarray) -> tuple[dict[str, float], float | None]:
+        """Parameters by grouped cross-validation (or as given), and the best CV accuracy."""
+        width = Z.shape[1]
+        c_grid = (self.C,) if self.C is not None else C_GRID[self.svm]
+        g_grid = ((self.gamma,) if self.gamma is not None else
+                  tuple(g / width for g in GAMMA_GRID)) if self.svm == "rbf" else (None,)
+        grid = [{"C": float(c), **({"gamma": float(g)} if g is not None else {})}
+                for c in c_grid for g in g_grid]
+        folds = min(int(self.cv), len(np.unique(groups)))
+        if len(grid) == 1 or folds < 2:
+            if len(grid) == 1:
+                return grid[0], None
+            default = {"C": float(self.C or 1.0)}
+            if self.svm == "rbf":
+                default["gamma"] = float(self.gamma or 1.0 / width)
+            return default, None
+        from sklearn.model_selection import GroupKFold, cross_val_score
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # convergence chatter of the weak grid corners
+            scores = [float(np.mean(cross_val_score(self._estimator(**p), Z, y, groups=groups,
+                                                    cv=GroupKFold(n_splits=folds))))
+                      for p in grid]
+        best = int(np.argmax(scores))
+        return grid[best], scores[best]
+
+    def _decision_from(self, estimator: Any, Z: np.ndarray, n_labels: int) -> None:
+        """Keep the decision function as arrays: W, b, or support vectors and dual coefficients."""
+        if self.svm == "rbf":
+            support = np.unique(np.concatenate([e.support_ for e in estimator.estimators_]))
+            where = {int(r): k for k, r in enumerate(support)}
+            dual = np.zeros((len(support), len(estimator.estimators_)))
+            for j, e in enumerate(estimator.estimators_):
+                dual[[where[int(r)] for r in e.support_], j] = e.dual_coef_[0]
+            self._support = Z[support]
+            self._dual = dual
+            self._bias = np.array([float(e.intercept_[0]) for e in estimator.estimators_])
+            self._gamma = float(estimator.estimators_[0].gamma)
+        else:
+            self._support = None
+            self._dual = estimator.coef_.T.copy()
+            self._bias = estimator.intercept_.astype(float).copy()
+            self._gamma = 0.0
+
+    # -- inference -------------------------------------------------------------------------------
+    def _check_fitted(self) -> None:
+        if not hasattr(self, "labels_"):
+            raise ModelError("this BehaviorRecognizer is not trained; call fit(demos) or "
+                             "BehaviorRecognizer.load(path)")
+
+    def transform(self, demo: Any) -> tuple[np.ndarray, dict[str, list[str]]]:
+        """Standardized selected features of a demonstration, and the features it lacked."""
+        self._check_fitted()
+        demo = as_demonstration(demo)
+        needed = list(dict.fromkeys(COLUMN_FEATURE[c] for c in self.features_))
+        table = extract(demo, window=int(self.window), features=needed)
+        present = [c for c in self.features_ if c in set(table.columns)]
+        if not present:
+            chans = sorted({ch for n in needed for ch in FEATURES[n].channels})
+            raise DemonstrationError(
+                f"{demo.name} has none of the channels the model needs ({', '.join(chans)}); "
+                "record it with those channels or train a model on the ones it has")
+        Z = np.zeros((len(demo), len(self.features_)))  # a missing column sits at its mean
+        index = {c: k for k, c in enumerate(table.columns)}
+        for k, column in enumerate(self.features_):
+            if column in index:
+                Z[:, k] = (table.X[:, index[column]] - self._mean[k]) / self._scale[k]
+        if table.missing:
+            log.warning("%s lacks channels of the model's features %s; those columns are held "
+                        "at their training mean (train on matching demonstrations to do better)",
+                        demo.name, ", ".join(table.missing))
+        rate = sample_rate(demo)
+        if abs(rate - self.rate_) > 0.1 * self.rate_:
+            log.warning("%s runs at %.3g Hz but the model was trained at %.3g Hz; the feature "
+                        "window is in samples", demo.name, rate, self.rate_)
+        return Z, table.missing
+
+    def decision_function(self, Z: np.ndarray) -> np.ndarray:
+        """SVM scores (T, n_labels) of standardized features (eq. 7's f_i(x))."""
+        if self._support is None:
+            scores = Z @ self._dual + self._bias
+        else:
+            scores = np.empty((len(Z), self._dual.shape[1]))
+            sv_sq = np.einsum("sd,sd->s", self._support, self._support)
+            for lo in range(0, len(Z), 2048):
+                block = Z[lo:lo + 2048]
+                dist = np.einsum("td,td->t", block, block)[:, None] + sv_sq - \
+                    2.0 * block @ self._support.T
+                scores[lo:lo + 2048] = np.exp(-self._gamma * np.maximum(dist, 0.0)) @ \
+                    self._dual + self._bias
+        if scores.shape[1] == 1:  # two labels: one binary decision
+            scores = np.hstack([-scores, scores])
+        return scores
+
+    def predict(self, demo: Any) -> np.ndarray:
+        """Raw per-sample labels (eq. 7: the class whose decision function is largest)."""
+        Z, _ = self.transform(demo)
+        return np.asarray(self.labels_)[np.argmax(self.decision_function(Z), axis=1)]
+
+    def recognize(self, demo: Any, window: int = 15, hits: int = 13,
+                  compensate: bool = True) -> Recognition:
+        """Raw labels, voted final labels and the behavior diagram of one demonstration.
+
+        ``compensate`` undoes the vote's delay (see ``vote``); a whole recorded demonstration is
+        recognised offline, so it is on by default; pass False for the online behaviour.
+        """
+        demo = as_demonstration(demo)
+        check_vote(window, hits, len(demo))
+        Z, missing = self.transform(demo)
+        raw = np.asarray(self.labels_)[np.argmax(self.decision_function(Z), axis=1)]
+        final = vote(raw, window, hits, self.labels_, compensate=compensate)
+        t = times_of(demo)
+        rough = BehaviorDiagram.from_labels(t, final, task=demo.meta.get("task"))
+        change = np.concatenate([[0], np.flatnonzero(final[1:] != final[:-1]) + 1, [len(final)]])
+        segments = [DiagramSegment(s.label, s.start, s.end, {
+            "confidence": round(float(np.mean(raw[a:b] == s.label)), 4)})
+            for s, a, b in zip(rough.segments, change[:-1], change[1:], strict=True)]
+        meta = {"svm": self.svm, "vote_window": int(window), "hits": int(hits),
+                "compensated": bool(compensate),
+                "labels": list(self.labels_), "source": demo.name, **provenance()}
+        diagram = BehaviorDiagram(segments, rough.task, meta)
+        return Recognition(raw=raw, final=final, t=t, diagram=diagram,
+                           missing_features={**self.missing_features_, **missing})
+
+    # -- persistence -----------------------------------------------------------------------------
+    def save(self, path: str | Path) -> Path:
+        """Write the model (parameters, decision function, training data) atomically as npz."""
+        self._check_fitted()
+        header = {
+            "format": MODEL_FORMAT, **provenance(), "params": self.get_params(),
+            "labels": self.labels_, "features": self.features_,
+            "missing_features": self.missing_features_, "importances": self.importances_,
+            "cv_score": self.cv_score_, "svm_params": self.params_, "rate": self.rate_,
+            "gamma": self._gamma, "train_columns": self._train_columns,
+        }
+        arrays = {"header": np.array(json.dumps(header)), "mean": self._mean,
+                  "scale": self._scale, "dual": self._dual, "bias": self._bias,
+                  "train_X": self._train_X, "train_y": self._train_y.astype(str),
+                  "train_groups": self._train_groups}
+        if self._support is not None:
+            arrays["support"] = self._support
+        path = Path(path)
+        with atomic_path(path) as tmp, tmp.open("wb") as handle:
+            np.savez_compressed(handle, **arrays)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> BehaviorRecognizer:
+        """Read a model written by ``save``; ModelError if the file is not one of ours."""
+        path = Path(path)
+        if not path.is_file():
+            raise ModelError(f"model file {path} does not exist; train one with "
+                             "BehaviorRecognizer.fit(...).save(path)")
+        hint = "pass a model written by BehaviorRecognizer.save"
+        try:
+            with np.load(path, allow_pickle=False) as archive:
+                if "header" not in archive.files:
+                    raise KeyError("header")
+                header = json.loads(str(archive["header"][()]))
+                arrays = {name: archive[name] for name in archive.files if name != "header"}
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile,
+                pickle.UnpicklingError, AttributeError, TypeError):
+            raise ModelError(f"{path} is not a behavior-recognition model; {hint}") from None
+        if not isinstance(header, dict) or header.get("format") != MODEL_FORMAT:
+            raise ModelError(f"{path} is not a {MODEL_FORMAT} model (format "
+                             f"{header.get('format') if isinstance(header, dict) else '?'}); "
+                             f"{hint}")
+        software = header.get("software")
+        if software != f"robot-repertoire {__version__}":
+            warnings.warn(f"{path} was written by {software}, this is robot-repertoire "
+                          f"{__version__}; retrain it if recognition looks wrong",
+                          ModelVersionWarning, stacklevel=2)
+        try:
+            model = cls(**header["params"])
+            model.labels_ = list(header["labels"])
+            model.features_ = list(header["features"])
+            model.missing_features_ = dict(header["missing_features"])
+            model.importances_ = dict(header["importances"])
+            model.cv_score_ = header["cv_score"]
+            model.params_ = dict(header["svm_params"])
+            model.rate_ = float(header["rate"])
+            model._gamma = float(header["gamma"])
+            model._train_columns = list(header["train_columns"])
+            model._mean, model._scale = arrays["mean"], arrays["scale"]
+            model._dual, model._bias = arrays["dual"], arrays["bias"]
+            model._support = arrays.get("support")
+            model._train_X, model._train_y = arrays["train_X"], arrays["train_y"]
+            model._train_groups = arrays["train_groups"]
+        except (KeyError, TypeError, ValueError):
+            raise ModelError(f"{path} is an incomplete {MODEL_FORMAT} model; {hint}") from None
+        if len(model._mean) != len(model.features_) or \
+                model._dual.shape[1] not in (len(model.labels_), 1):
+            raise ModelError(f"{path} has inconsistent arrays; {hint}")
+        return model

@@ -1,0 +1,39 @@
+"""The recognition experiment's metrics, and a very small run of the whole report."""
+
+import json
+
+import numpy as np
+import pytest
+
+from repertoire.evaluation.recognition_report import boundary_errors, score
+
+
+def test_boundary_error_pairs_the_same_transition():
+    t = np.arange(10) * 0.5
+    truth = np.array(["a"] * 4 + ["b"] * 6)
+    found = np.array(["a"] * 6 + ["b"] * 4)
+    errors, unmatched = boundary_errors(t, truth, found)
+    assert errors == [pytest.approx(1.0)] and unmatched == 0
+    errors, unmatched = boundary_errors(t, truth, np.array(["a"] * 10))
+    assert errors == [] and unmatched == 1
+
+
+def test_score_counts_frames_and_sequences():
+    t = np.arange(6.0)
+    truth = np.array(list("aabbcc"))
+    s = score(t, truth, raw=np.array(list("abbbcc")), final=np.array(list("aabbcc")))
+    assert s["frame_accuracy_raw"] == pytest.approx(5 / 6)
+    assert s["frame_accuracy_final"] == 1.0 and s["exact_sequence"] and s["edit_distance"] == 0
+
+
+def test_a_small_experiment_writes_its_report(tmp_path):
+    pytest.importorskip("mujoco")
+    from repertoire.evaluation.recognition_report import run_recognition
+
+    result = run_recognition(tmp_path, train_per_task=1, test_per_task=1, runs=1,
+                             svms=("linear",))
+    assert (tmp_path / "report.html").is_file() and (tmp_path / "confusion.png").is_file()
+    methods = {r["method"] for r in result.rows}
+    assert {"svm linear", "forest", "hmm"} <= methods
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["execution"] and "door_opened" in summary

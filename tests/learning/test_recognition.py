@@ -1,0 +1,236 @@
+"""BehaviorRecognizer: training, recognition of an unseen household task, extension, IO, errors."""
+
+import logging
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+
+from repertoire.demonstration.dataset import Demonstration
+from repertoire.demonstration.record_manip import label_sequence
+from repertoire.errors import DemonstrationError, ModelError, ParameterError
+from repertoire.learning.diagram import segment_edit_distance
+from repertoire.learning.recognition import (
+    BehaviorRecognizer,
+    ModelVersionWarning,
+    labels_of,
+    vote,
+)
+
+HOUSEHOLD = ["stand-still", "force-following", "plane-move", "moving-back", "force-following",
+             "turning", "pulling", "stand-still"]
+
+
+def _record(task, seed):
+    pytest.importorskip("mujoco")
+    from repertoire.demonstration.demonstrators import make_demonstrator
+    from repertoire.demonstration.record_manip import ManipRecorder
+    from repertoire.world.manipulator.robot import MobileManipulator
+
+    robot = MobileManipulator(task=task, seed=seed, physics_rate=500.0, control_rate=50.0)
+    return ManipRecorder(robot).record(make_demonstrator(task, seed=seed), seed=seed).demonstration
+
+
+@pytest.fixture(scope="session")
+def demos():
+    """Door and window seeds 0-1 (training) and household seed 100 (unseen), recorded once."""
+    return {"door": [_record("door", s) for s in (0, 1)],
+            "window": [_record("window", s) for s in (0, 1)],
+            "household": _record("household", 100)}
+
+
+@pytest.fixture(scope="session")
+def model(demos):
+    return BehaviorRecognizer(svm="linear", random_state=0).fit(demos["door"] + demos["window"])
+
+
+def _drop(demo, prefix):
+    keep = [c for c in demo.columns if not c.startswith(prefix)]
+    return Demonstration(demo.table.select(keep), demo.meta)
+
+
+# -- the vote (eqs. 8-10) ------------------------------------------------------------------------
+def test_vote_holds_until_a_class_reaches_the_hits():
+    raw = np.array(["a"] * 5 + ["b", "a", "b", "b", "b", "b", "b"] + ["a"])
+    final = vote(raw, window=5, hits=4)
+    assert list(final[:9]) == ["a"] * 9  # b has 3 of the last 5 at row 8, not 4
+    assert list(final[9:12]) == ["b"] * 3 and final[12] == "b"  # one stray a changes nothing
+
+
+def test_vote_starts_with_the_first_raw_label_and_matches_a_loop():
+    rng = np.random.default_rng(0)
+    raw = rng.choice(["x", "y", "z"], size=400, p=[0.6, 0.3, 0.1])
+    final = vote(raw, window=15, hits=8)
+    counts, state, loop = {}, raw[0], []
+    for k in range(len(raw)):  # eq. 9, recursively
+        counts[raw[k]] = counts.get(raw[k], 0) + 1
+        if k >= 15:
+            counts[raw[k - 15]] -= 1
+        best = max(counts, key=lambda c: (counts[c], -"xyz".index(c)))
+        if counts[best] >= 8:
+            state = best
+        loop.append(state)
+    assert list(final) == loop
+
+
+@pytest.mark.parametrize("window,hits,needle", [(15, 16, "greater than"), (0, 0, ">= 1"),
+                                                (50, 13, "longer than")])
+def test_vote_bad_parameters(window, hits, needle):
+    with pytest.raises(ParameterError, match=needle):
+        vote(["a"] * 20, window=window, hits=hits)
+
+
+# -- training and recognition --------------------------------------------------------------------
+def test_fitted_attributes(model):
+    assert model.labels_ == ["stand-still", "force-following", "turning", "pulling",
+                             "plane-move", "moving-back"]
+    assert model.features_ and set(model.features_) <= set(model.importances_)
+    assert model.cv_score_ > 0.8 and "C" in model.params_
+    assert model.missing_features_ == {}
+    assert model.get_params()["svm"] == "linear"
+
+
+def test_household_recognised_from_door_and_window(model, demos):
+    demo = demos["household"]
+    result = model.recognize(demo, window=15, hits=13)
+    truth = labels_of(demo)
+    assert label_sequence(truth) == HOUSEHOLD
+    # two demonstrations of each task here; the full target (10 each) is in the README
+    assert set(result.diagram.sequence) == set(HOUSEHOLD)
+    assert result.diagram.sequence[0] == "stand-still" == result.diagram.sequence[-1]
+    assert segment_edit_distance(result.diagram, HOUSEHOLD) <= 12
+    assert np.mean(result.final == truth) > 0.85
+    assert result.raw.shape == result.final.shape == result.t.shape == (len(demo),)
+    assert result.diagram.task == "household"
+    assert all(0 <= s.conditions["confidence"] <= 1 for s in result.diagram.segments)
+
+
+@pytest.mark.parametrize("svm", ["rbf", "crammer-singer"])
+def test_other_svms(demos, svm):
+    model = BehaviorRecognizer(svm=svm, random_state=0, cv=2, max_samples=1500).fit(
+        demos["door"] + demos["window"])
+    raw = model.predict(demos["household"])
+    assert np.mean(raw == labels_of(demos["household"])) > 0.85
+
+
+def test_without_force_recognition_runs_and_says_what_is_missing(demos):
+    train = [_drop(d, "wrench.") for d in demos["door"] + demos["window"]]
+    model = BehaviorRecognizer(random_state=0, cv=2).fit(train)
+    assert "force-norm" in model.missing_features_ and "torque-norm" in model.missing_features_
+    assert not any(c.startswith(("force", "torque")) for c in model.features_)
+    result = model.recognize(_drop(demos["household"], "wrench."))
+    assert "force-norm" in result.missing_features
+    assert np.mean(result.final == labels_of(demos["household"])) > 0.6
+
+
+def test_a_test_demonstration_missing_some_channels_still_runs(model, demos, caplog):
+    with caplog.at_level(logging.WARNING):
+        raw = model.predict(_drop(demos["household"], "wrench.t"))
+    assert raw.shape == (len(demos["household"]),) and "training mean" in caplog.text
+
+
+def test_a_parquet_file_from_another_tool(demos, tmp_path, caplog):
+    """Just t, ee.x/y/z, ee.vx/vy/vz, wrench.f* and label, no repertoire metadata."""
+    names = ["t", "ee.x", "ee.y", "ee.z", "ee.vx", "ee.vy", "ee.vz", "wrench.fx", "wrench.fy",
+             "wrench.fz", "label"]
+    paths = []
+    for k, demo in enumerate(demos["door"] + demos["window"] + [demos["household"]]):
+        path = tmp_path / f"plain{k}.parquet"
+        pq.write_table(pa.table({n: demo.table.column(n) for n in names}), path)
+        paths.append(path)
+    with caplog.at_level(logging.WARNING):
+        model = BehaviorRecognizer(random_state=0, cv=2).fit(paths[:4])
+    assert "no 'repertoire' metadata" in caplog.text
+    assert "tool-speed" in model.missing_features_
+    assert model.rate_ == pytest.approx(50.0)  # from the t column, not the 10 Hz default
+    result = model.recognize(paths[4])
+    assert np.mean(result.final == labels_of(demos["household"])) > 0.6
+
+
+def test_adding_behaviors_keeps_the_old_ones(demos):
+    door = BehaviorRecognizer(random_state=0, cv=2).fit(demos["door"])
+    assert door.labels_ == ["stand-still", "force-following", "turning", "pulling"]
+    both = door.extend(demos["window"])
+    assert both.labels_ == ["stand-still", "force-following", "turning", "pulling",
+                            "plane-move", "moving-back"]
+    result = both.recognize(demos["household"])
+    assert set(result.diagram.sequence) == set(HOUSEHOLD)
+    assert np.mean(both.predict(demos["door"][0]) == labels_of(demos["door"][0])) > 0.9
+
+
+# -- persistence ---------------------------------------------------------------------------------
+def test_save_and_load_round_trip(model, demos, tmp_path):
+    path = model.save(tmp_path / "household.model")
+    assert path.is_file() and not list(tmp_path.glob(".household.model*"))
+    back = BehaviorRecognizer.load(path)
+    assert back.labels_ == model.labels_ and back.features_ == model.features_
+    assert list(back.predict(demos["household"])) == list(model.predict(demos["household"]))
+    back.extend(demos["window"][:1])  # the stored training data travels with the model
+    assert back.labels_ == model.labels_
+
+
+def test_a_model_of_another_version_warns(model, tmp_path, monkeypatch):
+    from repertoire.learning import recognition
+
+    path = model.save(tmp_path / "m.model")
+    monkeypatch.setattr(recognition, "__version__", "9.9.9")
+    with pytest.warns(ModelVersionWarning, match="retrain"):
+        BehaviorRecognizer.load(path)
+
+
+@pytest.mark.parametrize("content", [b"not a model at all", b"PK\x03\x04broken zip"])
+def test_a_file_that_is_not_a_model(tmp_path, content):
+    path = tmp_path / "x.model"
+    path.write_bytes(content)
+    with pytest.raises(ModelError, match="BehaviorRecognizer.save") as err:
+        BehaviorRecognizer.load(path)
+    assert "\n" not in str(err.value)
+
+
+def test_an_npz_that_is_not_ours(tmp_path):
+    path = tmp_path / "other.npz"
+    np.savez(path, weights=np.zeros(3))
+    with pytest.raises(ModelError, match="not a behavior-recognition model"):
+        BehaviorRecognizer.load(path)
+    with pytest.raises(ModelError, match="does not exist"):
+        BehaviorRecognizer.load(tmp_path / "missing.model")
+
+
+# -- bad input -----------------------------------------------------------------------------------
+def test_a_demonstration_without_any_channel_the_model_needs(model):
+    bare = Demonstration.from_columns({"t": np.arange(50) / 50.0, "joint.0": np.zeros(50)},
+                                      {"rate": 50.0})
+    with pytest.raises(DemonstrationError, match="none of the channels the model needs"):
+        model.predict(bare)
+
+
+def test_a_single_class_label_column(demos):
+    demo = demos["door"][0]
+    table = demo.table.set_column(demo.table.column_names.index("label"), "label",
+                                  pa.array(["stand-still"] * len(demo)))
+    with pytest.raises(DemonstrationError, match="single behavior"):
+        BehaviorRecognizer().fit([Demonstration(table, demo.meta)])
+
+
+def test_recognize_window_and_hits_are_checked(model, demos):
+    short = Demonstration(demos["door"][0].table.slice(0, 10), demos["door"][0].meta)
+    with pytest.raises(ParameterError, match="longer than the demonstration"):
+        model.recognize(short, window=15, hits=13)
+    with pytest.raises(ParameterError, match="hits 16 is greater"):
+        model.recognize(demos["door"][0], window=15, hits=16)
+
+
+def test_unknown_svm_and_untrained_model(demos):
+    with pytest.raises(ParameterError, match="crammer-singer"):
+        BehaviorRecognizer(svm="poly").fit(demos["door"])
+    with pytest.raises(ModelError, match="not trained"):
+        BehaviorRecognizer().predict(demos["door"][0])
+
+
+def test_compensation_moves_changes_back_by_the_vote_delay():
+    raw = np.array(["a"] * 20 + ["b"] * 20)
+    plain = vote(raw, window=5, hits=4)
+    shifted = vote(raw, window=5, hits=4, compensate=True)
+    assert np.flatnonzero(plain == "b")[0] == 23 and np.flatnonzero(shifted == "b")[0] == 20
+    assert list(shifted) == list(raw)
