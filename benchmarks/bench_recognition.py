@@ -79,7 +79,7 @@ def best_of(fn, repeat: int) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--svm", default="linear", choices=("linear", "rbf", "crammer-singer"))
+    parser.add_argument("--svm", default="rbf", choices=("linear", "rbf", "crammer-singer"))
     parser.add_argument("--samples", type=int, default=200_000)
     parser.add_argument("--train", type=int, default=3, help="door and window seeds 0..N-1")
     parser.add_argument("--repeat", type=int, default=3)

@@ -130,7 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
                                 "labelled manipulator demonstrations")
     rec.add_argument("demos", nargs="*", type=Path, help="labelled demonstration Parquet files")
     rec.add_argument("--out", required=True, type=Path, help="model file to write (.model)")
-    rec.add_argument("--svm", default="linear", choices=("linear", "rbf", "crammer-singer"),
+    rec.add_argument("--svm", default="rbf", choices=("linear", "rbf", "crammer-singer"),
                      help="one-against-all linear or RBF, or the Crammer-Singer multi-class SVM")
     rec.add_argument("--window", type=int, default=10, help="feature window [samples]")
     rec.add_argument("--seed", type=int, default=0, help="random state of selection and CV")

@@ -10,10 +10,10 @@ What it does, in the paper's order:
    the seed draws both the scene layout and the demonstrator's style), and held-out test
    demonstrations (household, door, window) with seeds 100 and up, so the test people and rooms
    were never seen;
-2. trains the recognizer once per SVM flag (linear, rbf, crammer-singer) and two baselines from
+2. trains the recognizer once per SVM flag (rbf, linear, crammer-singer) and two baselines from
    the time-series field on the same features (a windowed random forest, and a supervised HMM
    decoded by Viterbi), and reports per test set: per-frame accuracy of the raw and the final
-   (voted, window 15, hits 13) labels, the exact-sequence rate, the segment edit distance and
+   labels (voted with the paper's window 15, hits 13, and with the wider 30 / 26), the exact-sequence rate, the segment edit distance and
    the boundary error [s] (each true boundary against the nearest recognised one between the
    same two behaviors; unmatched boundaries are counted apart);
 3. draws the confusion matrix of each method on the household test set and the per-behavior
@@ -40,8 +40,11 @@ from repertoire.files import atomic_path, write_text
 
 log = logging.getLogger(__name__)
 
-SVMS = ("linear", "rbf", "crammer-singer")
-VOTE_WINDOW, VOTE_HITS = 15, 13
+SVMS = ("rbf", "linear", "crammer-singer")  # the first one's diagrams are the ones executed
+VOTE_WINDOW, VOTE_HITS = 15, 13  # the paper's Fig. 3, in samples
+# The paper's 15 samples at our 50 Hz are 0.3 s; a force-following pause can last 0.9 s. This
+# wider vote (0.6 s) was chosen on validation seeds (200-202) that the report does not test on.
+WIDE_WINDOW, WIDE_HITS = 30, 26
 
 
 @dataclass
@@ -192,8 +195,8 @@ def _record(task: str, seed: int) -> Any:
     return run.demonstration
 
 
-def run_recognition(out: Path, seed: int = 0, train_per_task: int = 3, test_per_task: int = 2,
-                    runs: int = 5, svms: Sequence[str] = SVMS,
+def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per_task: int = 3,
+                    household_tests: int = 10, runs: int = 5, svms: Sequence[str] = SVMS,
                     progress: Callable[[int, int], None] | None = None) -> RecognitionResult:
     """Record, train, test, execute, and write the report to ``out``."""
     from repertoire.behaviors.sequencer import DiagramExecutor
@@ -206,12 +209,13 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 3, test_per_
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     train_spec = [(task, seed + k) for task in ("door", "window") for k in range(train_per_task)]
-    test_spec = [(task, 100 + seed + k) for task in ("household", "door", "window")
-                 for k in range(test_per_task)]
+    test_spec = [("household", 100 + seed + k) for k in range(household_tests)] + \
+        [(task, 100 + seed + k) for task in ("door", "window") for k in range(test_per_task)]
     exec_spec = [("door", 11 + seed + k) for k in range(runs)] + \
         [("window", 21 + seed + k) for k in range(max(1, runs // 2))] + \
         [("household", 31 + seed + k) for k in range(max(1, runs // 3))]
-    methods = [f"svm {s}" for s in svms] + ["forest", "forest + vote", "hmm"]
+    methods = [f"svm {s}" for s in svms] + [f"svm {s}, vote {WIDE_WINDOW}/{WIDE_HITS}"
+                                             for s in svms] + ["forest", "forest + vote", "hmm"]
     total = len(train_spec) + len(test_spec) + len(methods) + len(exec_spec) + 1
     done = 0
 
@@ -250,7 +254,9 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 3, test_per_
             t = np.asarray(demo.column("t"), dtype=float)
             truth = np.asarray(demo.column("label")).astype(str)
             if method.startswith("svm"):
-                rec = predictors[method].recognize(demo, window=VOTE_WINDOW, hits=VOTE_HITS)
+                name, _, wide = method.partition(", vote ")
+                window, hits = (WIDE_WINDOW, WIDE_HITS) if wide else (VOTE_WINDOW, VOTE_HITS)
+                rec = predictors[name].recognize(demo, window=window, hits=hits)
                 raw, final = rec.raw, rec.final
                 if task == "household" and s == test_spec[0][1] and method == f"svm {svms[0]}":
                     path = rec.diagram.plot(out / "household_recognition.png", t,
@@ -286,7 +292,7 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 3, test_per_
     diagrams: dict[str, Any] = {}
     for task in ("door", "window", "household"):
         source = next(d for k, _, d in test if k == task)
-        rec = best.recognize(source, window=VOTE_WINDOW, hits=VOTE_HITS)
+        rec = best.recognize(source, window=WIDE_WINDOW, hits=WIDE_HITS)
         diagrams[task] = learn_conditions(rec.diagram, source)
         diagrams[task].to_xml(out / f"{task}.xml")
     for task, s in exec_spec:
@@ -305,7 +311,10 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 3, test_per_
     report.paragraph(f"Training: {', '.join(f'{t} seed {s}' for t, s in train_spec)}. "
                      f"Held-out tests: {', '.join(f'{t} seed {s}' for t, s in test_spec)} "
                      "(new scene layouts and new demonstrator styles). Final labels: vote window "
-                     f"{VOTE_WINDOW}, hits {VOTE_HITS}. The HMM's raw and final labels are both "
+                     f"{VOTE_WINDOW}, hits {VOTE_HITS} (the paper's), or {WIDE_WINDOW} / "
+                     f"{WIDE_HITS} where the method says so (0.6 s at 50 Hz, chosen on validation "
+                     "seeds 200-202); the executed diagrams are recognised with the latter. "
+                     "The HMM's raw and final labels are both "
                      "its Viterbi path. Boundary error: each true boundary to the nearest "
                      "recognised boundary between the same two behaviors.")
     report.heading("Recognition on held-out demonstrations")

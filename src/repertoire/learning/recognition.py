@@ -189,7 +189,7 @@ def balanced_rows(y: np.ndarray, cap: int) -> np.ndarray:
 class BehaviorRecognizer(BaseEstimator):
     """Per-sample behavior classifier over the feature pool, with the paper's post-processing."""
 
-    def __init__(self, svm: str = "linear", window: int = 10, C: float | None = None,
+    def __init__(self, svm: str = "rbf", window: int = 10, C: float | None = None,
                  gamma: float | None = None, cv: int = 3, select: bool = True,
                  random_state: int | None = None, max_samples: int = 4000,
                  min_importance: float = 0.0, pool: Sequence[str] | None = None) -> None:
