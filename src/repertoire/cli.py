@@ -410,7 +410,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
 def cmd_run_diagram(args: argparse.Namespace) -> int:
     """Execute a behavior diagram on the manipulator and print one JSON line of figures."""
-    from repertoire.behaviors.sequencer import DiagramExecutor
+    from repertoire.programs.sequencer import DiagramExecutor
     from repertoire.demonstration.demonstrators import make_demonstrator
     from repertoire.learning.diagram import BehaviorDiagram
 

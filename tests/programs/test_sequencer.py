@@ -5,7 +5,7 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from repertoire.behaviors.sequencer import DiagramExecutor, guide_force, make_skill
+from repertoire.programs.sequencer import DiagramExecutor, guide_force, make_skill
 from repertoire.demonstration.demonstrators import make_demonstrator
 from repertoire.demonstration.record_manip import ManipRecorder
 from repertoire.errors import ParameterError, UnknownNameError

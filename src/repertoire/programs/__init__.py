@@ -1,0 +1,1 @@
+"""Programs of behaviors: composing primitives and behaviors into tasks, and running them."""
