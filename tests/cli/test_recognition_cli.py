@@ -135,3 +135,29 @@ def test_run_diagram_bad_input(cli, tmp_path):
         tmp_path / "turn.xml")
     _one_line_failure(cli("run", "diagram", xml, "--task", "window"), "no door")
     _one_line_failure(cli("run", "diagram", xml, "--task", "attic"), "attic")
+
+
+def test_a_parquet_file_written_by_pandas_is_recognised(cli, tmp_path):
+    """A file from another tool: pandas' own Parquet writer, no repertoire metadata."""
+    pd = pytest.importorskip("pandas")
+    sources = {}
+    for task in ("door", "window"):
+        out = tmp_path / f"{task}.parquet"
+        assert cli("record", "manip", "--task", task, "--seed", "0", "--out", str(out)).code == 0
+        sources[task] = out
+    columns = ["t", "ee.x", "ee.y", "ee.z", "ee.vx", "ee.vy", "ee.vz", "wrench.fx", "wrench.fy",
+               "wrench.fz", "label"]
+    foreign = {}
+    for task, path in sources.items():
+        frame = pd.read_parquet(path)[columns]
+        foreign[task] = tmp_path / f"foreign-{task}.parquet"
+        frame.to_parquet(foreign[task], index=False)
+    model = tmp_path / "foreign.model"
+    learned = cli("learn", "recognizer", str(foreign["door"]), str(foreign["window"]),
+                  "--svm", "linear", "--out", str(model))
+    assert learned.code == 0, learned.err
+    result = cli("recognize", str(model), str(foreign["door"]), "--json")
+    assert result.code == 0, result.err
+    line = json.loads(result.out.strip().splitlines()[-1])
+    assert line["sequence"][0] == "stand-still" and line["frame_accuracy_final"] > 0.7
+    assert "metadata" in result.err
