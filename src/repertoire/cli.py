@@ -145,6 +145,9 @@ def build_parser() -> argparse.ArgumentParser:
     recognize.add_argument("--window", type=int, default=15, help="vote window [samples]")
     recognize.add_argument("--hits", type=int, default=13,
                            help="votes a behavior needs in the window to take over")
+    recognize.add_argument("--max-pause", type=float, default=1.0,
+                           help="join a stand-still shorter than this [s] between two segments "
+                                "of one behavior with them (a hesitation); 0 keeps every pause")
     recognize.add_argument("--json", action="store_true", help="print one JSON line")
     recognize.add_argument("--plot", type=Path, help="PNG of demonstrated, raw, final labels")
     recognize.add_argument("--diagram", type=Path,
@@ -503,7 +506,10 @@ def cmd_recognize(args: argparse.Namespace) -> int:
     demo = Demonstration.read(args.demo)
     demo.require_rows(1)
     check_vote(args.window, args.hits, len(demo))
-    result = model.recognize(demo, window=args.window, hits=args.hits)
+    if not args.max_pause >= 0:
+        raise ParameterError(f"--max-pause must be >= 0 s, got {args.max_pause}; 0 keeps every "
+                             "pause")
+    result = model.recognize(demo, window=args.window, hits=args.hits, max_pause=args.max_pause)
     diagram = result.diagram
     summary: dict[str, Any] = {
         "sequence": diagram.sequence,

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from repertoire.errors import DiagramError
+from repertoire.errors import DiagramError, ParameterError
 from repertoire.learning.diagram import (
     BehaviorDiagram,
     DiagramSegment,
@@ -72,3 +72,20 @@ def test_edit_distance():
     assert segment_edit_distance(["a", "b", "c"], ["a", "c"]) == 1
     assert segment_edit_distance(["a", "b"], ["b", "a"]) == 2
     assert segment_edit_distance([], ["a"]) == 1
+
+
+def test_a_short_hesitation_inside_one_behavior_is_joined_with_it():
+    t = np.arange(0.0, 10.0, 0.1)
+    labels = np.array(["stand-still"] * 10 + ["force-following"] * 20 + ["stand-still"] * 5
+                      + ["force-following"] * 25 + ["turning"] * 30 + ["stand-still"] * 10)
+    diagram = BehaviorDiagram.from_labels(t, labels)
+    assert len(diagram) == 6
+    joined = diagram.without_pauses(1.0)
+    assert joined.sequence == ["stand-still", "force-following", "turning", "stand-still"]
+    follow = joined.segments[1]
+    assert follow.start == pytest.approx(1.0) and follow.end == pytest.approx(6.0)
+    # a pause as long as the limit, or at the start and end, is a task step and stays
+    assert diagram.without_pauses(0.5).sequence == diagram.sequence
+    assert joined.segments[0].label == joined.segments[-1].label == "stand-still"
+    with pytest.raises(ParameterError):
+        diagram.without_pauses(-1.0)

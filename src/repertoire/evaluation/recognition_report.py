@@ -202,7 +202,8 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
     from repertoire.programs.sequencer import DiagramExecutor
     from repertoire.evaluation.report import HtmlReport
     from repertoire.learning.baselines import SupervisedHMM, WindowedForest
-    from repertoire.learning.recognition import BehaviorRecognizer, vote
+    from repertoire.learning.diagram import BehaviorDiagram
+    from repertoire.learning.recognition import MAX_PAUSE, BehaviorRecognizer, vote
     from repertoire.learning.switching import learn_conditions
     from repertoire.world.manipulator.robot import MobileManipulator
 
@@ -214,8 +215,9 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
     exec_spec = [("door", 11 + seed + k) for k in range(runs)] + \
         [("window", 21 + seed + k) for k in range(max(1, runs // 2))] + \
         [("household", 31 + seed + k) for k in range(max(1, runs // 3))]
-    methods = [f"svm {s}" for s in svms] + [f"svm {s}, vote {WIDE_WINDOW}/{WIDE_HITS}"
-                                             for s in svms] + ["forest", "forest + vote", "hmm"]
+    methods = [f"svm {s}" for s in svms] + [f"svm {svms[0]}, vote only"] + \
+        [f"svm {s}, vote {WIDE_WINDOW}/{WIDE_HITS}" for s in svms] + \
+        ["forest", "forest + vote", "hmm"]
     total = len(train_spec) + len(test_spec) + len(methods) + len(exec_spec) + 1
     done = 0
 
@@ -254,9 +256,11 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
             t = np.asarray(demo.column("t"), dtype=float)
             truth = np.asarray(demo.column("label")).astype(str)
             if method.startswith("svm"):
-                name, _, wide = method.partition(", vote ")
-                window, hits = (WIDE_WINDOW, WIDE_HITS) if wide else (VOTE_WINDOW, VOTE_HITS)
-                rec = predictors[name].recognize(demo, window=window, hits=hits)
+                name, _, variant = method.partition(", vote ")
+                window, hits = ((WIDE_WINDOW, WIDE_HITS) if variant and variant != "only"
+                                else (VOTE_WINDOW, VOTE_HITS))
+                rec = predictors[name].recognize(demo, window=window, hits=hits,
+                                                 max_pause=0.0 if variant == "only" else MAX_PAUSE)
                 raw, final = rec.raw, rec.final
                 if task == "household" and s == test_spec[0][1] and method == f"svm {svms[0]}":
                     path = rec.diagram.plot(out / "household_recognition.png", t,
@@ -266,7 +270,11 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
                 raw = final = hmm.predict(demo)
             else:
                 raw = forest.predict(demo)
-                final = vote(raw, VOTE_WINDOW, VOTE_HITS, labels) if "vote" in method else raw
+                final = raw
+                if "vote" in method:  # the same post-processing as the recognizer's
+                    final = BehaviorDiagram.from_labels(
+                        t, vote(raw, VOTE_WINDOW, VOTE_HITS, labels, compensate=True)
+                    ).without_pauses(MAX_PAUSE).labels_at(t).astype(str)
             per_kind.setdefault(task, []).append(score(t, truth, raw, final))
             if task == "household":
                 index = {lab: k for k, lab in enumerate(labels)}
@@ -311,7 +319,9 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
     report.paragraph(f"Training: {', '.join(f'{t} seed {s}' for t, s in train_spec)}. "
                      f"Held-out tests: {', '.join(f'{t} seed {s}' for t, s in test_spec)} "
                      "(new scene layouts and new demonstrator styles). Final labels: vote window "
-                     f"{VOTE_WINDOW}, hits {VOTE_HITS} (the paper's), or {WIDE_WINDOW} / "
+                     f"{VOTE_WINDOW}, hits {VOTE_HITS} (the paper's), then stand-stills shorter "
+                     "than 1 s inside one behavior joined with it (hesitations; 'vote only' "
+                     f"leaves them), or a vote of {WIDE_WINDOW} / "
                      f"{WIDE_HITS} where the method says so (0.6 s at 50 Hz, chosen on validation "
                      "seeds 200-202); the executed diagrams are recognised with the latter. "
                      "The HMM's raw and final labels are both "

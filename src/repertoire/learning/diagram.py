@@ -24,6 +24,7 @@ its start and end time and its conditions::
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import xml.etree.ElementTree as ET
@@ -89,6 +90,31 @@ class BehaviorDiagram:
         segments = [DiagramSegment(str(labels[s]), float(t[s]), float(e))
                     for s, e in zip(starts, ends_t, strict=True)]
         return cls(segments, task)
+
+    def without_pauses(self, max_pause: float, pause: str = "stand-still") -> BehaviorDiagram:
+        """The diagram with every short ``pause`` between two segments of one behavior removed.
+
+        A demonstrator who hesitates for a moment while dragging the arm does not start a new
+        task step: a ``pause`` segment shorter than ``max_pause`` [s] with the same behavior on
+        both sides is joined with them into one segment (the first one's conditions are kept,
+        the end is the last one's). Pauses at the start or end, or between different
+        behaviors, stay: there they are steps of the task.
+        """
+        if max_pause < 0:
+            raise ParameterError(f"max_pause must be >= 0 s, got {max_pause!r}")
+        merged: list[DiagramSegment] = []
+        k = 0
+        segments = self.segments
+        while k < len(segments):
+            current = segments[k]
+            while (k + 2 < len(segments) and segments[k + 1].label == pause
+                   and segments[k + 1].duration < max_pause
+                   and segments[k + 2].label == current.label):
+                current = dataclasses.replace(current, end=segments[k + 2].end)
+                k += 2
+            merged.append(current)
+            k += 1
+        return BehaviorDiagram(merged, self.task, dict(self.meta))
 
     def labels_at(self, t: Sequence[float] | np.ndarray) -> np.ndarray:
         """The behavior active at each time (the last segment holds past its end)."""

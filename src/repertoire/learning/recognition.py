@@ -112,6 +112,11 @@ def vote(raw_labels: Sequence[str] | np.ndarray, window: int = 15, hits: int = 1
     return np.asarray(order)[final]
 
 
+#: Stand-still shorter than this [s] between two segments of one behavior is a hesitation inside
+#: it. Our demonstrators hesitate for up to 0.9 s; a person guiding an arm pauses for about as
+#: long. The paper's task sequences have no stand-still between two segments of one behavior.
+MAX_PAUSE = 1.0
+
 @dataclass
 class Recognition:
     """What recognition found in one demonstration: per-sample labels and the diagram."""
@@ -444,11 +449,15 @@ class BehaviorRecognizer(BaseEstimator):
         return np.asarray(self.labels_)[np.argmax(self.decision_function(Z), axis=1)]
 
     def recognize(self, demo: Any, window: int = 15, hits: int = 13,
-                  compensate: bool = True) -> Recognition:
+                  compensate: bool = True, max_pause: float = MAX_PAUSE) -> Recognition:
         """Raw labels, voted final labels and the behavior diagram of one demonstration.
 
         ``compensate`` undoes the vote's delay (see ``vote``); a whole recorded demonstration is
-        recognised offline, so it is on by default; pass False for the online behaviour.
+        recognised offline, so it is on by default; pass False for the online behaviour. After
+        the vote, a stand-still shorter than ``max_pause`` [s] between two segments of the same
+        behavior is a hesitation inside that behavior, not a step of the task, and is joined
+        with them (``BehaviorDiagram.without_pauses``); 0 keeps every pause, which is the
+        paper's post-processing alone.
         """
         demo = as_demonstration(demo)
         check_vote(window, hits, len(demo))
@@ -464,7 +473,10 @@ class BehaviorRecognizer(BaseEstimator):
         meta = {"svm": self.svm, "vote_window": int(window), "hits": int(hits),
                 "compensated": bool(compensate),
                 "labels": list(self.labels_), "source": demo.name, **provenance()}
-        diagram = BehaviorDiagram(segments, rough.task, meta)
+        meta["max_pause"] = float(max_pause)
+        diagram = BehaviorDiagram(segments, rough.task, meta).without_pauses(max_pause)
+        if len(diagram) < len(segments):
+            final = diagram.labels_at(t).astype(final.dtype)
         return Recognition(raw=raw, final=final, t=t, diagram=diagram,
                            missing_features={**self.missing_features_, **missing})
 
