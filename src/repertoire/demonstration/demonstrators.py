@@ -517,9 +517,13 @@ class WindowDemonstrator(Demonstrator):
 
     def plan(self) -> list[_Phase]:
         """Bring the sponge to the pane by hand, wipe it in lanes, pull back, stand still."""
-        s = self.style
+        return [*self._window_phases(),
+                _Phase("stand-still", self._stand_still(self.style.still[1]), "rest")]
+
+    def _window_phases(self) -> list[_Phase]:
+        """Wait, bring the sponge to the pane, wipe, leave the pane (B1, B2, B5, B6)."""
         approach = self._approach_pane()
-        shared: dict[str, Any] = {}
+        shared: dict[str, Any] = {}  # where the pane was met, for wiping and leaving
 
         def approach_and_share(obs: Any, state: _PhaseState) -> tuple[Act, bool]:
             act, done = approach(obs, state)
@@ -527,39 +531,26 @@ class WindowDemonstrator(Demonstrator):
             return act, done
 
         return [
-            _Phase("stand-still", self._stand_still(s.still[0], gripper=1.0), "wait"),
+            _Phase("stand-still", self._stand_still(self.style.still[0], gripper=1.0), "wait"),
             _Phase("force-following", approach_and_share, "reach pane"),
             _Phase("plane-move", self._wipe(shared), "wipe"),
             _Phase("moving-back", self._move_back(shared), "leave pane"),
-            _Phase("stand-still", self._stand_still(s.still[1]), "rest"),
         ]
 
 
-class HouseholdDemonstrator(Demonstrator):
+class HouseholdDemonstrator(WindowDemonstrator):
     """Window then door: B1, B2, B5, B6, B2, B3, B4, B1 (the paper's household sequence)."""
 
     task = "household"
 
     def plan(self) -> list[_Phase]:
         """Clean the window, then walk the arm to the door handle and open the door."""
-        s = self.style
-        approach = self._approach_pane()
-        shared: dict[str, Any] = {}
-
-        def approach_and_share(obs: Any, state: _PhaseState) -> tuple[Act, bool]:
-            act, done = approach(obs, state)
-            shared.update(state.memo)
-            return act, done
-
         return [
-            _Phase("stand-still", self._stand_still(s.still[0], gripper=1.0), "wait"),
-            _Phase("force-following", approach_and_share, "reach pane"),
-            _Phase("plane-move", self._wipe(shared), "wipe"),
-            _Phase("moving-back", self._move_back(shared), "leave pane"),
+            *self._window_phases(),
             _Phase("force-following", self._approach_handle(), "reach handle"),
             _Phase("turning", self._turn_handle(), "turn handle"),
             _Phase("pulling", self._pull_door(), "pull door"),
-            _Phase("stand-still", self._stand_still(s.still[1]), "hold"),
+            _Phase("stand-still", self._stand_still(self.style.still[1]), "hold"),
         ]
 
 
