@@ -199,7 +199,11 @@ class BehaviorDiagram:
              raw: Sequence[str] | np.ndarray | None = None,
              final: Sequence[str] | np.ndarray | None = None,
              labels: Sequence[str] | None = None) -> Path:
-        """Draw like the paper's Fig. 3: demonstrated, raw and final behavior index over time."""
+        """Draw like the paper's Fig. 3: demonstrated, raw and final behavior index over time.
+
+        Behavior k is B<k> in ``labels`` order, else the recognizer's label order kept in the
+        diagram's metadata (the training data's, which for the paper's tasks is its B1-B6).
+        """
         import matplotlib
 
         matplotlib.use("Agg")
@@ -211,6 +215,8 @@ class BehaviorDiagram:
         rows = [(title, np.asarray(v).astype(str)) for title, v in
                 (("demonstrated behavior", demonstrated), ("raw classification", raw),
                  ("final classification", final)) if v is not None]
+        if labels is None:
+            labels = self.meta.get("labels")
         order = list(labels) if labels is not None else []
         for _, values in rows:
             order += [v for v in dict.fromkeys(values) if v not in order]
