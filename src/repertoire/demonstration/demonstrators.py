@@ -32,6 +32,7 @@ handle's lever does not build up force against the velocity-controlled axes.
 
 from __future__ import annotations
 
+import abc
 import logging
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -147,7 +148,7 @@ class _PhaseState:
     memo: dict[str, Any] = field(default_factory=dict)
 
 
-class Demonstrator:
+class Demonstrator(abc.ABC):
     """A scripted person running the paper's behavior sequence of ``task`` on the robot."""
 
     task: str = ""
@@ -242,9 +243,9 @@ class Demonstrator:
         return act
 
     # -- the plan ----------------------------------------------------------------------------
+    @abc.abstractmethod
     def plan(self) -> list[_Phase]:
         """The phases of this task, one per label of the paper's sequence."""
-        raise NotImplementedError
 
     def _behaviors(self) -> dict[str, ConstraintBehavior]:
         s = self.style

@@ -172,6 +172,20 @@ def label_spans(labels: np.ndarray | list[str]) -> list[tuple[str, int, int]]:
     return spans
 
 
+def manip_columns(floats: np.ndarray, grasped: list[str | None],
+                  labels: list[str]) -> dict[str, Any]:
+    """The MANIP_COLUMNS of a table from logged rows: ``floats`` (T, 39) in column order with
+    the task state last, the held object and the label per row."""
+    task_names = ("door.angle", "handle.angle", "window.wiped")
+    names = [c for c in MANIP_COLUMNS if c not in ("grasped", "label", *task_names)]
+    columns: dict[str, Any] = {name: floats[:, k] for k, name in enumerate(names)}
+    columns["grasped"] = pa.array(grasped, type=pa.string())
+    columns["label"] = pa.array(labels, type=pa.string())
+    for k, name in enumerate(task_names):
+        columns[name] = floats[:, len(names) + k]
+    return {name: columns[name] for name in MANIP_COLUMNS}
+
+
 class ManipRecorder:
     """Steps a mobile manipulator under a demonstrator and logs each control step as a row."""
 
@@ -233,15 +247,7 @@ class ManipRecorder:
                 demonstrator: Demonstrator, seed: int, meta: dict[str, Any] | None,
                 final: Any) -> ManipRun:
         """Build the table and metadata from the logged rows."""
-        names = [c for c in MANIP_COLUMNS if c not in ("grasped", "label", "door.angle",
-                                                       "handle.angle", "window.wiped")]
-        task_names = ("door.angle", "handle.angle", "window.wiped")
-        columns: dict[str, Any] = {name: floats[:, k] for k, name in enumerate(names)}
-        columns["grasped"] = pa.array(grasped, type=pa.string())
-        columns["label"] = pa.array(labels, type=pa.string())
-        for k, name in enumerate(task_names):
-            columns[name] = floats[:, 36 + k]
-        columns = {name: columns[name] for name in MANIP_COLUMNS}
+        columns = manip_columns(floats, grasped, labels)
         robot = self.robot
         sequence = label_sequence(labels)
         metadata = {

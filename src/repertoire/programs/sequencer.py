@@ -42,7 +42,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import pyarrow as pa
 
 from repertoire.behaviors.constraints import ConstraintBehavior, fuse, make_behavior
 from repertoire.errors import ParameterError, UnknownNameError
@@ -495,17 +494,11 @@ class DiagramExecutor:
             SENSORS,
             control_rate,
             label_sequence,
+            manip_columns,
             physics_rate,
         )
 
-        task_names = ("door.angle", "handle.angle", "window.wiped")
-        names = [c for c in MANIP_COLUMNS if c not in ("grasped", "label", *task_names)]
-        columns: dict[str, Any] = {name: floats[:, k] for k, name in enumerate(names)}
-        columns["grasped"] = pa.array(grasped, type=pa.string())
-        columns["label"] = pa.array(labels, type=pa.string())
-        for k, name in enumerate(task_names):
-            columns[name] = floats[:, 36 + k]
-        columns = {name: columns[name] for name in MANIP_COLUMNS}
+        columns = manip_columns(floats, grasped, labels)
         robot = self.robot
         meta = {
             "kind": "manip", "rate": control_rate(robot), "physics_rate": physics_rate(robot),
