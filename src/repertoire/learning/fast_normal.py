@@ -1,15 +1,19 @@
-"""Standard normal draws inside compiled loops: xoroshiro128+ bits through a 128-layer ziggurat.
+"""Standard normal draws inside compiled loops, many streams side by side so the loop vectorises.
 
-The fusion filter needs N Gaussian numbers per particle and step (eq. 6), which is most of its
-work. NumPy's Generator draws them at 4-10 ns each through a function pointer; this generator is
-inlined into the filter's numba loop and draws one in about 2 ns, from 32 bits of a
-xoroshiro128+ stream (Blackman and Vigna 2018) and the ziggurat of Marsaglia and Tsang (2000,
-"The ziggurat method for generating random variables", J. Stat. Softw. 5(8), their RNOR with its
-tables). Its values are quantised to about 1e-9 of the layer width, far below any diffusion
-scale. The state is a (2,) uint64 array seeded from a NumPy Generator, so runs repeat for a seed.
+The fusion filter needs N Gaussian numbers per particle and step (eq. 6), and that used to be
+half of its work. Here every lane (one per particle) owns a xoroshiro128++ stream (Blackman and
+Vigna 2018, "Scrambled linear pseudorandom number generators"), kept in two uint64 arrays, and
+one 64-bit draw of a lane becomes two float32 normals by the Box-Muller transform (Box and
+Muller 1958): 32 bits for the radius, sqrt(-2 ln u1) with u1 in (0, 1), and 24 bits for the
+angle. The loop over lanes has no branch and no table, so LLVM runs it 8 to 16 lanes an
+instruction (AVX-512) with ``vector_math``'s log and sin/cos: about 1 ns a normal, against
+2.5 ns for a scalar ziggurat. The radius reaches 6.76 (u1 >= 2^-33): the draws miss the mass
+beyond 6.76 standard deviations, 1.4e-11 of it. Each lane's state is seeded with 126 random
+bits from a NumPy Generator; with a period of 2^128 - 1, two lanes' stretches of a filter run
+overlap with a probability like that of two 126-bit random numbers colliding.
 
-    >>> state = seed_state(np.random.default_rng(0))
-    >>> draws = np.empty(4); fill_normal(state, draws)
+    >>> streams = seed_streams(np.random.default_rng(0), lanes=1000)
+    >>> draws = np.empty((4, 1000), dtype=np.float32); fill_normal(streams, draws)  # 4 per lane
 """
 
 from __future__ import annotations
@@ -19,109 +23,69 @@ import math
 import numba
 import numpy as np
 
-_LAYERS = 128
-_R = 3.442619855899  # start of the tail: the right edge of the base layer
-_V = 9.91256303526217e-3  # area of every layer
-_M1 = 2147483648.0  # 2^31: the ziggurat works on signed 32-bit integers
+from repertoire.learning.vector_math import log_positive, sin_cos
+
+F = np.float32
+_ANGLE_MASK = np.uint64((1 << 24) - 1)  # the low 24 bits of a draw give the angle
+_RADIUS_SCALE = F(0.5**32)  # the high 32 bits, plus one half, times this give u1 in (0, 1)
+_ANGLE_SCALE = F(math.pi * 0.5**24)
+_HALF_PI, _HALF, _ONE, _TWO, _MINUS_TWO = F(0.5 * math.pi), F(0.5), F(1.0), F(2.0), F(-2.0)
 
 
-def _tables() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """RNOR's kn (integer acceptance bounds), wn (int -> x scale) and fn (density at the edges)."""
-    kn = np.zeros(_LAYERS, dtype=np.int64)
-    wn = np.zeros(_LAYERS)
-    fn = np.zeros(_LAYERS)
-    dn = tn = _R
-    q = _V / math.exp(-0.5 * dn * dn)
-    kn[0] = int((dn / q) * _M1)
-    kn[1] = 0
-    wn[0] = q / _M1
-    wn[_LAYERS - 1] = dn / _M1
-    fn[0] = 1.0
-    fn[_LAYERS - 1] = math.exp(-0.5 * dn * dn)
-    for i in range(_LAYERS - 2, 0, -1):
-        dn = math.sqrt(-2.0 * math.log(_V / dn + math.exp(-0.5 * dn * dn)))
-        kn[i + 1] = int((dn / tn) * _M1)
-        tn = dn
-        fn[i] = math.exp(-0.5 * dn * dn)
-        wn[i] = dn / _M1
-    return kn, wn, fn
-
-
-KN, WN, FN = _tables()
-
-
-def seed_state(rng: np.random.Generator) -> np.ndarray:
-    """A fresh xoroshiro128+ state (2,) uint64 drawn from ``rng``; never all zero."""
-    state = rng.integers(1, 2**63, size=2, dtype=np.int64).astype(np.uint64)
-    return state
+def seed_streams(rng: np.random.Generator, lanes: int) -> np.ndarray:
+    """(2, lanes) uint64 xoroshiro128++ states drawn from ``rng``; no lane is all zero."""
+    return rng.integers(1, 2**63, size=(2, int(lanes)), dtype=np.int64).astype(np.uint64)
 
 
 @numba.njit(inline="always")
-def next_u64(state: np.ndarray) -> np.uint64:
-    """The next 64 random bits of the xoroshiro128+ stream ``state`` (updated in place)."""
-    s0 = state[0]
-    s1 = state[1]
-    result = s0 + s1
-    s1 ^= s0
-    state[0] = ((s0 << np.uint64(24)) | (s0 >> np.uint64(40))) ^ s1 ^ (s1 << np.uint64(16))
-    state[1] = (s1 << np.uint64(37)) | (s1 >> np.uint64(27))
-    return result
+def _rotl(x: np.uint64, k: int) -> np.uint64:
+    return (x << np.uint64(k)) | (x >> np.uint64(64 - k))
 
 
-@numba.njit(inline="always")
-def _uniform(state: np.ndarray) -> float:
-    """A uniform number in (0, 1): the top 53 bits, offset by half a step so it is never 0."""
-    return ((next_u64(state) >> np.uint64(11)) + 0.5) * (1.0 / 9007199254740992.0)
+@numba.njit(inline="always", fastmath=True, error_model="numpy")
+def normal_pair(s0: np.ndarray, s1: np.ndarray, lane: int) -> tuple[np.float32, np.float32]:
+    """Two independent float32 N(0, 1) draws from stream ``lane`` of (s0, s1), advanced."""
+    a = s0[lane]
+    b = s1[lane]
+    bits = _rotl(a + b, 17) + a
+    b ^= a
+    s0[lane] = _rotl(a, 49) ^ b ^ (b << np.uint64(21))
+    s1[lane] = _rotl(b, 28)
+    u1 = (F(np.int64(bits >> np.uint64(32))) + _HALF) * _RADIUS_SCALE
+    radius = math.sqrt(_MINUS_TWO * log_positive(u1))
+    # the angle 2 pi u2 - pi through its half h = pi u2 - pi/2 in [-pi/2, pi/2): cos 2h, sin 2h
+    sine, cosine = sin_cos(F(np.int64(bits & _ANGLE_MASK)) * _ANGLE_SCALE - _HALF_PI)
+    return radius * (cosine * cosine - sine * sine), radius * (_TWO * sine * cosine)
 
 
-@numba.njit(inline="always")
-def _draw(state: np.ndarray) -> tuple[np.int64, np.int64]:
-    """hz, the top 32 bits of the next draw as a signed integer in [-2^31, 2^31), and iz, a layer
-    from 7 other bits (Marsaglia's RNOR takes iz from hz's own low bits, which ties the layer to
-    the value drawn in it; Doornik 2005)."""
-    bits = next_u64(state)
-    hz = np.int64(bits >> np.uint64(32)) - np.int64(2147483648)
-    return hz, np.int64((bits >> np.uint64(16)) & np.uint64(_LAYERS - 1))
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def _fill(streams: np.ndarray, out: np.ndarray) -> None:
+    s0 = streams[0]
+    s1 = streams[1]
+    lanes = s0.size
+    for pair in range(0, out.shape[0] - 1, 2):
+        first = out[pair]
+        second = out[pair + 1]
+        for lane in range(lanes):
+            first[lane], second[lane] = normal_pair(s0, s1, lane)
+    if out.shape[0] % 2:
+        last = out[out.shape[0] - 1]
+        for lane in range(lanes):
+            last[lane], _ = normal_pair(s0, s1, lane)
 
 
-@numba.njit
-def _fix(state: np.ndarray, hz: np.int64, iz: np.int64, kn: np.ndarray, wn: np.ndarray,
-         fn: np.ndarray) -> float:
-    """RNOR's slow path: the tail beyond R (layer 0) or the wedge of a layer, by rejection."""
-    while True:
-        x = hz * wn[iz]
-        if iz == 0:
-            while True:
-                x = -math.log(_uniform(state)) / _R
-                y = -math.log(_uniform(state))
-                if y + y >= x * x:
-                    break
-            return _R + x if hz > 0 else -_R - x
-        if fn[iz] + _uniform(state) * (fn[iz - 1] - fn[iz]) < math.exp(-0.5 * x * x):
-            return x
-        hz, iz = _draw(state)
-        if abs(hz) < kn[iz]:
-            return hz * wn[iz]
+def fill_normal(streams: np.ndarray, out: np.ndarray) -> None:
+    """Fill the C-contiguous float32 array ``out`` (rows, lanes) with N(0, 1) draws.
 
-
-@numba.njit(cache=True)
-def fill(state: np.ndarray, out: np.ndarray, kn: np.ndarray, wn: np.ndarray,
-         fn: np.ndarray) -> None:
-    """Fill the 1-D float64 array ``out`` with N(0, 1) draws; for compiled callers.
-
-    The fast path is written here, in the loop, rather than in a per-draw function: passing the
-    four arrays to a function per draw costs numba reference counting, about 20 ns a draw.
+    Row pairs (0, 1), (2, 3), ... share one draw of each lane's stream; an odd last row uses half
+    a draw. ``streams`` (2, lanes) is advanced in place, so the next call continues the streams.
     """
-    for i in range(out.size):
-        hz, iz = _draw(state)
-        if abs(hz) < kn[iz]:
-            out[i] = hz * wn[iz]
-        else:
-            out[i] = _fix(state, hz, iz, kn, wn, fn)
-
-
-def fill_normal(state: np.ndarray, out: np.ndarray) -> None:
-    """Fill the C-contiguous float64 array ``out`` with N(0, 1) draws from ``state``."""
-    if out.dtype != np.float64 or not out.flags.c_contiguous:
-        raise ValueError("out must be a C-contiguous float64 array")
-    fill(state, out.reshape(-1), KN, WN, FN)
+    if out.dtype != np.float32 or not out.flags.c_contiguous:
+        raise ValueError("out must be a C-contiguous float32 array")
+    if streams.dtype != np.uint64 or streams.ndim != 2 or streams.shape[0] != 2:
+        raise ValueError(f"streams must be a (2, lanes) uint64 array, got {streams.dtype} "
+                         f"{streams.shape}")
+    lanes = streams.shape[1]
+    if out.size % lanes:
+        raise ValueError(f"out has {out.size} elements, not a multiple of the {lanes} lanes")
+    _fill(streams, out.reshape(-1, lanes))

@@ -1,12 +1,24 @@
 """The compiled inner loop of the fusion particle filter, one row after the other.
 
 ``fusion_pf.run_filter`` prepares the rows and calls ``filter_rows``; the maths is in the
-``fusion_pf`` module docstring. Per row: systematic resampling as a merge (the ancestor pointer
-only moves forward over the cumulative weights while the points (j + 1 - u) / M are visited),
-diffusion, renormalisation, fused votes, weights, posterior sums. The particles are stored one
-per column, (N, M), so every loop over them runs over contiguous memory and vectorises, and
-nothing is allocated inside the loop over rows. The Gaussian diffusion noise, N draws per
-particle and row, comes from ``fast_normal`` and is about half of the time.
+``fusion_pf`` module docstring. The particles are float32 and stored one per column, (N, M),
+so the loops over them run over contiguous memory, and every loop but the resampling's is free
+of branches and library calls: LLVM vectorises them, 16 particles an instruction with AVX-512.
+Per row:
+
+1. systematic resampling, without a data-dependent branch: particle i's scaled cumulative
+   weight c_i gives g_i = floor(c_i - u) + 1, the first new particle that descends from a later
+   one; writing i + 1 at g_i and taking the running maximum gives every new particle's ancestor;
+2. then, one tile of particles at a time so the tile stays in the L1 cache: the diffusion noise
+   (``fast_normal``, one stream per particle), eq. 6, renormalisation, the fused votes, the
+   weights (``vector_math.exp_neg`` for the von Mises kernel) and the posterior sums.
+
+Nothing is allocated inside the loop over rows. float32 is ample here: a weight on the simplex
+is known to about 1e-7 against posterior spreads of 1e-3 and more; the posterior sums are
+added up per tile in float32 and across tiles in float64. The von Mises weights have a floor,
+e^-87 (``vector_math.EXP_FLOOR``): particles more than acos(1 - 87/kappa) off the demonstrated
+heading (137 deg at kappa 50) all weigh the same tiny amount, and a row that no particle
+explains weighs them all equally.
 """
 
 from __future__ import annotations
@@ -16,94 +28,187 @@ import math
 import numba
 import numpy as np
 
-from repertoire.learning.fast_normal import FN, KN, WN, fill
+from repertoire.learning.fast_normal import normal_pair
+from repertoire.learning.vector_math import exp_neg
 
 MEAN, MAX, ROBUST_MEAN = 0, 1, 2  # estimator codes of ``filter_rows``
-_TINY = 1e-12  # vectors shorter than this have no direction; as fusion_pf._NO_DIRECTION
+F = np.float32
+_TINY = F(1e-12)  # vectors shorter than this have no direction; as fusion_pf._NO_DIRECTION
+_ZERO, _HALF, _ONE, _TWO = F(0.0), F(0.5), F(1.0), F(2.0)
+TILE = 256  # particles per tile: N x TILE particles, noise and sums fit in the L1 cache
 
 
-@numba.njit(cache=True, fastmath=True)
-def _rows(frames, start, shifts, state, diffusion, paper, kappa, estimator, total_steps,
-          kn, wn, fn):
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def _ancestors(weights, total, offset, cumulative, first_later, last, ancestor):
+    """Systematic resampling: ancestor[j] = the first i whose scaled cumulative weight reaches
+    j + offset, for the points j + offset, offset in [0, 1), j = 0 .. M - 1."""
+    m = weights.size
+    scale = m / total
+    _prefix_sum(weights, cumulative)
+    for i in range(m):  # new particles from first_later[i] on descend from later ones than i
+        first_later[i] = min(max(np.int64(math.floor(cumulative[i] * scale - offset)) + 1, 0), m)
+    last[:] = 0
+    for i in range(m - 1):  # the last particle takes every point past the others
+        last[first_later[i]] = i + 1
+    running = 0
+    for j in range(m):
+        running = max(running, last[j])
+        ancestor[j] = running
+
+
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def _prefix_sum(values, out):
+    """out[i] = values[0] + ... + values[i]. Eight blocks are summed side by side, so eight
+    chains of additions overlap instead of each addition waiting for the one before."""
+    m = values.size
+    chains = 8
+    block = m // chains
+    running = np.zeros(chains)
+    for i in range(block):
+        for c in range(chains):
+            running[c] += values[c * block + i]
+            out[c * block + i] = running[c]
+    offset = 0.0
+    for c in range(chains):
+        if c > 0:
+            for k in range(c * block, (c + 1) * block):
+                out[k] += offset
+        offset += running[c]
+    for k in range(chains * block, m):  # the last m mod 8 values
+        offset += values[k]
+        out[k] = offset
+
+
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def _tile(current, following, ancestor, lo, hi, diffusion, s0, s1, noise, along_k, across_k,
+          paper, kappa, weights, sums, moved, spare, use_spare):
+    """Particles lo:hi of one row: diffuse (if ``moved``), fuse, weigh; add to the sums.
+
+    ``sums`` (2N + 1,): the weighted first and second moments of every weight, and the total.
+    With N odd, a row's N normals of a particle take (N + 1)/2 pairs, and the one left over waits
+    in ``spare`` (M,) for the next row (``use_spare``), which then draws one pair fewer.
+    Every loop indexes 1-D slices from 0: with an offset index numba's negative-index
+    wraparound cannot be proven away, and that alone keeps LLVM from vectorising.
+    """
+    n = current.shape[0]
+    width = hi - lo
+    norm = noise[noise.shape[0] - 1][:width]  # the row past the noise rows: tile scratch
+    tile_weights = weights[lo:hi]
+    if moved:
+        lane0 = s0[lo:hi]
+        lane1 = s1[lo:hi]
+        waiting = spare[lo:hi]
+        drawn = n - 1 if use_spare else n  # rows drawn in pairs; with N odd and no spare, N + 1
+        for pair in range(0, drawn, 2):
+            first = noise[pair]
+            second = noise[pair + 1]
+            for j in range(width):
+                first[j], second[j] = normal_pair(lane0, lane1, j)
+        if n % 2:
+            if use_spare:
+                noise[n - 1][:width] = waiting
+            else:
+                waiting[:] = noise[n][:width]
+        parents = ancestor[lo:hi]
+        norm[:] = _ZERO
+        for k in range(n):
+            source = current[k]
+            target = following[k, lo:hi]
+            row = noise[k]
+            for j in range(width):
+                value = abs(source[parents[j]] + diffusion * row[j])
+                target[j] = value
+                norm[j] += value
+        for j in range(width):
+            norm[j] = _ONE / (norm[j] + _TINY)
+        for k in range(n):
+            target = following[k, lo:hi]
+            for j in range(width):
+                target[j] *= norm[j]
+    along = noise[0][:width]  # the noise is used up: its rows become the fused votes
+    across = noise[1][:width]
+    along[:] = _ZERO
+    across[:] = _ZERO
+    for k in range(n):
+        a = along_k[k]
+        c = across_k[k]
+        values = following[k, lo:hi]
+        for j in range(width):
+            along[j] += a * values[j]
+            across[j] += c * values[j]
+    for j in range(width):  # along becomes the cosine of the fused vote and the target
+        length = math.sqrt(along[j] * along[j] + across[j] * across[j])
+        along[j] = along[j] / max(length, _TINY)
+    if paper:
+        for j in range(width):
+            tile_weights[j] = _ONE - _HALF * math.sqrt(max(_TWO - _TWO * along[j], _ZERO))
+    else:
+        for j in range(width):
+            tile_weights[j] = exp_neg(kappa * (along[j] - _ONE))
+    total = _ZERO
+    for j in range(width):
+        total += tile_weights[j]
+    sums[2 * n] += total
+    for k in range(n):
+        values = following[k, lo:hi]
+        first = _ZERO
+        second = _ZERO
+        for j in range(width):
+            w = tile_weights[j]
+            first += w * values[j]
+            second += w * values[j] * values[j]
+        sums[k] += first
+        sums[n + k] += second
+
+
+@numba.njit(cache=True, fastmath=True, error_model="numpy")
+def _rows(frames, start, shifts, streams, diffusion, paper, kappa, estimator, total_steps):
     steps, _, n = frames.shape
     m = start.shape[1]
-    current = start.copy()  # (N, M): one particle per column, so the loops over j vectorise
-    following = np.empty_like(current)
-    weights = np.empty(m)
-    previous = np.empty(m)  # the last row's weights, which the resampling reads
-    ancestor = np.empty(m, dtype=np.int64)
-    noise = np.empty(n * m)
+    s0 = streams[0]
+    s1 = streams[1]
+    current = start.copy()
+    following = start.copy()
+    weights = np.ones(m, dtype=np.float32)
+    last = np.zeros(m + 1, dtype=np.int64)
+    cumulative = np.empty(m)
+    first_later = np.empty(m, dtype=np.int64)
+    ancestor = np.arange(m)
+    spare = np.empty(m, dtype=np.float32)
+    use_spare = False
+    # N noise rows (one more when N is odd, the spare), at least the 2 of along and across,
+    # and the tile scratch
+    noise = np.empty((max(n + n % 2, 2) + 1, TILE), dtype=np.float32)
+    sums = np.empty(2 * n + 1)
     scratch = np.empty(m)
-    along = np.empty(m)
-    across = np.empty(m)
     best = np.empty(n)
     estimates = np.empty((steps, n))
     spread = np.empty((steps, n))
-    total = 1.0
+    total = float(m)
     for step in range(total_steps):
         t = step % steps
-        if step > 0:
-            weights, previous = previous, weights
-            # systematic resampling: new particle j descends from the first i whose scaled
-            # cumulative weight reaches j + 1 - u; the pointer i only moves forward
-            scale = m / total
-            point_offset = 1.0 - shifts[step]
-            i = 0
-            cumulative = previous[0] * scale
-            for j in range(m):
-                point = j + point_offset
-                while cumulative < point and i < m - 1:
-                    i += 1
-                    cumulative += previous[i] * scale
-                ancestor[j] = i
-            fill(state, noise, kn, wn, fn)
-            scratch[:] = 0.0
-            for k in range(n):
-                row = k * m
-                for j in range(m):
-                    value = abs(current[k, ancestor[j]] + diffusion * noise[row + j])
-                    following[k, j] = value
-                    scratch[j] += value
-            for j in range(m):
-                scratch[j] = 1.0 / (scratch[j] + _TINY)
-            for k in range(n):
-                for j in range(m):
-                    following[k, j] *= scratch[j]
-        else:
-            following[:, :] = current
+        moved = step > 0
+        if moved:
+            _ancestors(weights, total, 1.0 - shifts[step], cumulative, first_later, last, ancestor)
+        sums[:] = 0.0
+        for lo in range(0, m, TILE):
+            _tile(current, following, ancestor, lo, min(lo + TILE, m), diffusion, s0, s1, noise,
+                  frames[t, 0], frames[t, 1], paper, kappa, weights, sums, moved, spare,
+                  use_spare)
+        if moved and n % 2:
+            use_spare = not use_spare
         current, following = following, current
-        along[:] = 0.0
-        across[:] = 0.0
-        for k in range(n):
-            along_k = frames[t, 0, k]
-            across_k = frames[t, 1, k]
-            for j in range(m):
-                along[j] += along_k * current[k, j]
-                across[j] += across_k * current[k, j]
-        new_total = 0.0
-        for j in range(m):
-            cosine = along[j] / max(math.sqrt(along[j] * along[j] + across[j] * across[j]),
-                                    _TINY)
-            if paper:
-                alpha = 1.0 - 0.5 * math.sqrt(max(2.0 - 2.0 * cosine, 0.0))
-            else:
-                alpha = math.exp(kappa * (cosine - 1.0))
-            weights[j] = alpha
-            new_total += alpha
-        if not (new_total > 0.0 and math.isfinite(new_total)):
-            weights[:] = 1.0  # no particle explains the row: every particle counts the same
-            new_total = float(m)
-        total = new_total
+        total = sums[2 * n]
+        if not (total > 0.0 and math.isfinite(total)):
+            weights[:] = _ONE  # no particle explains the row: every particle counts the same
+            total = float(m)
+            for k in range(n):
+                sums[k] = current[k].astype(np.float64).sum()
+                sums[n + k] = (current[k].astype(np.float64) ** 2).sum()
         radius = 0.0
         for k in range(n):
-            first = 0.0
-            second = 0.0
-            for j in range(m):
-                value = current[k, j]
-                first += weights[j] * value
-                second += weights[j] * value * value
-            mean = first / total
-            spread[t, k] = math.sqrt(max(second / total - mean * mean, 0.0))
+            mean = sums[k] / total
+            spread[t, k] = math.sqrt(max(sums[n + k] / total - mean * mean, 0.0))
             estimates[t, k] = mean
             radius += spread[t, k] * spread[t, k]
         if estimator != MEAN:
@@ -130,17 +235,21 @@ def _rows(frames, start, shifts, state, diffusion, paper, kappa, estimator, tota
     return estimates, spread
 
 
-def filter_rows(frames: np.ndarray, start: np.ndarray, shifts: np.ndarray, state: np.ndarray, *,
-                diffusion: float, paper: bool, kappa: float, estimator: int,
+def filter_rows(frames: np.ndarray, start: np.ndarray, shifts: np.ndarray, streams: np.ndarray,
+                *, diffusion: float, paper: bool, kappa: float, estimator: int,
                 total_steps: int) -> tuple[np.ndarray, np.ndarray]:
     """Per-row posterior estimates and spreads (T, N) of the filter over ``total_steps`` rows.
 
     ``frames`` (T, 2, N): each vote in its row's target frame (along, across); ``start`` (N, M):
-    the initial particles, one per column; ``shifts`` (total_steps,): systematic-resampling offsets in (0, 1];
-    ``state``: the ``fast_normal`` stream of the diffusion noise (advanced in place); row t of
-    step s is s mod T, and a row's outputs are those of its last pass.
+    the initial particles, one per column; ``shifts`` (total_steps,): systematic-resampling
+    offsets in (0, 1]; ``streams`` (2, M): ``fast_normal.seed_streams`` states of the diffusion
+    noise, one per particle (advanced in place); row t of step s is s mod T, and a row's
+    outputs are those of its last pass.
     """
-    return _rows(np.ascontiguousarray(frames, dtype=np.float64),
-                 np.ascontiguousarray(start, dtype=np.float64),
-                 np.ascontiguousarray(shifts, dtype=np.float64), state, float(diffusion),
-                 bool(paper), float(kappa), int(estimator), int(total_steps), KN, WN, FN)
+    start = np.ascontiguousarray(start, dtype=np.float32)
+    if streams.dtype != np.uint64 or streams.shape != (2, start.shape[1]):
+        raise ValueError(f"streams must be (2, {start.shape[1]}) uint64 (one per particle), got "
+                         f"{streams.dtype} {streams.shape}")
+    return _rows(np.ascontiguousarray(frames, dtype=np.float32), start,
+                 np.ascontiguousarray(shifts, dtype=np.float64), streams, F(diffusion),
+                 bool(paper), F(kappa), int(estimator), int(total_steps))

@@ -152,9 +152,9 @@ def run_filter(
     Particles start uniform on the simplex (Dirichlet(1)); see the module docstring for the
     step. With ``sweeps`` > 1 the filter passes over the rows again, carrying its particles,
     and returns the estimates of the last pass. The rows' geometry is precomputed for all steps
-    at once in NumPy; the loop over rows (sequential by nature) is compiled, ``fusion_kernel``.
-    With 5 primitives and 2,000 particles it runs about 3e7 particle-steps per second on one
-    core, half of it drawing the Gaussian diffusion noise (``benchmarks/bench_fusion.py``).
+    at once in NumPy; the loop over rows (sequential by nature) is compiled and vectorised,
+    ``fusion_kernel``, on float32 particles. With 5 primitives and 2,000 particles it runs about
+    8e7 particle-steps per second on one core (``benchmarks/bench_fusion.py``).
     """
     votes = np.asarray(votes, dtype=float)
     targets = unit_rows(targets)
@@ -176,7 +176,7 @@ def run_filter(
     start = rng.dirichlet(np.ones(n), size=int(n_particles)).T
     shifts = 1.0 - rng.random(total_steps)  # systematic resampling offsets 1 - u, u in [0, 1)
     estimates, spread = fusion_kernel.filter_rows(
-        frames, start, shifts, fast_normal.seed_state(rng), diffusion=diffusion,
+        frames, start, shifts, fast_normal.seed_streams(rng, n_particles), diffusion=diffusion,
         paper=likelihood == "paper", kappa=kappa, estimator=ESTIMATORS.index(estimator),
         total_steps=total_steps)
     return FilterResult(estimates, spread)
