@@ -58,8 +58,8 @@ where it was active (all contexts if none is confident), and 1 for a primitive n
 Defaults, as measured (weight cosine = cosine between learned and true weight vectors):
 
 * likelihood: von Mises beats the paper's kernel. On synthetic data (300 rows, 5 trials per
-  size) the weight cosine at N = 9 primitives is 0.997 against 0.985 at ambiguity 0.8, 0.973
-  against 0.923 at ambiguity 0.95, and 0.998 against 0.994 at ambiguity 0.5 with 0.2 rad of
+  size) the weight cosine at N = 9 primitives is 0.997 against 0.984 at ambiguity 0.8, 0.974
+  against 0.920 at ambiguity 0.95, and 0.998 against 0.994 at ambiguity 0.5 with 0.2 rad of
   heading noise; on the recordings of a known policy in the tests both reach >= 0.99 in every
   context with >= 20 rows.
 * diffusion 0.005: on those recordings a diffusion of 0.05 (with kappa 20) lets the posterior
@@ -68,7 +68,7 @@ Defaults, as measured (weight cosine = cosine between learned and true weight ve
   0.005 gives >= 0.99 in every context and 0.994. The price: a teacher whose weights change is
   followed more slowly (about 0.05 of random-walk drift on the simplex per 100 rows).
 * least squares (``method="lsq"``/``"nnls"``) does as well on independent synthetic votes
-  (0.998 at N = 9, ambiguity 0.5; 0.982 at ambiguity 0.95, where the filter gets 0.973), so the
+  (0.998 at N = 9, ambiguity 0.5; 0.982 at ambiguity 0.95, where the filter gets 0.974), so the
   paper's "least squares degrades as primitives grow" does not show there. It suffers where
   real votes stay collinear for long stretches: on the recordings its worst context with >= 20
   rows reaches 0.80 where the filter gets 0.997, and its fresh-run agreement is 0.988-0.990
