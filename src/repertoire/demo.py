@@ -27,6 +27,7 @@ from repertoire.evaluation.plots import plot_run
 from repertoire.evaluation.report import HtmlReport
 from repertoire.evaluation.scenarios import (
     FLOOR_T_APPROACH,
+    FLOOR_T_APPROACH_WEST,
     FLOOR_T_NORTH,
     SCENARIOS,
     T_JUNCTION,
@@ -62,6 +63,8 @@ def demo_tests(real_map: Path | None, runs: int) -> list[TestSpec]:
     """The drives every learned policy is put through."""
     tests = [
         TestSpec("floor T-junction (straight or right)", "corridor-floor", FLOOR_T_APPROACH,
+                 300, runs=runs, junction=FLOOR_T_NORTH),
+        TestSpec("floor T-junction (straight or left)", "corridor-floor", FLOOR_T_APPROACH_WEST,
                  300, runs=runs, junction=FLOOR_T_NORTH),
         TestSpec("t-junction (left or right)", "t-junction", (8.0, 1.5, 1.5708), 450, runs=runs,
                  junction=T_JUNCTION),

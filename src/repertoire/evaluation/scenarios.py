@@ -12,10 +12,11 @@ the paper's tests in worlds it never saw:
   toward a seen goal, which side of the corridor it keeps.
 - scenario2 (wall-attract split into left/right): the upper and the lower corridor of
   two-corridors, each kept left and kept right; tests on the office floor and the T-junction:
-  side of the corridor and the turn taken at T-junctions.
+  side of the corridor and the turn taken at T-junctions ("right or left", "right or straight"
+  and "straight or left", as the paper lists them).
 - scenario3 (wander also split into left/right): floor tours kept right, centre, left; tests: the
-  branch chosen from the middle of a T-junction while facing slightly toward the other,
-  more open, side.
+  branch chosen at a T-junction whose other branch is the more open one, driving in from the
+  stem and starting in its middle (also facing slightly toward the other side).
 
 Every run starts from a jittered pose, so a claim holds "in k of n runs", and every table row
 says so.
@@ -99,7 +100,10 @@ _FLOOR_START = (6.0, 8.0, np.pi / 2)
 _FLOOR_GOAL = (34.0, 12.5)
 # North corridor of the floor heading east, past the last door before the T-junction.
 FLOOR_T_APPROACH = (17.3, 19.0, 0.0)
+# The same corridor heading west, east of the T-junction: the branch is then on the left.
+FLOOR_T_APPROACH_WEST = (22.7, 19.0, np.pi)
 _STEM = (8.0, 1.5, np.pi / 2)              # foot of the t-junction stem, heading north
+_STEM_MIRRORED = (16.0, 1.5, np.pi / 2)    # and of t-junction-mirrored's
 # Scenario 1 demonstration starts: each style's tour ends at the goal, as the paper's did (the
 # teacher sees the goal and drives to it), so attract is active in the last ~150 rows. A wall
 # follower enters every door on its side, so it starts where its wall leads to the east
@@ -115,6 +119,8 @@ _S1_STARTS: dict[str, tuple[float, float, float]] = {
 
 _SIDE_TESTS = (
     TestSpec("floor T-junction (straight or right)", "corridor-floor", FLOOR_T_APPROACH, 450,
+             junction=FLOOR_T_NORTH),
+    TestSpec("floor T-junction (straight or left)", "corridor-floor", FLOOR_T_APPROACH_WEST, 450,
              junction=FLOOR_T_NORTH),
     TestSpec("t-junction (left or right)", "t-junction", _STEM, 450, junction=T_JUNCTION),
     TestSpec("floor tour", "corridor-floor", None, 1200, runs=20),
@@ -146,7 +152,8 @@ SCENARIOS: dict[str, Scenario] = {
                   (18.0, 2.5))),
         _SIDE_TESTS,
         "right-keeping weights keep to the right wall and turn right at T-junctions (from "
-        "'right or straight' too); left-keeping weights do the mirror image"),
+        "'right or straight' too) and go straight given 'straight or left'; left-keeping "
+        "weights do the mirror image"),
     "scenario3": Scenario(
         "scenario3", "Scenario 3: wander also split into left and right, office floor tours",
         ("avoid", "attract", "wander-left", "wander-right", "wall-attract-left",
@@ -161,11 +168,14 @@ SCENARIOS: dict[str, Scenario] = {
                   (8.0, 8.6, np.pi / 2 - 0.35), 250, junction=T_JUNCTION),
          TestSpec("middle of the T, facing left (stricter)", "t-junction",
                   (8.0, 8.6, np.pi / 2 + 0.35), 250, junction=T_JUNCTION),
+         TestSpec("mirrored t-junction (left or right)", "t-junction-mirrored",
+                  _STEM_MIRRORED, 450, junction=T_JUNCTION_MIRRORED),
          *_SIDE_TESTS),
         "in the middle of a T-junction the learned wander-left/right preference picks the "
         "demonstrated side even when the other side has more open space, where equal weights "
-        "would follow the larger space (our stricter test also starts the robot facing the "
-        "other side)"),
+        "would follow the larger space: driving into the T from its stem (t-junction's right "
+        "branch is the more open one, its mirror image's left), and starting in the middle of "
+        "the T (our stricter test also starts the robot facing the other side)"),
 }
 
 
