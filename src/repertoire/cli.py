@@ -171,7 +171,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--seed", type=int, default=0)
     demo.add_argument("--steps", type=int, default=2500,
                       help="maximum steps per demonstration")
-    demo.add_argument("--runs", type=int, default=3, help="jittered runs per test drive")
+    demo.add_argument("--runs", type=int, default=10, help="jittered runs per test drive")
     demo.add_argument("--map", type=Path,
                       help="a real ROS map YAML to drive in too (default: willow_garage from "
                            "../shared/data/maps when present)")

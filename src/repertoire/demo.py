@@ -6,9 +6,10 @@
    green target while every primitive's precondition and vote is recorded.
 2. The particle filter learns one fusion policy per demonstration over the primitives of the
    paper's scenario 2 (avoid, attract, wander, wall-attract-left/right, sonar-avoid).
-3. Each learned policy drives in worlds it never saw: the T-junction of ``corridor-floor``, the
-   ``t-junction`` world and, when a real ROS map is given or found at ../shared/data/maps, the
-   Willow Garage office from random free starts.
+3. Each learned policy drives, 10 times from jittered starts per test, in worlds it never saw:
+   the T-junction of ``corridor-floor`` from both sides ("straight or right", "straight or
+   left"), the ``t-junction`` world and, when a real ROS map is given or found at
+   ../shared/data/maps, the Willow Garage office from random free starts.
 4. ``report.html`` holds the table of results and the paper-style figures; ``summary.json``
    the same figures as data.
 """
@@ -75,7 +76,7 @@ def demo_tests(real_map: Path | None, runs: int) -> list[TestSpec]:
 
 
 def run_demo(out: Path | None = None, seed: int = 0, steps: int = 2500,
-             real_map: Path | None = None, runs: int = 3,
+             real_map: Path | None = None, runs: int = 10,
              progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
     """Run the demo pipeline into ``out`` and return its summary."""
     out = Path(out) if out else Path("runs") / _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
