@@ -63,5 +63,5 @@ def test_fill_normal_rejects_arrays_it_cannot_fill():
         fill_normal(streams, np.empty((2, 4)))
     with pytest.raises(ValueError, match="multiple of the 4 lanes"):
         fill_normal(streams, np.empty(6, dtype=np.float32))
-    with pytest.raises(ValueError, match="uint64"):
+    with pytest.raises(ValueError, match="uint32"):
         fill_normal(streams.astype(np.int64), np.empty((2, 4), dtype=np.float32))

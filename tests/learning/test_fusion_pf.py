@@ -82,16 +82,20 @@ def test_all_estimators_recover_and_max_differs_from_mean_on_a_ridge(synthetic):
         late = result.estimates[100:].mean(axis=0)
         assert weight_cosine(dict(zip(WEIGHTS, late, strict=True)), WEIGHTS) >= 0.95, estimator
     # votes east, west and north, demonstrated north: every s with s_east = s_west fits, so the
-    # posterior is a ridge across the simplex; its mean sits mid-ridge, its maximum does not
+    # posterior is a ridge across the simplex; its mean sits mid-ridge whatever the seed, its
+    # maximum lands anywhere on it
     votes = np.tile([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]], (5, 1, 1))
     targets = np.tile([0.0, 1.0], (5, 1))
-    found = {estimator: run_filter(votes, targets, n_particles=2000, diffusion=0.02,
-                                   likelihood="von-mises", estimator=estimator, rng=4).estimates[-1]
+    found = {estimator: np.array([run_filter(votes, targets, n_particles=2000, diffusion=0.02,
+                                             likelihood="von-mises", estimator=estimator,
+                                             rng=seed).estimates[-1] for seed in range(8)])
              for estimator in ESTIMATORS}
-    assert not np.allclose(found["max"], found["mean"], atol=0.02)
-    assert not np.allclose(found["robust-mean"], found["mean"], atol=0.02)
-    for estimate in found.values():  # all of them on the ridge s_east = s_west
-        assert abs(estimate[0] - estimate[1]) < 0.15
+    north = {estimator: estimates[:, 2] for estimator, estimates in found.items()}
+    assert np.std(north["max"]) > 3 * np.std(north["mean"])
+    assert np.mean(np.abs(north["max"] - north["mean"])) > 0.05
+    assert np.mean(np.abs(north["robust-mean"] - north["mean"])) > 0.03
+    for estimates in found.values():  # all of them on the ridge s_east = s_west
+        assert np.all(np.abs(estimates[:, 0] - estimates[:, 1]) < 0.15)
 
 
 def test_run_filter_is_deterministic_for_a_seed_and_rejects_unknown_names(synthetic):

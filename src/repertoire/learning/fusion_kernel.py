@@ -80,8 +80,8 @@ def _prefix_sum(values, out):
 
 
 @numba.njit(cache=True, fastmath=True, error_model="numpy")
-def _tile(current, following, ancestor, lo, hi, diffusion, s0, s1, noise, along_k, across_k,
-          paper, kappa, weights, sums, moved, spare, use_spare):
+def _tile(current, following, ancestor, lo, hi, diffusion, s0, s1, s2, s3, noise, along_k,
+          across_k, paper, kappa, weights, sums, moved, spare, use_spare):
     """Particles lo:hi of one row: diffuse (if ``moved``), fuse, weigh; add to the sums.
 
     ``sums`` (2N + 1,): the weighted first and second moments of every weight, and the total.
@@ -95,15 +95,14 @@ def _tile(current, following, ancestor, lo, hi, diffusion, s0, s1, noise, along_
     norm = noise[noise.shape[0] - 1][:width]  # the row past the noise rows: tile scratch
     tile_weights = weights[lo:hi]
     if moved:
-        lane0 = s0[lo:hi]
-        lane1 = s1[lo:hi]
+        lane0, lane1, lane2, lane3 = s0[lo:hi], s1[lo:hi], s2[lo:hi], s3[lo:hi]
         waiting = spare[lo:hi]
         drawn = n - 1 if use_spare else n  # rows drawn in pairs; with N odd and no spare, N + 1
         for pair in range(0, drawn, 2):
             first = noise[pair]
             second = noise[pair + 1]
             for j in range(width):
-                first[j], second[j] = normal_pair(lane0, lane1, j)
+                first[j], second[j] = normal_pair(lane0, lane1, lane2, lane3, j)
         if n % 2:
             if use_spare:
                 noise[n - 1][:width] = waiting
@@ -165,8 +164,7 @@ def _tile(current, following, ancestor, lo, hi, diffusion, s0, s1, noise, along_
 def _rows(frames, start, shifts, streams, diffusion, paper, kappa, estimator, total_steps):
     steps, _, n = frames.shape
     m = start.shape[1]
-    s0 = streams[0]
-    s1 = streams[1]
+    s0, s1, s2, s3 = streams[0], streams[1], streams[2], streams[3]
     current = start.copy()
     following = start.copy()
     weights = np.ones(m, dtype=np.float32)
@@ -192,8 +190,8 @@ def _rows(frames, start, shifts, streams, diffusion, paper, kappa, estimator, to
             _ancestors(weights, total, 1.0 - shifts[step], cumulative, first_later, last, ancestor)
         sums[:] = 0.0
         for lo in range(0, m, TILE):
-            _tile(current, following, ancestor, lo, min(lo + TILE, m), diffusion, s0, s1, noise,
-                  frames[t, 0], frames[t, 1], paper, kappa, weights, sums, moved, spare,
+            _tile(current, following, ancestor, lo, min(lo + TILE, m), diffusion, s0, s1, s2, s3,
+                  noise, frames[t, 0], frames[t, 1], paper, kappa, weights, sums, moved, spare,
                   use_spare)
         if moved and n % 2:
             use_spare = not use_spare
@@ -242,13 +240,13 @@ def filter_rows(frames: np.ndarray, start: np.ndarray, shifts: np.ndarray, strea
 
     ``frames`` (T, 2, N): each vote in its row's target frame (along, across); ``start`` (N, M):
     the initial particles, one per column; ``shifts`` (total_steps,): systematic-resampling
-    offsets in (0, 1]; ``streams`` (2, M): ``fast_normal.seed_streams`` states of the diffusion
+    offsets in (0, 1]; ``streams`` (4, M): ``fast_normal.seed_streams`` states of the diffusion
     noise, one per particle (advanced in place); row t of step s is s mod T, and a row's
     outputs are those of its last pass.
     """
     start = np.ascontiguousarray(start, dtype=np.float32)
-    if streams.dtype != np.uint64 or streams.shape != (2, start.shape[1]):
-        raise ValueError(f"streams must be (2, {start.shape[1]}) uint64 (one per particle), got "
+    if streams.dtype != np.uint32 or streams.shape != (4, start.shape[1]):
+        raise ValueError(f"streams must be (4, {start.shape[1]}) uint32 (one per particle), got "
                          f"{streams.dtype} {streams.shape}")
     return _rows(np.ascontiguousarray(frames, dtype=np.float32), start,
                  np.ascontiguousarray(shifts, dtype=np.float64), streams, F(diffusion),

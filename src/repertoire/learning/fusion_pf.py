@@ -154,7 +154,8 @@ def run_filter(
     and returns the estimates of the last pass. The rows' geometry is precomputed for all steps
     at once in NumPy; the loop over rows (sequential by nature) is compiled and vectorised,
     ``fusion_kernel``, on float32 particles. With 5 primitives and 2,000 particles it runs about
-    8e7 particle-steps per second on one core (``benchmarks/bench_fusion.py``).
+    8.5e7 particle-steps per second on one core with AVX-512, 6e7 with AVX2
+    (``benchmarks/bench_fusion.py``).
     """
     votes = np.asarray(votes, dtype=float)
     targets = unit_rows(targets)
