@@ -7,6 +7,7 @@ metrics say what the paper's section V says about them.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
 import json
@@ -27,6 +28,7 @@ from repertoire.evaluation.metrics import (
     collision_steps,
     collisions,
     command_agreement,
+    goal_pull_over_control,
     goal_reached,
     lateral_offset,
     pulls_toward_goal,
@@ -217,6 +219,64 @@ def test_pulls_toward_goal_compares_the_two_seconds_around_the_first_detection()
 def test_pulls_toward_goal_without_a_detection_says_so() -> None:
     result = pulls_toward_goal(synthetic_goal_run(), goal_color="red")
     assert result["detected"] is False and result["pulls_away"] is None
+
+
+def paired_corridor_runs(pull_to: float) -> tuple[Demonstration, Demonstration]:
+    """Two 60-row runs east along goal-corridor's 2 m corridor (walls at y = 2 and 4), 0.3 m
+    off its south wall; from row 30 the goal is seen, and the first run moves to y = pull_to
+    while the second (the control, without the goal) stays."""
+    n = 60
+    x = 2.0 + 0.04 * np.arange(n)
+
+    def run(y: np.ndarray, sees: bool) -> Demonstration:
+        blobs = [[{"color": "green", "bearing": 0.0, "range": 9.0}] if sees and i >= 30 else []
+                 for i in range(n)]
+        columns = {"t": np.arange(n) / 10.0, "pose.x": x, "pose.y": y,
+                   "pose.theta": np.zeros(n), "obs.blobs": blobs}
+        return Demonstration.from_columns(columns, {"rate": 10.0, "targets": [
+            {"x": 24.0, "y": 3.0, "color": "green"}]})
+
+    wall = np.full(n, 2.3)
+    return run(np.where(np.arange(n) < 31, 2.3, pull_to), True), run(wall, False)
+
+
+def test_goal_pull_over_control_credits_the_goal_with_what_the_control_lacks() -> None:
+    grid = load_world("goal-corridor").grid
+    result = goal_pull_over_control(grid, *paired_corridor_runs(3.0))
+    assert result["detected"] and result["paired"]
+    assert result["t_detect_s"] == pytest.approx(3.0)
+    assert result["clearance_without_goal_m"] == pytest.approx(0.3, abs=0.05)
+    assert result["clearance_with_goal_m"] == pytest.approx(1.0, abs=0.05)
+    assert result["pull_m"] == pytest.approx(0.7, abs=0.07) and result["pulls_away"] is True
+
+
+def test_goal_pull_over_control_is_zero_when_the_goal_changes_nothing() -> None:
+    grid = load_world("goal-corridor").grid
+    result = goal_pull_over_control(grid, *paired_corridor_runs(2.3))
+    assert result["pull_m"] == pytest.approx(0.0, abs=1e-9) and result["pulls_away"] is False
+
+
+def test_goal_pull_over_control_without_a_detection_or_a_pair_says_so() -> None:
+    grid = load_world("goal-corridor").grid
+    run, control = paired_corridor_runs(3.0)
+    unseen = goal_pull_over_control(grid, run, control, goal_color="red")
+    assert unseen["detected"] is False and unseen["pulls_away"] is None
+    shifted = control.poses()
+    moved = Demonstration.from_columns(
+        {"t": control.column("t"), "pose.x": shifted[:, 0] + 0.5, "pose.y": shifted[:, 1],
+         "pose.theta": shifted[:, 2], "obs.blobs": control.blobs()}, {"rate": 10.0})
+    assert goal_pull_over_control(grid, run, moved)["paired"] is False
+
+
+def test_a_wall_follower_that_heads_for_a_seen_goal_pulls_off_the_wall_against_its_control(
+) -> None:
+    world = load_world("goal-corridor").with_goal(25.0, 3.0)
+    runs = [record(w, "keep-right", 600, seed=3).demonstration
+            for w in (world, dataclasses.replace(world, targets=[]))]
+    result = goal_pull_over_control(world.grid, *runs)
+    assert result["detected"] and result["paired"]
+    assert result["clearance_without_goal_m"] < 0.6
+    assert result["pulls_away"] is True
 
 
 # -- command agreement -----------------------------------------------------------------------------

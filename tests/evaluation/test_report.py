@@ -27,3 +27,15 @@ def test_html_report_links_figures_relative_to_the_page(tmp_path):
     assert "Scenario &lt;2&gt;" in html and 'src="figures/a.png"' in html
     assert "<td>keep-left</td>" in html and "robot-repertoire" in html
     assert sorted(p.name for p in tmp_path.iterdir()) == ["figures", "report.html"]
+
+
+def test_tables_get_a_column_for_a_key_that_only_later_rows_have(tmp_path):
+    rows = [{"policy": "a", "runs": 10}, {"policy": "b", "runs": 10, "reached_goal": 7}]
+    text = text_table(rows).splitlines()
+    assert text[0].split() == ["policy", "runs", "reached_goal"]
+    assert text[2].split() == ["a", "10", "-"] and text[3].split() == ["b", "10", "7"]
+    assert markdown_table(rows).splitlines()[0] == "| policy | runs | reached_goal |"
+    report = HtmlReport("t")
+    report.table(rows)
+    page = report.write(tmp_path / "r.html").read_text()
+    assert "<th>reached_goal</th>" in page and "<td>7</td>" in page

@@ -32,3 +32,20 @@ def test_every_demonstration_ends_at_the_goal_with_attract_trained(k: int) -> No
 def test_every_style_is_demonstrated_once() -> None:
     assert [d.teacher for d in SCENARIO.demos] == ["keep-right", "center", "keep-left", "slalom"]
     assert all(d.world == "corridor-floor" and d.goal == (34.0, 12.5) for d in SCENARIO.demos)
+
+
+def test_a_controlled_goal_test_drives_each_run_again_without_the_goal() -> None:
+    from repertoire.behaviors.fusion import hand_tuned_policy
+    from repertoire.evaluation.scenarios import TestSpec, run_test
+
+    spec = TestSpec("goal ahead", "goal-corridor", (15.2, 2.6, 0.0), 150, runs=2,
+                    goal=(25.6, 3.0), control=True)
+    result = run_test(hand_tuned_policy(), "hand-tuned", spec, seed=0)
+    pulls = [s["goal_pull_over_control"] for s in result.scores]
+    assert all(p["detected"] and p["paired"] for p in pulls)
+    assert all(p["clearance_without_goal_m"] is not None for p in pulls)
+    row = result.row()
+    assert row["goal_seen_runs"] == 2
+    assert row["median_pull_m"] == np.median([p["pull_m"] for p in pulls])
+    names = [t.name for t in SCENARIO.tests if t.control]
+    assert names == ["goal ahead, wide corridor"]

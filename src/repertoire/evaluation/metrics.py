@@ -208,6 +208,55 @@ def pulls_toward_goal(demo: Demonstration, goal_color: str = "green", *,
     }
 
 
+def goal_pull_over_control(grid: OccupancyGrid, run: Demonstration, control: Demonstration,
+                           goal_color: str = "green", *, window: float | None = None,
+                           near: float = 2.0, margin: float = 0.1) -> dict[str, Any]:
+    """How far from the walls the goal draws the robot, against the same run without the goal.
+
+    ``control`` is ``run`` repeated with the goal taken out of the world (same start, same
+    seed), so the two coincide until the goal first comes into view at t0, and whatever
+    differs after is the goal's doing, not the map's (a door or a corridor's end draws a
+    wall follower off the wall too, goal or not). Compares the robot centre's distance to the
+    nearest obstacle (``grid.clearance``) averaged over the approach: from t0 until the run
+    comes within ``near`` metres of the goal (or ends), at most ``window`` seconds if given. ``pulls_away``: the run's clearance
+    exceeds the control's by more than ``margin`` [m]; None when the goal is never seen, or is
+    seen from the first row (no "before"). ``paired`` says whether the two runs were at the same
+    place (within 1 cm) at t0, as they must be for the comparison to mean anything.
+    """
+    result: dict[str, Any] = {
+        "detected": False, "t_detect_s": None, "paired": None, "clearance_at_detection_m": None,
+        "clearance_with_goal_m": None, "clearance_without_goal_m": None, "pull_m": None,
+        "pulls_away": None,
+    }
+    seen = [any(b["color"] == goal_color for b in row) for row in run.blobs()]
+    first = next((i for i, s in enumerate(seen) if s), None)
+    if first is None:
+        return result
+    t = run.column("t")
+    t0 = float(t[first])
+    result.update(detected=True, t_detect_s=t0)
+    if first == 0 or first >= len(control):
+        return result
+    poses, others = run.poses(), control.poses()
+    result["paired"] = bool(np.hypot(*(poses[first, :2] - others[first, :2])) <= 0.01)
+    result["clearance_at_detection_m"] = float(grid.clearance(poses[first:first + 1, :2])[0])
+    goal = _goal_position(run, goal_color, poses[first],
+                          next(b for b in run.blobs()[first] if b["color"] == goal_color))
+    distance = np.hypot(poses[:, 0] - goal[0], poses[:, 1] - goal[1])
+    close = np.flatnonzero((t > t0) & (distance <= near))
+    t1 = min(math.inf if window is None else t0 + window,
+             float(t[close[0]]) if len(close) else math.inf)
+    rows = np.flatnonzero((t > t0) & (t <= t1))
+    rows = rows[rows < len(control)]
+    if not len(rows):
+        return result
+    with_goal = float(grid.clearance(poses[rows, :2]).mean())
+    without = float(grid.clearance(others[rows, :2]).mean())
+    result.update(clearance_with_goal_m=with_goal, clearance_without_goal_m=without,
+                  pull_m=with_goal - without, pulls_away=bool(with_goal - without > margin))
+    return result
+
+
 def collisions(demo: Demonstration) -> int:
     """How many times the robot hit something: runs of True rows in the ``collision`` column.
 
@@ -261,7 +310,8 @@ def command_agreement(policy: FusionPolicy, demo: Demonstration) -> float:
 # -- everything at once ----------------------------------------------------------------------------
 def score_run(world: World, demo: Demonstration, *, junction: tuple[float, float] | None = None,
               goal: tuple[float, float] | None = None, policy: FusionPolicy | None = None,
-              spec: RobotSpec = PIONEER_3DX, goal_radius: float = 0.5) -> dict[str, Any]:
+              control: Demonstration | None = None, spec: RobotSpec = PIONEER_3DX,
+              goal_radius: float = 0.5) -> dict[str, Any]:
     """Every metric of one run in a JSON-ready dict (floats rounded to mm / mrad, NaN as None).
 
     The goal is ``goal``, else the world's targets (reached: any of them); ``reached_goal``
@@ -269,7 +319,9 @@ def score_run(world: World, demo: Demonstration, *, junction: tuple[float, float
     the last command (``meta["final_pose"]`` when recorded, else dead-reckoned over one control
     period), since the recorder stops right after the step that reaches the goal; so they match
     ``Run.summary()``. ``turn`` appears with ``junction``, ``command_agreement`` with
-    ``policy``, ``goal_pull`` (``pulls_toward_goal``) when the camera and laser were logged.
+    ``policy``, ``goal_pull`` (``pulls_toward_goal``) when the camera and laser were logged,
+    ``goal_pull_over_control`` (``goal_pull_over_control``) with ``control``, the same run
+    driven without the goal.
     """
     demo.require_rows(1)
     poses = demo.poses()
@@ -297,6 +349,9 @@ def score_run(world: World, demo: Demonstration, *, junction: tuple[float, float
         score["command_agreement"] = command_agreement(policy, demo)
     if demo.has("obs.blobs") and demo.has("obs.laser") and demo.has("t"):
         score["goal_pull"] = pulls_toward_goal(demo, _goal_color(world, demo))
+    if control is not None and demo.has("obs.blobs") and demo.has("t"):
+        score["goal_pull_over_control"] = goal_pull_over_control(
+            world.grid, demo, control, _goal_color(world, demo))
     return _json_ready(score)
 
 

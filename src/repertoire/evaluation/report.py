@@ -41,11 +41,16 @@ def cell(value: Any) -> str:
     return str(value)
 
 
+def columns_of(rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Every key of the rows, in order of first appearance: rows of one table may differ."""
+    return list(dict.fromkeys(key for row in rows for key in row))
+
+
 def text_table(rows: Sequence[Mapping[str, Any]], title: str | None = None) -> str:
-    """Rows of dicts as an aligned plain-text table (columns from the first row)."""
+    """Rows of dicts as an aligned plain-text table (a column for every key of any row)."""
     if not rows:
         return f"{title}\n(no rows)" if title else "(no rows)"
-    columns = list(rows[0])
+    columns = columns_of(rows)
     body = [[cell(row.get(c)) for c in columns] for row in rows]
     widths = [max(len(c), *(len(r[i]) for r in body)) for i, c in enumerate(columns)]
     lines = [title] if title else []
@@ -59,7 +64,7 @@ def markdown_table(rows: Sequence[Mapping[str, Any]]) -> str:
     """Rows of dicts as a GitHub-flavoured Markdown table, for READMEs."""
     if not rows:
         return ""
-    columns = list(rows[0])
+    columns = columns_of(rows)
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     lines += ["| " + " | ".join(cell(row.get(c)) for c in columns) + " |" for row in rows]
     return "\n".join(lines)
@@ -81,11 +86,11 @@ class HtmlReport:
         self._parts.append(f"<p>{html.escape(text)}</p>")
 
     def table(self, rows: Sequence[Mapping[str, Any]], caption: str | None = None) -> None:
-        """A table of rows of dicts (columns from the first row)."""
+        """A table of rows of dicts (a column for every key of any row)."""
         if not rows:
             self._parts.append("<p>(no rows)</p>")
             return
-        columns = list(rows[0])
+        columns = columns_of(rows)
         head = "".join(f"<th>{html.escape(c)}</th>" for c in columns)
         body = "".join("<tr>" + "".join(f"<td>{html.escape(cell(r.get(c)))}</td>"
                                         for c in columns) + "</tr>" for r in rows)

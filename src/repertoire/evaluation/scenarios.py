@@ -9,7 +9,8 @@ the paper's tests in worlds it never saw:
 
 - scenario1 (avoid, attract, wander, wall-attract, sonar-avoid): tours of the office floor kept
   right, centre, left and slalom; tests: no collisions, goal reached, pulling away from the wall
-  toward a seen goal, which side of the corridor it keeps.
+  toward a seen goal (each run driven again with the goal taken out, so the pull measured is the
+  goal's doing), which side of the corridor it keeps.
 - scenario2 (wall-attract split into left/right): the upper and the lower corridor of
   two-corridors, each kept left and kept right; tests on the office floor and the T-junction:
   side of the corridor and the turn taken at T-junctions ("right or left", "right or straight"
@@ -81,6 +82,7 @@ class TestSpec:
     junction: tuple[float, float] | None = None
     goal: tuple[float, float] | None = None
     keep_targets: bool = False
+    control: bool = False  # also drive every run with the goal taken out, to see what it adds
 
 
 @dataclass(frozen=True)
@@ -138,6 +140,8 @@ SCENARIOS: dict[str, Scenario] = {
                   300, runs=10, goal=(34.0, 12.5)),
          TestSpec("goal seen through a door", "goal-corridor", (1.5, 3.0, 0.0), 450, runs=10,
                   keep_targets=True),
+         TestSpec("goal ahead, wide corridor", "two-corridors", (3.0, 2.5, 0.0), 500, runs=10,
+                  goal=(18.0, 2.5), control=True),
          TestSpec("floor tour", "corridor-floor", None, 1200, runs=20)),
         "the robot navigates safely, reaches the goal when it sees it and pulls away from the "
         "wall toward it; with one wall-attract it stays near walls whatever the demonstration"),
@@ -254,6 +258,15 @@ class TestResult:
             row["reached_goal"] = sum(reached)
         if pulls:
             row["pulls_toward_goal"] = sum(bool(p) for p in pulls)
+        paired = [s["goal_pull_over_control"] for s in self.scores
+                  if isinstance(s.get("goal_pull_over_control"), dict)
+                  and s["goal_pull_over_control"].get("pull_m") is not None]
+        if paired:
+            row["goal_seen_runs"] = len(paired)
+            row["pulls_off_wall_vs_no_goal"] = sum(bool(p["pulls_away"]) for p in paired)
+            row["median_pull_m"] = float(np.median([p["pull_m"] for p in paired]))
+            row["median_clearance_at_detection_m"] = float(np.median(
+                [p["clearance_at_detection_m"] for p in paired]))
         return row
 
 
@@ -269,8 +282,15 @@ def run_test(policy: FusionPolicy, label: str, spec: TestSpec, seed: int,
         recorder = Recorder(robot, list(policy.primitives))
         run = recorder.record(policy, steps=spec.steps, seed=seed * 1000 + k, start=start,
                               meta={"teacher": f"policy:{label}"})
+        control = None
+        if spec.control:  # the same run with the goal taken out of the world
+            recorder = Recorder(DiffDriveRobot(dataclasses.replace(world, targets=[]),
+                                               sensor_noise=0.01), list(policy.primitives))
+            control = recorder.record(policy, steps=spec.steps, seed=seed * 1000 + k,
+                                      start=start, meta={"teacher": f"policy:{label}",
+                                                         "control": "no goal"}).demonstration
         score = metrics.score_run(world, run.demonstration, junction=spec.junction,
-                                  goal=spec.goal)
+                                  goal=spec.goal, control=control)
         result.scores.append(score)
         result.demos.append(run.demonstration)
         if on_run is not None:
