@@ -179,13 +179,14 @@ def test_params_follow_scikit_learn_conventions(synthetic):
 
 
 # -- contexts, confidence and the policy's metadata ----------------------------------------------
-def two_context_demo(rows: int = 400, seed: int = 0) -> Demonstration:
-    """avoid and wander always active; attract active in the second half (a second context)."""
+def two_context_demo(rows: int = 400, seed: int = 0, split: float = 0.5) -> Demonstration:
+    """avoid and wander always active; attract active after the first ``split`` of the rows
+    (a second context)."""
     rng = np.random.default_rng(seed)
     angle = rng.uniform(-np.pi, np.pi, (rows, 1)) + 0.6 * rng.uniform(-np.pi, np.pi, (rows, 3))
     votes = np.stack((np.cos(angle), np.sin(angle)), axis=-1)
     active = np.ones((rows, 3), dtype=bool)
-    active[: rows // 2, 2] = False
+    active[: int(rows * split), 2] = False
     votes[~active] = 0.0
     first, second = np.array([1.0, 0.5, 0.0]), np.array([0.3, 0.3, 1.0])
     weights = np.where(active[:, 2:], second, first)
@@ -231,6 +232,17 @@ def test_a_context_with_few_rows_is_kept_but_flagged_low_confidence():
     assert all(fit.low_confidence for fit in few.contexts_.values())
     assert all(c["low_confidence"] for c in few.policy_.metadata["contexts"])
     assert np.isfinite(list(few.policy_.default.values())).all()
+
+
+def test_the_policy_gives_a_low_confidence_context_the_default_weights():
+    demo = two_context_demo(split=0.9)
+    small, large = frozenset({"avoid", "wander", "attract"}), frozenset({"avoid", "wander"})
+    estimator = FusionEstimator(random_state=0, min_samples=50).fit([demo])
+    policy = estimator.policy_
+    assert estimator.contexts_[small].low_confidence and not estimator.contexts_[large].low_confidence
+    assert policy.contexts[small] == {name: policy.default[name] for name in small}
+    assert policy.contexts[small] != estimator.contexts_[small].weights  # its own estimate is kept
+    assert policy.contexts[large] == estimator.contexts_[large].weights
 
 
 def test_stopped_rows_are_dropped_and_logged(synthetic, caplog):

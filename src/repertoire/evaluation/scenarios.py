@@ -12,7 +12,8 @@ the paper's tests in worlds it never saw:
   toward a seen goal (each run driven again with the goal taken out, so the pull measured is the
   goal's doing), which side of the corridor it keeps.
 - scenario2 (wall-attract split into left/right): the upper and the lower corridor of
-  two-corridors, each kept left and kept right; tests on the office floor and the T-junction:
+  two-corridors, each kept left and kept right, with no goal; tests on the office floor and the
+  T-junction:
   side of the corridor and the turn taken at T-junctions ("right or left", "right or straight"
   and "straight or left", as the paper lists them).
 - scenario3 (wander also split into left/right): floor tours kept right, centre, left; tests: the
@@ -119,6 +120,13 @@ _S1_STARTS: dict[str, tuple[float, float, float]] = {
     "slalom": _FLOOR_START,
 }
 
+# Scenario 2 demonstrations drive a corridor of two-corridors with no goal (the paper names
+# none): 40 s, through the corridor (28 s) and on into the east hall, so every row shows the
+# style, the corridor's exit included. With a goal in the east hall the teacher saw it after
+# 4 m of the lower corridor; attract was then active in two thirds of the rows, and lower
+# keep-right turned right given "straight or right" in 4 (seed 0) and 6 (seed 1) of 10 runs.
+_S2_STEPS = 400
+
 _SIDE_TESTS = (
     TestSpec("floor T-junction (straight or right)", "corridor-floor", FLOOR_T_APPROACH, 450,
              junction=FLOOR_T_NORTH),
@@ -148,12 +156,10 @@ SCENARIOS: dict[str, Scenario] = {
     "scenario2": Scenario(
         "scenario2", "Scenario 2: wall-attract split into left and right, two corridors",
         ("avoid", "attract", "wander", "wall-attract-left", "wall-attract-right", "sonar-avoid"),
-        (DemoSpec("upper keep-left", "keep-left", "two-corridors", (4.0, 7.75, 0.0), (18.0, 7.75)),
-         DemoSpec("upper keep-right", "keep-right", "two-corridors", (4.0, 7.75, 0.0),
-                  (18.0, 7.75)),
-         DemoSpec("lower keep-left", "keep-left", "two-corridors", (4.0, 2.5, 0.0), (18.0, 2.5)),
-         DemoSpec("lower keep-right", "keep-right", "two-corridors", (4.0, 2.5, 0.0),
-                  (18.0, 2.5))),
+        tuple(DemoSpec(f"{corridor} {style}", style, "two-corridors", (4.0, y, 0.0), None,
+                       steps=_S2_STEPS)
+              for corridor, y in (("upper", 7.75), ("lower", 2.5))
+              for style in ("keep-left", "keep-right")),
         _SIDE_TESTS,
         "right-keeping weights keep to the right wall and turn right at T-junctions (from "
         "'right or straight' too) and go straight given 'straight or left'; left-keeping "

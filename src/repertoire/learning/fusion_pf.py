@@ -50,10 +50,16 @@ are the mean of its per-step estimates after dropping outliers: steps farther th
 robust deviations (1.4826 * median absolute deviation) from the median in any weight.
 
 Rows where the robot stands still (cmd.v = cmd.omega = 0) carry no direction and are dropped.
-A context seen with fewer than ``min_samples`` usable rows still gets weights but is flagged
-low-confidence in the policy metadata. Unseen contexts use the ``default`` weights: for each
-primitive, the sample-weighted mean of its (mean-one scale) weight over the confident contexts
-where it was active (all contexts if none is confident), and 1 for a primitive never active.
+Unseen contexts use the ``default`` weights: for each primitive, the sample-weighted mean of its
+(mean-one scale) weight over the confident contexts where it was active (all contexts if none
+is confident), and 1 for a primitive never active. A context seen with fewer than
+``min_samples`` usable rows is low-confidence: its own estimate stays in ``contexts_`` and
+``posterior_`` (and is flagged in the policy metadata), but the policy gives it the default
+weights too. A few rows leave the posterior near its prior, and such a context comes up where
+the demonstration only passed through, so the prior's equal weights are the wrong guess there:
+scenario 2's narrow-corridor keep-right policy, given a 6-row context's near-equal weights for
+the moment it leaves the T-junction's stem, turned left there in 5 of 10 runs, and 0 of 10 with
+the pooled weights.
 
 Defaults, as measured (weight cosine = cosine between learned and true weight vectors):
 
@@ -300,7 +306,7 @@ class FusionEstimator:
         self.diffusion = diffusion  # std of the eq. 6 random walk on the simplex
         self.likelihood = likelihood  # "paper" (eq. 7, 1 - D/2) or "von-mises"
         self.estimator = estimator  # per-step estimate: "mean", "max" or "robust-mean"
-        self.min_samples = min_samples  # usable rows below which a context is low-confidence
+        self.min_samples = min_samples  # usable rows below which a context gets the default
         self.outlier = outlier  # robust deviations beyond which a per-step estimate is dropped
         self.kappa = kappa  # concentration of the von Mises kernel
         self.sweeps = sweeps  # filter passes over a context's rows; estimates from the last
@@ -407,7 +413,7 @@ class FusionEstimator:
         heading_gain = float(demos[0].meta.get("heading_gain", HEADING_GAIN))
         self.policy_ = FusionPolicy(
             primitives,
-            contexts={c: dict(fit.weights) for c, fit in self.contexts_.items()},
+            contexts={c: self._policy_weights(fit, default) for c, fit in self.contexts_.items()},
             default=default,
             controller=Controller(heading_gain=heading_gain),
             metadata=self._metadata(demos, names),
@@ -468,6 +474,13 @@ class FusionEstimator:
             spread={n: float(s) for n, s in zip(labels, spread, strict=True)},
             n_samples=len(rows), agreement=agreement, low_confidence=low)
 
+    @staticmethod
+    def _policy_weights(fit: ContextFit, default: Mapping[str, float]) -> dict[str, float]:
+        """The policy's weights of a context: its own, or the default's when low-confidence."""
+        if fit.low_confidence:
+            return {name: default[name] for name in fit.weights}
+        return dict(fit.weights)
+
     def _default_weights(self, names: list[str]) -> dict[str, float]:
         """Weights of unseen contexts: each primitive's sample-weighted mean weight over the
         confident contexts where it was active (all contexts if none is confident), 1 if never."""
@@ -502,7 +515,8 @@ class FusionEstimator:
             "weight_scale": "mean one: the weights of a context sum (in absolute value) to the "
                             "number of its active primitives",
             "default_rule": "per primitive, the sample-weighted mean of its weight over the "
-                            "confident contexts where it was active; 1 if never active",
+                            "confident contexts where it was active; 1 if never active; "
+                            "used for unseen and low-confidence contexts",
             "contexts": [
                 {"active": _ordered(context, names), "n_samples": fit.n_samples,
                  "spread": fit.spread, "agreement": round(fit.agreement, 6),
