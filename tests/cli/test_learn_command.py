@@ -27,6 +27,8 @@ def test_learn_fusion_writes_a_policy_and_a_report(cli, tmp_path):
     assert learned.contexts and all(v == v for w in learned.contexts.values() for v in w.values())
     for name in ("report.html", "posterior.png", "weights.png", "agreement.png"):
         assert (report / name).stat().st_size > 0
+    page = (report / "report.html").read_text()
+    assert "<td>default</td>" in page and "unseen, or not confident" in page
     run = cli("run", "nav", "--world", "t-junction", "--policy", policy, "--out",
               tmp_path / "run.parquet", "--steps", "50")
     assert run.code == 0, run.err

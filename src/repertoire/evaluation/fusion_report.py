@@ -160,9 +160,12 @@ def write_fusion_report(estimator: FusionEstimator, demos: Sequence[Demonstratio
                                "confident": not fit.low_confidence}
         row.update({n: fit.weights.get(n) for n in names})
         rows.append(row)
+    rows.append({"id": "default", "context": "unseen, or not confident", "samples": None,
+                 "agreement": None, "confident": None, **estimator.policy_.default})
     report.heading("Weights per context")
-    report.table(rows, caption="weights on the mean-one scale; agreement = mean cosine on the "
-                 "training rows")
+    report.table(rows, caption="each context's estimate, on the mean-one scale; a context that "
+                 "is not confident (fewer than min_samples rows) drives with the default "
+                 "weights; agreement = mean cosine on the training rows")
     report.table([{"demonstration": d.name, "rows": len(d), "agreement": estimator.score(d)}
                   for d in demos], caption="command agreement per demonstration")
     report.heading("Figures")
