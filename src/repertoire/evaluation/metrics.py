@@ -218,18 +218,21 @@ def goal_pull_over_control(grid: OccupancyGrid, run: Demonstration, control: Dem
     differs after is the goal's doing, not the map's (a door or a corridor's end draws a
     wall follower off the wall too, goal or not). Compares the robot centre's distance to the
     nearest obstacle (``grid.clearance``) averaged over the approach: from t0 until the run
-    comes within ``near`` metres of the goal (or ends), at most ``window`` seconds if given. ``pulls_away``: the run's clearance
-    exceeds the control's by more than ``margin`` [m]; None when the goal is never seen, or is
-    seen from the first row (no "before"). ``paired`` says whether the two runs were at the same
-    place (within 1 cm) at t0, as they must be for the comparison to mean anything.
+    comes within ``near`` metres of the goal (or ends), at most ``window`` seconds if given.
+    ``pulls_away``: the run's clearance exceeds the control's by more than ``margin`` [m]; None
+    when the goal is never seen, or is seen from the first row (no "before").
+    ``clearance_at_detection_m`` says how near a wall the robot was when it saw the goal, and
+    ``paired`` whether the two runs were at the same place (within 1 cm) at t0, as they must be
+    for the comparison to mean anything.
     """
     result: dict[str, Any] = {
         "detected": False, "t_detect_s": None, "paired": None, "clearance_at_detection_m": None,
         "clearance_with_goal_m": None, "clearance_without_goal_m": None, "pull_m": None,
         "pulls_away": None,
     }
-    seen = [any(b["color"] == goal_color for b in row) for row in run.blobs()]
-    first = next((i for i, s in enumerate(seen) if s), None)
+    blobs = run.blobs()
+    first = next((i for i, row in enumerate(blobs) if any(b["color"] == goal_color for b in row)),
+                 None)
     if first is None:
         return result
     t = run.column("t")
@@ -241,7 +244,7 @@ def goal_pull_over_control(grid: OccupancyGrid, run: Demonstration, control: Dem
     result["paired"] = bool(np.hypot(*(poses[first, :2] - others[first, :2])) <= 0.01)
     result["clearance_at_detection_m"] = float(grid.clearance(poses[first:first + 1, :2])[0])
     goal = _goal_position(run, goal_color, poses[first],
-                          next(b for b in run.blobs()[first] if b["color"] == goal_color))
+                          next(b for b in blobs[first] if b["color"] == goal_color))
     distance = np.hypot(poses[:, 0] - goal[0], poses[:, 1] - goal[1])
     close = np.flatnonzero((t > t0) & (distance <= near))
     t1 = min(math.inf if window is None else t0 + window,
