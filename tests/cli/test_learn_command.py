@@ -28,7 +28,7 @@ def test_learn_fusion_writes_a_policy_and_a_report(cli, tmp_path):
     for name in ("report.html", "posterior.png", "weights.png", "agreement.png"):
         assert (report / name).stat().st_size > 0
     page = (report / "report.html").read_text()
-    assert "<td>default</td>" in page and "unseen, or not confident" in page
+    assert "<td>default</td>" in page and "unseen, not confident, or pooled" in page
     run = cli("run", "nav", "--world", "t-junction", "--policy", policy, "--out",
               tmp_path / "run.parquet", "--steps", "50")
     assert run.code == 0, run.err

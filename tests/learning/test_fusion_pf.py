@@ -245,6 +245,45 @@ def test_the_policy_gives_a_low_confidence_context_the_default_weights():
     assert policy.contexts[large] == estimator.contexts_[large].weights
 
 
+def alternating_demo(rows: int = 400, seed: int = 0, block: int = 50) -> Demonstration:
+    """Like ``two_context_demo``, but attract switches on and off every ``block`` rows, so
+    each context recurs in several segments, with the same true weights each time."""
+    rng = np.random.default_rng(seed)
+    angle = rng.uniform(-np.pi, np.pi, (rows, 1)) + 0.6 * rng.uniform(-np.pi, np.pi, (rows, 3))
+    votes = np.stack((np.cos(angle), np.sin(angle)), axis=-1)
+    active = np.ones((rows, 3), dtype=bool)
+    active[:, 2] = (np.arange(rows) // block) % 2 == 1
+    votes[~active] = 0.0
+    weights = np.where(active[:, 2:], np.array([0.3, 0.3, 1.0]), np.array([1.0, 0.5, 0.0]))
+    targets = np.einsum("tn,tnd->td", weights, votes)
+    return demonstration_from_votes(votes, targets, ["avoid", "wander", "attract"], active=active)
+
+
+def test_weights_that_carry_to_the_contexts_other_segments_are_kept():
+    estimator = FusionEstimator(random_state=0).fit([alternating_demo()])
+    for context, fit in estimator.contexts_.items():
+        assert fit.holdout_agreement is not None and fit.holdout_agreement > 0.97
+        assert fit.holdout_agreement > fit.pooled_holdout_agreement
+        assert not fit.uses_default
+        assert estimator.policy_.contexts[context] == fit.weights
+    meta = estimator.policy_.metadata["contexts"]
+    assert all(c["uses_default"] is False and c["holdout_agreement"] > 0.97 for c in meta)
+
+
+def test_the_margin_decides_when_a_context_is_pooled_and_none_skips_the_check():
+    demo = alternating_demo()
+    pooled = FusionEstimator(random_state=0, holdout_margin=-2.0).fit([demo])
+    assert all(fit.pooled and fit.uses_default for fit in pooled.contexts_.values())
+    policy = pooled.policy_
+    assert all(weights == {n: policy.default[n] for n in context}
+               for context, weights in policy.contexts.items())
+    unchecked = FusionEstimator(random_state=0, holdout_margin=None).fit([demo])
+    assert all(fit.holdout_agreement is None and not fit.pooled
+               for fit in unchecked.contexts_.values())
+    with pytest.raises(ParameterError, match="holdout_margin"):
+        FusionEstimator(holdout_margin="wide").fit([demo])
+
+
 def test_stopped_rows_are_dropped_and_logged(synthetic, caplog):
     votes, targets = arrays(synthetic[0])
     targets[:40] = 0.0  # a zero direction is written as a stopped row, cmd.v = cmd.omega = 0

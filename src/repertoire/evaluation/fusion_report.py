@@ -157,15 +157,19 @@ def write_fusion_report(estimator: FusionEstimator, demos: Sequence[Demonstratio
         row: dict[str, Any] = {"id": f"C{i + 1}", "context": _label(context, names),
                                "samples": fit.n_samples,
                                "agreement": fit.agreement,
-                               "confident": not fit.low_confidence}
+                               "holdout_agreement": fit.holdout_agreement,
+                               "pooled_holdout_agreement": fit.pooled_holdout_agreement,
+                               "confident": not fit.low_confidence,
+                               "own_weights": not fit.uses_default}
         row.update({n: fit.weights.get(n) for n in names})
         rows.append(row)
-    rows.append({"id": "default", "context": "unseen, or not confident", "samples": None,
-                 "agreement": None, "confident": None, **estimator.policy_.default})
+    rows.append({"id": "default", "context": "unseen, not confident, or pooled",
+                 "samples": None, **estimator.policy_.default})
     report.heading("Weights per context")
-    report.table(rows, caption="each context's estimate, on the mean-one scale; a context that "
-                 "is not confident (fewer than min_samples rows) drives with the default "
-                 "weights; agreement = mean cosine on the training rows")
+    report.table(rows, caption="each context's estimate, on the mean-one scale; a context "
+                 "without own_weights (not confident: fewer than min_samples rows; or beaten "
+                 "out of sample by the default) drives with the default weights; agreement = "
+                 "mean cosine on the training rows, holdout = on rows left out of the fit")
     report.table([{"demonstration": d.name, "rows": len(d), "agreement": estimator.score(d)}
                   for d in demos], caption="command agreement per demonstration")
     report.heading("Figures")

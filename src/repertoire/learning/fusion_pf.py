@@ -61,6 +61,15 @@ scenario 2's narrow-corridor keep-right policy, given a 6-row context's near-equ
 the moment it leaves the T-junction's stem, turned left there in 5 of 10 runs, and 0 of 10 with
 the pooled weights.
 
+A confident context seen in two or more segments is also checked out of sample: its segments
+are dealt into up to 5 groups, each group is scored (mean cosine) with weights refitted on the
+others and with the default weights, and when the default scores better by more than
+``holdout_margin`` (0.01) the policy pools the context too. That catches weights that fit one
+stretch of rows but not the context's other occurrences: in scenario 3, keep-left's context of
+a wall ahead with no open space on the right scores 0.79 out of sample (0.88 in sample) against
+the default's 0.82, because its large weight on a nearly slack wall spring only fits the rows
+where the spring is slack. ``holdout_margin=None`` skips the check.
+
 Defaults, as measured (weight cosine = cosine between learned and true weight vectors):
 
 * likelihood: von Mises beats the paper's kernel. On synthetic data (300 rows, 5 trials per
@@ -83,6 +92,7 @@ Defaults, as measured (weight cosine = cosine between learned and true weight ve
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import logging
 import math
@@ -110,6 +120,7 @@ ESTIMATORS = ("mean", "max", "robust-mean")
 KAPPA = 50.0  # von Mises concentration of the sharper kernel (about 8 deg of heading noise)
 _MAD_TO_STD = 1.4826  # median absolute deviation -> standard deviation of a normal
 _NO_DIRECTION = 1e-12  # vectors shorter than this have no direction
+_HOLDOUT_FOLDS = 5  # groups of a context's segments in the out-of-sample check
 
 
 # -- the particle filter -----------------------------------------------------------------------
@@ -252,6 +263,14 @@ class ContextFit:
     n_samples: int  # usable rows (the robot moving) the weights were learned from
     agreement: float  # mean cosine of fused and demonstrated direction over those rows
     low_confidence: bool  # fewer than min_samples rows
+    holdout_agreement: float | None = None  # the same, out of sample (refit without the rows)
+    pooled_holdout_agreement: float | None = None  # the default weights' on those rows
+    pooled: bool = False  # the policy drives this context with the default weights
+
+    @property
+    def uses_default(self) -> bool:
+        """Whether the policy gives this context the default weights instead of its own."""
+        return self.low_confidence or self.pooled
 
 
 @dataclass(frozen=True)
@@ -298,6 +317,7 @@ class FusionEstimator:
         outlier: float = 3.0,
         kappa: float = KAPPA,
         sweeps: int = 2,
+        holdout_margin: float | None = 0.01,
         random_state: int | np.random.Generator | None = None,
     ) -> None:
         self.primitives = primitives  # names to learn weights for; None: the first demo's
@@ -310,6 +330,7 @@ class FusionEstimator:
         self.outlier = outlier  # robust deviations beyond which a per-step estimate is dropped
         self.kappa = kappa  # concentration of the von Mises kernel
         self.sweeps = sweeps  # filter passes over a context's rows; estimates from the last
+        self.holdout_margin = holdout_margin  # pooled beats own out of sample by this: pool
         self.random_state = random_state  # seed or Generator of the particle filter
 
     # -- scikit-learn protocol ----------------------------------------------------------------
@@ -356,6 +377,8 @@ class FusionEstimator:
             "kappa": (self.kappa, lambda v: _finite(v) and v > 0, "a number > 0"),
             "sweeps": (self.sweeps, lambda v: isinstance(v, int | np.integer) and v >= 1,
                        "an integer >= 1"),
+            "holdout_margin": (self.holdout_margin, lambda v: v is None or _finite(v),
+                               "a number, or None to skip the out-of-sample check"),
         }
         for name, (value, ok, rule) in rules.items():
             if isinstance(value, bool) or not ok(value):
@@ -410,6 +433,11 @@ class FusionEstimator:
 
         self.primitives_ = list(names)
         default = self._default_weights(names)
+        if self.holdout_margin is not None:
+            for context, parts in groups.items():
+                if context in self.contexts_:
+                    self.contexts_[context] = self._checked_out_of_sample(
+                        self.contexts_[context], context, names, table, parts, default, rng)
         heading_gain = float(demos[0].meta.get("heading_gain", HEADING_GAIN))
         self.policy_ = FusionPolicy(
             primitives,
@@ -433,9 +461,46 @@ class FusionEstimator:
             raise ParameterError(f"primitives lists a name twice: {', '.join(names)}")
         return names
 
+    def _checked_out_of_sample(self, fit: ContextFit, context: frozenset[str], names: list[str],
+                               table: _Table, parts: list[np.ndarray], default: Mapping[str, float],
+                               rng: np.random.Generator) -> ContextFit:
+        """``fit`` with its out-of-sample agreement, pooled when the default does better.
+
+        The context's segments are dealt into up to ``_HOLDOUT_FOLDS`` groups; each group is
+        scored with weights refitted on the others, and with the default weights. If the
+        default's mean cosine beats the refitted one's by more than ``holdout_margin``, the
+        context's own weights do not carry to its other occurrences, and the policy pools it.
+        """
+        parts = [p for p in parts if len(p)]
+        if fit.low_confidence or len(context) < 2 or len(parts) < 2:
+            return fit
+        folds = min(_HOLDOUT_FOLDS, len(parts))
+        cols = [k for k, name in enumerate(names) if name in context]
+        pooled = np.array([default[names[k]] for k in cols])
+        own_sum = pooled_sum = 0.0
+        count = 0
+        for fold in range(folds):
+            test = np.concatenate([p for j, p in enumerate(parts) if j % folds == fold])
+            train = np.concatenate([p for j, p in enumerate(parts) if j % folds != fold])
+            refit = self._fit_context(context, names, table, train, rng, keep_posterior=False)
+            own = np.array([refit.weights[names[k]] for k in cols])
+            votes, targets = table.votes[test][:, cols], table.targets[test]
+            own_sum += float(np.sum(fused_directions(own, votes) * targets))
+            pooled_sum += float(np.sum(fused_directions(pooled, votes) * targets))
+            count += len(test)
+        own_score, pooled_score = own_sum / count, pooled_sum / count
+        pool = pooled_score > own_score + self.holdout_margin
+        if pool:
+            logger.info("context [%s]: its weights score %.3f out of sample, the default %.3f; "
+                        "the policy uses the default", ", ".join(_ordered(context, names)),
+                        own_score, pooled_score)
+        return dataclasses.replace(fit, holdout_agreement=own_score,
+                                   pooled_holdout_agreement=pooled_score, pooled=pool)
+
     def _fit_context(self, context: frozenset[str], names: list[str], table: _Table,
-                     rows: np.ndarray, rng: np.random.Generator) -> ContextFit:
-        """Weights of one context from its usable rows."""
+                     rows: np.ndarray, rng: np.random.Generator,
+                     keep_posterior: bool = True) -> ContextFit:
+        """Weights of one context from its usable rows (and its posterior trace, if kept)."""
         cols = [k for k, name in enumerate(names) if name in context]
         labels = [names[k] for k in cols]
         votes = table.votes[rows][:, cols]
@@ -451,9 +516,10 @@ class FusionEstimator:
             keep = inlier_steps(result.estimates, self.outlier)
             weights = result.estimates[keep].mean(axis=0)
             spread = result.spread[keep].mean(axis=0)
-            self.posterior_[context] = Posterior(tuple(labels), table.demo[rows],
-                                                 table.row[rows], result.estimates,
-                                                 result.spread, keep)
+            if keep_posterior:
+                self.posterior_[context] = Posterior(tuple(labels), table.demo[rows],
+                                                     table.row[rows], result.estimates,
+                                                     result.spread, keep)
         else:
             weights, spread = least_squares(votes, targets, nonnegative=self.method == "nnls")
         total = float(np.abs(weights).sum())
@@ -466,7 +532,7 @@ class FusionEstimator:
         weights, spread = weights * scale, spread * scale
         agreement = float(np.mean(np.sum(fused_directions(weights, votes) * targets, axis=1)))
         low = len(rows) < self.min_samples
-        if low:
+        if low and keep_posterior:
             logger.info("context [%s] has only %d usable rows (< min_samples=%d); its weights "
                         "are low-confidence", ", ".join(labels), len(rows), self.min_samples)
         return ContextFit(
@@ -476,8 +542,9 @@ class FusionEstimator:
 
     @staticmethod
     def _policy_weights(fit: ContextFit, default: Mapping[str, float]) -> dict[str, float]:
-        """The policy's weights of a context: its own, or the default's when low-confidence."""
-        if fit.low_confidence:
+        """The policy's weights of a context: its own, or the default's (low-confidence or
+        pooled after the out-of-sample check)."""
+        if fit.uses_default:
             return {name: default[name] for name in fit.weights}
         return dict(fit.weights)
 
@@ -516,11 +583,15 @@ class FusionEstimator:
                             "number of its active primitives",
             "default_rule": "per primitive, the sample-weighted mean of its weight over the "
                             "confident contexts where it was active; 1 if never active; "
-                            "used for unseen and low-confidence contexts",
+                            "used for unseen and low-confidence contexts, and for contexts "
+                            "whose own weights it beats out of sample by holdout_margin",
             "contexts": [
                 {"active": _ordered(context, names), "n_samples": fit.n_samples,
                  "spread": fit.spread, "agreement": round(fit.agreement, 6),
-                 "low_confidence": fit.low_confidence}
+                 "low_confidence": fit.low_confidence,
+                 "holdout_agreement": _rounded(fit.holdout_agreement),
+                 "pooled_holdout_agreement": _rounded(fit.pooled_holdout_agreement),
+                 "uses_default": fit.uses_default}
                 for context, fit in self.contexts_.items()
             ],
             "demonstrations": [
@@ -566,6 +637,11 @@ class FusionEstimator:
 
 
 # -- reading demonstrations --------------------------------------------------------------------
+def _rounded(value: float | None) -> float | None:
+    """``value`` to 6 decimals for the metadata; None stays None."""
+    return None if value is None else round(value, 6)
+
+
 def _finite(value: Any) -> bool:
     """True for a finite real number."""
     return isinstance(value, int | float | np.number) and math.isfinite(float(value))
