@@ -28,6 +28,7 @@ from repertoire.evaluation.metrics import (
     collision_steps,
     collisions,
     command_agreement,
+    first_turn,
     goal_pull_over_control,
     goal_reached,
     lateral_offset,
@@ -163,6 +164,25 @@ def test_turn_choice_takes_a_given_approach_heading() -> None:
     poses = line((0.0, 0.0), (-3.0, 0.0))                # starts inside, leaves west
     assert turn_choice(poses, (0.0, 0.0), approach_heading=math.pi / 2) == "left"
     assert turn_choice(poses, (0.0, 0.0), approach_heading=math.pi) == "straight"
+
+
+def test_first_turn_sees_the_decision_a_loop_in_the_junction_hides() -> None:
+    # turns right in the middle of the T, then takes the stem and loops round to the west
+    # branch, all inside the junction circle: turn_choice sees the exit, first_turn the decision.
+    loop = polyline((0.0, -0.6), (0.0, 0.0), (0.8, -0.2), (0.8, -1.0), (0.0, -1.2),
+                    (-0.4, -0.4), (-3.0, 0.0))
+    assert turn_choice(loop, (0.0, 0.0)) == "left"
+    assert first_turn(loop) == "right"
+    assert first_turn(polyline((0.0, -4.0), (0.0, 0.0), (-3.0, 0.0))) == "left"
+
+
+def test_first_turn_ignores_a_weave_below_the_threshold() -> None:
+    weave = line((0.0, 0.0), (4.0, 0.0))
+    weave[:, 2] = 0.3 * np.sin(np.linspace(0.0, 6.0 * math.pi, len(weave)))
+    assert first_turn(weave) == "none"
+    assert first_turn(weave, threshold=0.2) == "left"
+    with pytest.raises(ParameterError, match="threshold"):
+        first_turn(weave, threshold=-1.0)
 
 
 def test_turn_choice_rejects_a_bad_radius() -> None:

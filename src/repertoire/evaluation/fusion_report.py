@@ -21,13 +21,13 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from repertoire.demonstration.dataset import Demonstration  # noqa: E402
-from repertoire.evaluation.report import HtmlReport  # noqa: E402
-from repertoire.files import atomic_path  # noqa: E402
-from repertoire.learning.fusion_pf import FusionEstimator, unit_rows  # noqa: E402
+from repertoire.demonstration.dataset import Demonstration
+from repertoire.evaluation.report import HtmlReport
+from repertoire.files import atomic_path
+from repertoire.learning.fusion_pf import FusionEstimator, unit_rows
 
 MAX_CONTEXTS = 9  # the most frequent contexts get a posterior panel
 

@@ -50,6 +50,8 @@ _FAN = np.radians(np.arange(-25.0, 25.1, 5.0))
 _TANGENT_SPAN = 0.5          # [m] of path either side of a pose that set its direction of travel
 _STRAIGHT = math.radians(45.0)   # |turn| up to this is "straight"
 _BACK = math.radians(135.0)      # |turn| beyond this is "back" (the robot turned round)
+_JUNCTION_RADIUS = 1.5       # [m] circle around a junction centre that counts as in it
+_FIRST_TURN = math.radians(30.0)  # a heading change this large is a decision, not a weave
 _SIDE_BEAM = math.radians(60.0)  # laser beams at least this far off the axis look at side walls
 _ZERO = 1e-9
 
@@ -107,7 +109,8 @@ def side_preference(grid: OccupancyGrid, poses: np.ndarray, *, deadband: float =
 
 
 # -- junctions -------------------------------------------------------------------------------------
-def turn_choice(poses: np.ndarray, junction: tuple[float, float], *, radius: float = 1.5,
+def turn_choice(poses: np.ndarray, junction: tuple[float, float], *,
+                radius: float = _JUNCTION_RADIUS,
                 approach_heading: float | None = None) -> str:
     """The branch a run took at ``junction``: "left", "right", "straight", "back" or "none".
 
@@ -144,6 +147,24 @@ def turn_choice(poses: np.ndarray, junction: tuple[float, float], *, radius: flo
     if abs(turn) <= _STRAIGHT:
         return "straight"
     return "left" if turn > 0.0 else "right"
+
+
+def first_turn(poses: np.ndarray, *, threshold: float = _FIRST_TURN) -> str:
+    """Which way the robot first turns by more than ``threshold`` from its start heading.
+
+    "left" (counter-clockwise), "right", or "none" if theta never strays that far. A run's
+    first decision, which ``turn_choice`` cannot see when the robot decides inside the junction
+    circle and then loops: a strong side preference started in the middle of a T turns its way
+    and then takes the stem, the next opening on that side, round the stem's corner.
+    """
+    poses = _poses(poses)
+    if not (threshold > 0.0 and math.isfinite(threshold)):
+        raise ParameterError(f"first_turn needs a threshold > 0 rad, got {threshold!r}")
+    deviation = np.unwrap(poses[:, 2]) - poses[0, 2]
+    beyond = np.flatnonzero(np.abs(deviation) > threshold)
+    if not len(beyond):
+        return "none"
+    return "left" if deviation[beyond[0]] > 0.0 else "right"
 
 
 # -- the goal --------------------------------------------------------------------------------------
@@ -321,10 +342,11 @@ def score_run(world: World, demo: Demonstration, *, junction: tuple[float, float
     is None without either. Goal, path length and clearance use the poses plus the pose after
     the last command (``meta["final_pose"]`` when recorded, else dead-reckoned over one control
     period), since the recorder stops right after the step that reaches the goal; so they match
-    ``Run.summary()``. ``turn`` appears with ``junction``, ``command_agreement`` with
-    ``policy``, ``goal_pull`` (``pulls_toward_goal``) when the camera and laser were logged,
-    ``goal_pull_over_control`` (``goal_pull_over_control``) with ``control``, the same run
-    driven without the goal.
+    ``Run.summary()``. ``turn`` appears with ``junction``, and ``first_turn`` too when the run
+    starts inside the junction's circle (its decision is then made there);
+    ``command_agreement`` with ``policy``; ``goal_pull`` (``pulls_toward_goal``) when the
+    camera and laser were logged; ``goal_pull_over_control`` (``goal_pull_over_control``) with
+    ``control``, the same run driven without the goal.
     """
     demo.require_rows(1)
     poses = demo.poses()
@@ -348,6 +370,8 @@ def score_run(world: World, demo: Demonstration, *, junction: tuple[float, float
     }
     if junction is not None:
         score["turn"] = turn_choice(poses, junction)
+        if math.dist(poses[0, :2], junction) <= _JUNCTION_RADIUS:  # a start in the junction
+            score["first_turn"] = first_turn(poses)
     if policy is not None:
         score["command_agreement"] = command_agreement(policy, demo)
     if demo.has("obs.blobs") and demo.has("obs.laser") and demo.has("t"):

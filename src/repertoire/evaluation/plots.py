@@ -14,12 +14,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from repertoire.demonstration.dataset import Demonstration  # noqa: E402
-from repertoire.files import atomic_path  # noqa: E402
-from repertoire.world.grid import OccupancyGrid  # noqa: E402
+from repertoire.demonstration.dataset import Demonstration
+from repertoire.files import atomic_path
+from repertoire.world.grid import OccupancyGrid
 
 
 def draw_map(ax: plt.Axes, grid: OccupancyGrid) -> None:

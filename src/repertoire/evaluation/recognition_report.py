@@ -199,12 +199,12 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
                     household_tests: int = 10, runs: int = 5, svms: Sequence[str] = SVMS,
                     progress: Callable[[int, int], None] | None = None) -> RecognitionResult:
     """Record, train, test, execute, and write the report to ``out``."""
-    from repertoire.programs.sequencer import DiagramExecutor
     from repertoire.evaluation.report import HtmlReport
     from repertoire.learning.baselines import SupervisedHMM, WindowedForest
     from repertoire.learning.diagram import BehaviorDiagram
     from repertoire.learning.recognition import MAX_PAUSE, BehaviorRecognizer, vote
     from repertoire.learning.switching import learn_conditions
+    from repertoire.programs.sequencer import DiagramExecutor
     from repertoire.world.manipulator.robot import MobileManipulator
 
     out = Path(out)

@@ -256,6 +256,10 @@ class TestResult:
         if turns:
             for side in ("left", "right", "straight"):
                 row[f"turn_{side}"] = turns.count(side)
+        firsts = [s["first_turn"] for s in self.scores if "first_turn" in s]
+        if firsts:
+            row["first_turn_left"] = firsts.count("left")
+            row["first_turn_right"] = firsts.count("right")
         if offsets:
             row["median_offset_m"] = float(np.median(offsets))
             row["runs_in_corridors"] = len(offsets)
