@@ -52,6 +52,19 @@ def _floats(text: str, count: int, what: str, example: str) -> list[float]:
     return values
 
 
+def _seeds(text: str) -> list[int]:
+    """``--seed`` of an experiment: one integer or a comma-separated list of them."""
+    try:
+        seeds = [int(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--seed takes an integer or a comma-separated list such as 0,1,2, got {text!r}"
+        ) from None
+    if any(s < 0 for s in seeds):
+        raise argparse.ArgumentTypeError(f"--seed values must be >= 0, got {text!r}")
+    return list(dict.fromkeys(seeds))
+
+
 def _add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--world", required=True,
                    help="built-in world name (see `repertoire worlds`) or a ROS map YAML path")
@@ -161,7 +174,9 @@ def build_parser() -> argparse.ArgumentParser:
     experiment = sub.add_parser("experiment", help="reproduce one of the paper's experiments")
     experiment.add_argument("name", help="scenario1, scenario2, scenario3 or recognition")
     experiment.add_argument("--out", type=Path, help="output folder (default runs/<name>-<stamp>/)")
-    experiment.add_argument("--seed", type=int, default=0)
+    experiment.add_argument("--seed", type=_seeds, default=[0], metavar="S[,S...]",
+                            help="seed of demonstrations, filter and starts; a list such as "
+                                 "0,1,2 repeats a scenario per seed and pools the runs")
     experiment.add_argument("--method", default="pf", choices=("pf", "lsq", "nnls"))
     experiment.add_argument("--particles", type=int, default=1000)
     experiment.add_argument("--runs", type=int, help="runs per test (default: each test's own)")
@@ -390,7 +405,11 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     import datetime as dt
 
     from repertoire.evaluation.report import text_table
-    from repertoire.evaluation.scenarios import run_scenario, scenario
+    from repertoire.evaluation.scenarios import (
+        run_scenario,
+        run_scenario_seeds,
+        scenario,
+    )
 
     if args.name == "recognition":
         return cmd_experiment_recognition(args)
@@ -398,24 +417,38 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     if args.runs is not None and args.runs < 1:
         raise ParameterError(f"--runs must be at least 1, got {args.runs}")
     out = args.out or Path("runs") / f"{args.name}-{dt.datetime.now():%Y%m%d-%H%M%S}"
-    with _progress(1, f"{args.name}") as advance:
+    seeds = args.seed
+    with _progress(1, f"{args.name}, seed{'s' if len(seeds) > 1 else ''} "
+                      f"{','.join(map(str, seeds))}") as advance:
         def progress(done: int, total: int) -> None:
             advance(done / total)
 
-        result = run_scenario(args.name, out, seed=args.seed, method=args.method,
-                              n_particles=args.particles, runs=args.runs, progress=progress)
-    print(text_table(result.training, title=f"{result.scenario.title}: learning"))
-    print()
-    print(text_table(result.rows, title="tests of the learned policies"))
-    print(f"\nreport: {result.report}")
+        options = {"method": args.method, "n_particles": args.particles, "runs": args.runs,
+                   "progress": progress}
+        if len(seeds) == 1:
+            result = run_scenario(args.name, out, seed=seeds[0], **options)
+        else:
+            pooled = run_scenario_seeds(args.name, out, seeds, **options)
+    if len(seeds) == 1:
+        print(text_table(result.training, title=f"{result.scenario.title}: learning"))
+        print()
+        print(text_table(result.rows, title="tests of the learned policies"))
+        print(f"\nreport: {result.report}")
+        return 0
+    for seed, one in zip(seeds, pooled.per_seed):
+        print(text_table(one.training, title=f"{pooled.scenario.title}: learning, seed {seed}"))
+        print()
+    print(text_table(pooled.rows, title=f"tests of the learned policies, runs of seeds "
+                                        f"{', '.join(map(str, seeds))} pooled"))
+    print(f"\nreport: {pooled.report}")
     return 0
 
 
 def cmd_run_diagram(args: argparse.Namespace) -> int:
     """Execute a behavior diagram on the manipulator and print one JSON line of figures."""
-    from repertoire.programs.sequencer import DiagramExecutor
     from repertoire.demonstration.demonstrators import make_demonstrator
     from repertoire.learning.diagram import BehaviorDiagram
+    from repertoire.programs.sequencer import DiagramExecutor
 
     if args.out is not None and args.out.suffix != ".parquet":
         raise ParameterError(f"--out must be a .parquet file, got {args.out}")
@@ -563,9 +596,12 @@ def cmd_experiment_recognition(args: argparse.Namespace) -> int:
 
     if args.runs is not None and args.runs < 1:
         raise ParameterError(f"--runs must be at least 1, got {args.runs}")
+    if len(args.seed) != 1:
+        raise ParameterError(f"the recognition experiment takes one --seed, got "
+                             f"{','.join(map(str, args.seed))}; run it once per seed")
     out = args.out or Path("runs") / f"recognition-{dt.datetime.now():%Y%m%d-%H%M%S}"
     with _progress(1, "recognition experiment") as advance:
-        result = run_recognition(out, seed=args.seed, runs=args.runs or 5,
+        result = run_recognition(out, seed=args.seed[0], runs=args.runs or 5,
                                  progress=lambda done, total: advance(done / total))
     print(text_table(result.rows, title="recognition on held-out seeds and styles"))
     print()

@@ -1,6 +1,7 @@
 """`repertoire learn fusion` and `repertoire experiment` through the real command."""
 
 import json
+import math
 
 from repertoire.behaviors.fusion import FusionPolicy
 
@@ -24,7 +25,8 @@ def test_learn_fusion_writes_a_policy_and_a_report(cli, tmp_path):
     assert summary["contexts"] >= 2 and summary["agreement"][demo.name] > 0.9
     learned = FusionPolicy.load(policy)
     assert [p.name for p in learned.primitives][:2] == ["avoid", "attract"]
-    assert learned.contexts and all(v == v for w in learned.contexts.values() for v in w.values())
+    assert learned.contexts and all(math.isfinite(v) for w in learned.contexts.values()
+                                    for v in w.values())
     for name in ("report.html", "posterior.png", "weights.png", "agreement.png"):
         assert (report / name).stat().st_size > 0
     page = (report / "report.html").read_text()
@@ -47,3 +49,36 @@ def test_learn_fusion_bad_input_is_one_line(cli, tmp_path):
 def test_unknown_experiment_is_refused(cli):
     result = cli("experiment", "scenario9")
     assert result.code == 2 and "scenario1" in result.err
+
+
+def test_experiment_with_two_seeds_pools_their_runs(cli, tmp_path):
+    out = tmp_path / "s2"
+    result = cli("experiment", "scenario2", "--seed", "0,1", "--runs", "1", "--particles", "200",
+                 "--out", out)
+    assert result.code == 0, result.err
+    pooled = json.loads((out / "results.json").read_text())
+    assert pooled["seeds"] == [0, 1] and set(pooled["per_seed"]) == {"0", "1"}
+    for seed in (0, 1):
+        assert (out / f"seed-{seed}" / "report.html").stat().st_size > 0
+        assert len(list((out / f"seed-{seed}" / "policies").glob("*.json"))) == 4
+    per_seed = {s: {(r["policy"], r["test"]): r for r in v["tests"]}
+                for s, v in pooled["per_seed"].items()}
+    assert len(pooled["tests"]) == len(per_seed["0"]) == 16        # 4 policies x 4 tests
+    for row in pooled["tests"]:
+        key = (row["policy"], row["test"])
+        assert row["seeds"] == 2
+        assert row["runs"] == per_seed["0"][key]["runs"] + per_seed["1"][key]["runs"] == 2
+        for column in ("turn_left", "turn_right", "turn_straight", "runs_with_collision"):
+            if column in row:
+                assert row[column] == per_seed["0"][key][column] + per_seed["1"][key][column]
+    assert "runs of seeds 0, 1 pooled" in result.out
+    assert "seed-0/report.html" in (out / "report.html").read_text()
+
+
+def test_experiment_seed_lists_are_checked(cli, tmp_path):
+    bad = cli("experiment", "scenario2", "--seed", "0,x")
+    assert bad.code == 2 and "comma-separated list such as 0,1,2" in bad.err
+    assert len(bad.err.splitlines()) == 1
+    recognition = cli("experiment", "recognition", "--seed", "0,1", "--out", tmp_path / "r")
+    assert recognition.code != 0 and "one --seed" in recognition.err
+    assert len(recognition.err.strip().splitlines()) == 1 and not (tmp_path / "r").exists()

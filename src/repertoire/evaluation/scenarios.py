@@ -21,7 +21,8 @@ the paper's tests in worlds it never saw:
   stem and starting in its middle (also facing slightly toward the other side).
 
 Every run starts from a jittered pose, so a claim holds "in k of n runs", and every table row
-says so.
+says so. A single demonstration per policy makes those counts move with the seed;
+``run_scenario_seeds`` (``--seed 0,1,2``) repeats a scenario per seed and pools the runs.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ from repertoire.behaviors.fusion import FusionPolicy
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.demonstration.record import Recorder, navigation_repertoire
 from repertoire.demonstration.teachers import make_teacher
-from repertoire.errors import UnknownNameError
+from repertoire.errors import ParameterError, UnknownNameError
 from repertoire.evaluation import metrics
 from repertoire.evaluation.plots import plot_run
 from repertoire.evaluation.report import HtmlReport
@@ -326,6 +327,34 @@ class ScenarioResult:
     rows: list[dict[str, Any]]
     training: list[dict[str, Any]]
     report: Path
+    results: list[TestResult] = field(default_factory=list)  # every run behind ``rows``
+
+
+@dataclass
+class SeedsResult:
+    """A scenario repeated with several seeds: one ScenarioResult each, and the pooled rows."""
+
+    scenario: Scenario
+    seeds: list[int]
+    per_seed: list[ScenarioResult]
+    rows: list[dict[str, Any]]  # one per policy and test, over every seed's runs
+    report: Path
+
+
+def pooled_rows(results: Sequence[Sequence[TestResult]]) -> list[dict[str, Any]]:
+    """One row per (policy, test) over the runs of every seed, with a ``seeds`` count.
+
+    Counts add up; medians are taken over all the runs, not averaged over seeds.
+    """
+    groups: dict[tuple[str, str], list[TestResult]] = {}
+    for seed_results in results:
+        for result in seed_results:
+            groups.setdefault((result.policy, result.test), []).append(result)
+    rows = []
+    for (policy, test), parts in groups.items():
+        pooled = TestResult(policy, test, [s for r in parts for s in r.scores])
+        rows.append({"policy": policy, "test": test, "seeds": len(parts), **pooled.row()})
+    return rows
 
 
 def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf",
@@ -372,10 +401,12 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
         tick()
 
     rows: list[dict[str, Any]] = []
+    results: list[TestResult] = []
     figures: list[tuple[Path, str]] = []
     for label, policy in policies.items():
         for test in tests:
             result = run_test(policy, label, test, seed, on_run=tick)
+            results.append(result)
             rows.append(result.row())
             figure = plot_test(result, test,
                                out / "figures" / f"test-{slug(label)}-{slug(test.name)}.png")
@@ -395,4 +426,43 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
     page = report.write(out / "report.html")
     write_text(out / "results.json", json.dumps({"scenario": name, "training": training,
                                                  "tests": rows}, indent=2) + "\n")
-    return ScenarioResult(spec, demos, policies, rows, training, page)
+    return ScenarioResult(spec, demos, policies, rows, training, page, results)
+
+
+def run_scenario_seeds(name: str, out: str | Path, seeds: Sequence[int], *, method: str = "pf",
+                       n_particles: int = 1000, runs: int | None = None,
+                       progress: Callable[[int, int], None] | None = None) -> SeedsResult:
+    """``run_scenario`` once per seed (new demonstrations, filter and starts), pooled.
+
+    Each seed's output goes to ``out/seed-<s>/``; ``out`` gets report.html and results.json
+    with the pooled rows, so a claim reads "in k of n runs" over several demonstrations, not
+    over the runs of one.
+    """
+    spec = scenario(name)
+    seeds = list(dict.fromkeys(int(s) for s in seeds))
+    if not seeds:
+        raise ParameterError("seeds is empty; pass at least one seed, such as [0]")
+    out = Path(out)
+    per_seed: list[ScenarioResult] = []
+    for k, seed in enumerate(seeds):
+        def seed_progress(done: int, total: int, k: int = k) -> None:
+            if progress is not None:
+                progress(k * total + done, len(seeds) * total)
+
+        per_seed.append(run_scenario(name, out / f"seed-{seed}", seed=seed, method=method,
+                                     n_particles=n_particles, runs=runs,
+                                     progress=seed_progress))
+    rows = pooled_rows([r.results for r in per_seed])
+    report = HtmlReport(f"{spec.title}, seeds {', '.join(map(str, seeds))}")
+    report.paragraph(f"Primitives: {', '.join(spec.primitives)}. The paper's claim: "
+                     f"{spec.claim}. Every seed records its own demonstrations, learns its own "
+                     "policies and draws its own starts; the table pools the runs of all seeds.")
+    report.table(rows, caption=f"counts over the jittered runs of {len(seeds)} seeds")
+    for seed, result in zip(seeds, per_seed):
+        report.paragraph(f"seed {seed}: {result.report.relative_to(out).as_posix()}")
+    page = report.write(out / "report.html")
+    write_text(out / "results.json", json.dumps(
+        {"scenario": name, "seeds": seeds, "tests": rows,
+         "per_seed": {str(seed): {"training": r.training, "tests": r.rows}
+                      for seed, r in zip(seeds, per_seed)}}, indent=2) + "\n")
+    return SeedsResult(spec, seeds, per_seed, rows, page)
