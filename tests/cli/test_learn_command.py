@@ -72,7 +72,7 @@ def test_experiment_with_two_seeds_pools_their_runs(cli, tmp_path):
             if column in row:
                 assert row[column] == per_seed["0"][key][column] + per_seed["1"][key][column]
     assert "runs of seeds 0, 1 pooled" in result.out
-    assert "seed-0/report.html" in (out / "report.html").read_text()
+    assert 'href="seed-0/report.html"' in (out / "report.html").read_text()
 
 
 def test_experiment_seed_lists_are_checked(cli, tmp_path):

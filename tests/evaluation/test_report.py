@@ -39,3 +39,12 @@ def test_tables_get_a_column_for_a_key_that_only_later_rows_have(tmp_path):
     report.table(rows)
     page = report.write(tmp_path / "r.html").read_text()
     assert "<th>reached_goal</th>" in page and "<td>7</td>" in page
+
+
+def test_links_are_relative_to_the_page(tmp_path):
+    from repertoire.evaluation.report import HtmlReport
+
+    report = HtmlReport("pooled")
+    report.link(tmp_path / "seed-1" / "report.html", "seed 1 & more")
+    page = report.write(tmp_path / "report.html").read_text()
+    assert '<a href="seed-1/report.html">seed 1 &amp; more</a>' in page

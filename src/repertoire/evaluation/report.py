@@ -75,7 +75,8 @@ class HtmlReport:
 
     def __init__(self, title: str) -> None:
         self.title = title
-        self._parts: list[str | tuple[Path, str]] = [f"<h1>{html.escape(title)}</h1>"]
+        self._parts: list[str | tuple[Path, str] | tuple[str, Path, str]] = [
+            f"<h1>{html.escape(title)}</h1>"]
 
     def heading(self, text: str, level: int = 2) -> None:
         """Start a section."""
@@ -98,6 +99,10 @@ class HtmlReport:
         self._parts.append(f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}"
                            "</tbody></table>")
 
+    def link(self, path: str | Path, text: str) -> None:
+        """A paragraph linking another file (such as a sub-report), relative to the page."""
+        self._parts.append(("link", Path(path), text))
+
     def figure(self, path: str | Path, caption: str) -> None:
         """An image with a caption; consecutive figures sit side by side."""
         self._parts.append((Path(path), caption))
@@ -106,7 +111,11 @@ class HtmlReport:
         """The page as HTML, with figure paths relative to ``base``."""
         body = []
         for part in self._parts:
-            if isinstance(part, tuple):
+            if isinstance(part, tuple) and len(part) == 3:
+                _, target, text = part
+                href = os.path.relpath(target, base)
+                body.append(f'<p><a href="{html.escape(href)}">{html.escape(text)}</a></p>')
+            elif isinstance(part, tuple):
                 path, caption = part
                 src = os.path.relpath(path, base)
                 body.append(f'<figure><img src="{html.escape(src)}" alt="{html.escape(caption)}">'

@@ -459,7 +459,7 @@ def run_scenario_seeds(name: str, out: str | Path, seeds: Sequence[int], *, meth
                      "policies and draws its own starts; the table pools the runs of all seeds.")
     report.table(rows, caption=f"counts over the jittered runs of {len(seeds)} seeds")
     for seed, result in zip(seeds, per_seed):
-        report.paragraph(f"seed {seed}: {result.report.relative_to(out).as_posix()}")
+        report.link(result.report, f"seed {seed}: demonstrations, policies, figures and table")
     page = report.write(out / "report.html")
     write_text(out / "results.json", json.dumps(
         {"scenario": name, "seeds": seeds, "tests": rows,
