@@ -52,6 +52,18 @@ def _floats(text: str, count: int, what: str, example: str) -> list[float]:
     return values
 
 
+def _degrees(text: str) -> float:
+    """An angle in degrees, 0 to 180, as radians (``--coverage-margin``)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0.0 <= value <= 180.0:
+        raise argparse.ArgumentTypeError(f"expected an angle in degrees from 0 to 180, such as "
+                                         f"20, got {text!r}")
+    return math.radians(value)
+
+
 def _seeds(text: str) -> list[int]:
     """``--seed`` of an experiment: one integer or a comma-separated list of them."""
     try:
@@ -138,6 +150,10 @@ def build_parser() -> argparse.ArgumentParser:
     fusion.add_argument("--likelihood", default="von-mises", choices=("von-mises", "paper"),
                         help="particle likelihood kernel")
     fusion.add_argument("--seed", type=int, default=0, help="seed of the particle filter")
+    fusion.add_argument("--coverage-margin", type=_degrees, metavar="DEG",
+                        help="drive a row with the default weights where a vote points more "
+                             "than DEG outside the cone its context was shown (such as 20; "
+                             "default: off)")
     fusion.add_argument("--report", type=Path, help="folder for plots and report.html")
     rec = learn_kind.add_parser("recognizer", help="behavior recognizer (features + SVM) from "
                                 "labelled manipulator demonstrations")
@@ -180,6 +196,9 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--method", default="pf", choices=("pf", "lsq", "nnls"))
     experiment.add_argument("--particles", type=int, default=1000)
     experiment.add_argument("--runs", type=int, help="runs per test (default: each test's own)")
+    experiment.add_argument("--coverage-margin", type=_degrees, metavar="DEG",
+                            help="learn the policies with this coverage margin (see learn "
+                                 "fusion; default: off)")
 
     demo = sub.add_parser("demo", help="record, drive and report the whole pipeline")
     demo.add_argument("--out", type=Path, help="output folder (default runs/<timestamp>/)")
@@ -338,7 +357,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
     demos = [Demonstration.read(path) for path in args.demos]
     estimator = FusionEstimator(primitives=chosen, method=args.method,
                                 n_particles=args.particles, likelihood=args.likelihood,
-                                random_state=args.seed)
+                                coverage_margin=args.coverage_margin, random_state=args.seed)
     with _progress(1, "learning fusion weights per context") as advance:
         estimator.fit(demos, progress=lambda done, total: advance(done / total))
     policy_path = estimator.policy_.save(args.out)
@@ -424,7 +443,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
             advance(done / total)
 
         options = {"method": args.method, "n_particles": args.particles, "runs": args.runs,
-                   "progress": progress}
+                   "coverage_margin": args.coverage_margin, "progress": progress}
         if len(seeds) == 1:
             result = run_scenario(args.name, out, seed=seeds[0], **options)
         else:

@@ -37,6 +37,50 @@ VOTES = np.array([[-1.0, 0.0], [0.0, 1.0], [0.6, 0.8]])
 
 
 # -- fusion arithmetic ---------------------------------------------------------------------------
+def covered_policy(margin: float | None = math.radians(20.0)) -> FusionPolicy:
+    """three_policy whose listed context saw avoid's vote only straight behind (+-10 deg)."""
+    policy = three_policy()
+    return FusionPolicy(policy.primitives, contexts=policy.contexts, default=policy.default,
+                        coverage={frozenset({"avoid", "attract"}):
+                                  {"avoid": (math.pi, math.radians(10.0))}},
+                        coverage_margin=margin)
+
+
+@pytest.mark.parametrize("bearing, listed", [(180.0, True), (155.0, True), (145.0, False),
+                                             (-150.0, True), (-140.0, False), (0.0, False)])
+def test_a_vote_outside_its_demonstrated_cone_gets_the_default_weights(bearing, listed):
+    policy = covered_policy()
+    votes = VOTES.copy()
+    votes[0] = [math.cos(math.radians(bearing)), math.sin(math.radians(bearing))]
+    active = np.array([True, True, False])
+    weights = [2.0, 0.5] if listed else [1.0, 3.0]   # the context's own, or the default
+    np.testing.assert_allclose(policy.fuse_votes(active, votes),
+                               weights[0] * votes[0] + weights[1] * votes[1])
+    table = policy.weights_table(np.stack([active, active]), np.stack([VOTES, votes]))
+    np.testing.assert_allclose(table, [[2.0, 0.5, 0.0], [*weights, 0.0]])
+
+
+def test_coverage_ignores_votes_without_direction_and_can_be_switched_off():
+    votes = VOTES.copy()
+    votes[0] = [0.0, 0.0]                              # a slack spring points nowhere
+    active = np.array([True, True, False])
+    np.testing.assert_allclose(covered_policy().fuse_votes(active, votes), 0.5 * votes[1])
+    votes[0] = [1.0, 0.0]                              # far outside, but no margin: own weights
+    np.testing.assert_allclose(covered_policy(None).fuse_votes(active, votes),
+                               2.0 * votes[0] + 0.5 * votes[1])
+
+
+def test_coverage_round_trips_through_the_file(tmp_path):
+    policy = covered_policy()
+    loaded = FusionPolicy.load(policy.save(tmp_path / "p.json"))
+    assert loaded.coverage_margin == pytest.approx(policy.coverage_margin)
+    cone = loaded.coverage[frozenset({"avoid", "attract"})]["avoid"]
+    assert cone == pytest.approx((math.pi, math.radians(10.0)))
+    raw = json.loads((tmp_path / "p.json").read_text())
+    assert raw["coverage"] == {"margin_deg": 20.0}
+    assert raw["contexts"][0]["votes"] == {"avoid": {"bearing_deg": 180.0, "half_width_deg": 10.0}}
+
+
 def test_default_weights_apply_to_unlisted_contexts():
     policy = three_policy()
     fused = policy.fuse_votes(np.array([True, True, True]), VOTES)
@@ -297,6 +341,23 @@ BROKEN_FILES = {
     "unknown controller setting": (broken(lambda d: d.update(controller={"turbo": 1})), "turbo"),
     "bad controller value": (broken(lambda d: d.update(controller={"speed": -1})), "speed"),
     "context without weights": (broken(lambda d: d["contexts"][0].pop("weights")), "weights"),
+    "vote cone without a width": (
+        broken(lambda d: d["contexts"][0].update(votes={"avoid": {"bearing_deg": 180}})),
+        "half_width_deg",
+    ),
+    "vote cone of an inactive primitive": (
+        broken(lambda d: d["contexts"][0].update(
+            active=["avoid"], weights={"avoid": 1.0},
+            votes={"wander": {"bearing_deg": 0, "half_width_deg": 10}})),
+        "not active",
+    ),
+    "vote cone wider than a circle": (
+        broken(lambda d: d["contexts"][0].update(
+            votes={"avoid": {"bearing_deg": 0, "half_width_deg": 400}})),
+        "half width",
+    ),
+    "coverage without a margin": (broken(lambda d: d.update(coverage={"margin": 20})),
+                                  "margin_deg"),
 }
 
 

@@ -82,3 +82,18 @@ def test_experiment_seed_lists_are_checked(cli, tmp_path):
     recognition = cli("experiment", "recognition", "--seed", "0,1", "--out", tmp_path / "r")
     assert recognition.code != 0 and "one --seed" in recognition.err
     assert len(recognition.err.strip().splitlines()) == 1 and not (tmp_path / "r").exists()
+
+
+def test_learn_fusion_with_a_coverage_margin_saves_the_vote_cones(cli, tmp_path):
+    demo = _record(cli, tmp_path, steps=200)
+    policy = tmp_path / "covered.json"
+    result = cli("learn", "fusion", demo, "--out", policy, "--particles", "200",
+                 "--coverage-margin", "20")
+    assert result.code == 0, result.err
+    raw = json.loads(policy.read_text())
+    assert raw["coverage"] == {"margin_deg": 20.0}
+    cones = [c["votes"] for c in raw["contexts"] if "votes" in c]
+    assert cones and all(0.0 <= v["half_width_deg"] <= 180.0 for c in cones for v in c.values())
+    assert FusionPolicy.load(policy).coverage_margin == math.radians(20.0)
+    bad = cli("learn", "fusion", demo, "--out", tmp_path / "b.json", "--coverage-margin", "-5")
+    assert bad.code == 2 and "degrees from 0 to 180" in bad.err and not (tmp_path / "b.json").exists()

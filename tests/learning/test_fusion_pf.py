@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import logging
@@ -16,6 +17,7 @@ from repertoire.demonstration.record import Recorder
 from repertoire.demonstration.teachers import make_teacher
 from repertoire.errors import DemonstrationError, ParameterError
 from repertoire.learning.fusion_pf import (
+    COVERAGE_MARGIN,
     ESTIMATORS,
     FilterResult,
     FusionEstimator,
@@ -441,3 +443,36 @@ def test_fit_reports_progress_once_per_context(recorded):
     total = calls[-1][1]
     assert calls == [(k, total) for k in range(1, total + 1)]
     assert total >= len(estimator.contexts_)
+
+
+def test_the_policy_drives_a_context_with_its_weights_only_where_its_votes_were_shown():
+    # avoid votes only from behind-left (150..170 deg) in training; the teacher fuses 3:1
+    rng = np.random.default_rng(4)
+    bearing = np.radians(rng.uniform(150.0, 170.0, 300))
+    votes = np.zeros((300, 2, 2))
+    votes[:, 0] = np.column_stack((np.cos(bearing), np.sin(bearing)))
+    votes[:, 1] = [1.0, 0.0]                                     # wander: straight ahead
+    truth = np.array([3.0, 1.0])
+    demo = demonstration_from_votes(votes, np.einsum("n,tnk->tk", truth, votes),
+                                    ["avoid", "wander"])
+    estimator = FusionEstimator(random_state=0, coverage_margin=COVERAGE_MARGIN).fit([demo])
+    policy = estimator.policy_
+    context = frozenset({"avoid", "wander"})
+    centre, half = policy.coverage[context]["avoid"]
+    assert centre - half <= bearing.min() + 1e-9 and bearing.max() <= centre + half + 1e-9
+    assert np.degrees(half) < 12.0                               # and no wider than needed
+    assert policy.coverage[context]["wander"] == pytest.approx((0.0, 0.0))
+    assert policy.coverage_margin == pytest.approx(np.radians(20.0))
+    assert estimator.score(demo) > 0.99                          # every training row is covered
+    # one context, so its weights are the default; give the default other weights to tell
+    policy = dataclasses.replace(policy, default={"avoid": 1.0, "wander": 1.0})
+    active = np.array([True, True])
+    inside = np.array([[-0.94, 0.34], [1.0, 0.0]])               # avoid at 160 deg: as shown
+    np.testing.assert_allclose(policy.fuse_votes(active, inside),
+                               policy.weights_for(context) @ inside)
+    outside = np.array([[0.0, -1.0], [1.0, 0.0]])                 # avoid from the right: unseen
+    np.testing.assert_allclose(policy.fuse_votes(active, outside), [1.0, -1.0])
+    off = FusionEstimator(random_state=0).fit([demo]).policy_     # off by default
+    assert off.coverage == {} and off.coverage_margin is None
+    with pytest.raises(ParameterError, match="coverage_margin"):
+        FusionEstimator(coverage_margin=4.0).fit([demo])

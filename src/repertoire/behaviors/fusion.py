@@ -16,9 +16,15 @@ The policy file (``repertoire.fusion-policy/1``)::
 
     {"format": "repertoire.fusion-policy/1",
      "primitives": [{"name": "avoid", "params": {"distance": 1.0}}, {"name": "attract"}],
-     "contexts": [{"active": ["avoid", "attract"], "weights": {"avoid": 1.0, "attract": 2.0}}],
+     "contexts": [{"active": ["avoid", "attract"], "weights": {"avoid": 1.0, "attract": 2.0},
+                   "votes": {"avoid": {"bearing_deg": 170.0, "half_width_deg": 35.0}}}],
      "default": {"weights": {"avoid": 1.0, "attract": 1.5}},
+     "coverage": {"margin_deg": 20.0},
      "controller": {"speed": 0.4}, "metadata": {"learned_by": "..."}, "provenance": {...}}
+
+"votes" (optional) is a context's coverage: the cone of vote bearings its weights were learned
+on; with "coverage", a row whose vote leaves its cone by more than the margin is fused with the
+default weights (``FusionPolicy``).
 
 Votes and velocities meet in exactly one place, ``vector_to_command`` and its inverse
 ``command_vector``; everything else works with vectors in the robot frame: votes whose length in
@@ -239,6 +245,14 @@ class FusionPolicy:
     A context is the set of names of the active primitives. Its weights come from ``contexts``
     when listed there, else from ``default``; either way a primitive missing from the weight
     dict weighs 0 and an inactive primitive always weighs 0.
+
+    A listed context may also carry ``coverage``: per primitive, the bearing (rad, robot frame)
+    at the centre of the votes its demonstration showed and the half width of that cone. With a
+    ``coverage_margin``, a row whose vote of such a primitive points more than half width +
+    margin off the centre gets the default weights instead: a context's weights are fitted only
+    on the vote directions it was shown, and a context (a set of active primitives) can come up
+    where its votes point quite differently, as at a junction past the corner, where the wall
+    spring that pulled sideways all through the demonstration points ahead at the far wall.
     """
 
     primitives: list[Primitive]  # the repertoire, in order; names must be unique
@@ -246,6 +260,9 @@ class FusionPolicy:
     default: dict[str, float] = field(default_factory=dict)  # weights of unlisted contexts
     controller: Controller = field(default_factory=Controller)
     metadata: dict[str, Any] = field(default_factory=dict)  # free-form, e.g. how it was learned
+    # context -> primitive -> (centre bearing, half width) [rad] of the demonstrated votes
+    coverage: dict[frozenset[str], dict[str, tuple[float, float]]] = field(default_factory=dict)
+    coverage_margin: float | None = None  # [rad] beyond the cone: default weights; None: off
 
     def __post_init__(self) -> None:
         self.primitives = list(self.primitives)
@@ -264,6 +281,12 @@ class FusionPolicy:
             for active, weights in self.contexts.items()
         }
         self.default = self._checked(self.default, "the default weights", None)
+        if self.coverage_margin is not None and not (
+                _is_number(self.coverage_margin) and 0.0 <= self.coverage_margin <= math.pi):
+            raise PolicyError(f"coverage margin {self.coverage_margin!r} must be in [0, pi] rad "
+                              "(or None to use every context's weights wherever it comes up)")
+        self.coverage = {frozenset(c): self._checked_cones(frozenset(c), cones)
+                         for c, cones in self.coverage.items()}
 
     def _checked(
         self, weights: Mapping[str, Any], where: str, active: Iterable[str] | None
@@ -283,6 +306,26 @@ class FusionPolicy:
                     f"{where}: the weight of {name!r} is {value!r}; use a finite number such as 1.0"
                 )
             checked[name] = float(value)
+        return checked
+
+    def _checked_cones(self, context: frozenset[str],
+                       cones: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
+        """``cones`` of ``context`` as (centre, half width) floats, each checked."""
+        where = f"coverage of context [{', '.join(sorted(context))}]"
+        if context not in self.contexts:
+            raise PolicyError(f"{where}: the context has no weights; list it under contexts or "
+                              "drop its coverage")
+        checked = {}
+        for name, cone in cones.items():
+            if name not in context:
+                raise PolicyError(f"{where}: {name!r} is not active in the context; remove it")
+            centre, half = cone if isinstance(cone, (list, tuple)) and len(cone) == 2 else (
+                None, None)
+            if not (_is_number(centre) and _is_number(half) and math.isfinite(centre)
+                    and 0.0 <= half <= math.pi):
+                raise PolicyError(f"{where}: {name!r} needs a finite centre bearing and a half "
+                                  f"width in [0, 180] deg, got {cone!r}")
+            checked[name] = (float(centre), float(half))
         return checked
 
     @property
@@ -314,9 +357,49 @@ class FusionPolicy:
         weights = self.contexts.get(context, self.default)
         return np.array([weights.get(name, 0.0) if name in context else 0.0 for name in self.names])
 
+    def weights_table(self, active: np.ndarray, votes: np.ndarray) -> np.ndarray:
+        """Weights (T, N) of T rows of preconditions (T, N) and votes (T, N, 2).
+
+        Each row gets its context's weights (``weights_for``), or the default ones where a
+        vote leaves its context's coverage cone by more than ``coverage_margin``.
+        """
+        active = np.asarray(active, dtype=bool).reshape(-1, len(self.names))
+        votes = np.asarray(votes, dtype=float).reshape(len(active), len(self.names), 2)
+        table = np.zeros(active.shape)
+        keys, which = np.unique(active, axis=0, return_inverse=True)
+        which = which.reshape(-1)
+        for k, key in enumerate(keys):
+            rows = np.flatnonzero(which == k)
+            context = self.context(key)
+            table[rows] = self.weights_for(context)
+            outside = self._outside(context, votes[rows])
+            if outside.any():
+                table[rows[outside]] = self._default_in(key)
+        return table
+
     def fuse_votes(self, active: np.ndarray, votes: np.ndarray) -> np.ndarray:
         """sum_i w_i v_i over the active primitives, for preconditions and votes already known."""
-        return self.weights_for(self.context(active)) @ np.asarray(votes, dtype=float)
+        votes = np.asarray(votes, dtype=float).reshape(len(self.names), 2)
+        context = self.context(active)
+        if self._outside(context, votes[None])[0]:
+            return self._default_in(np.asarray(active, dtype=bool)) @ votes
+        return self.weights_for(context) @ votes
+
+    def _outside(self, context: frozenset[str], votes: np.ndarray) -> np.ndarray:
+        """Per row of votes (R, N, 2) in ``context``: does a vote leave its coverage cone?"""
+        cones = self.coverage.get(context) if self.coverage_margin is not None else None
+        outside = np.zeros(len(votes), dtype=bool)
+        for name, (centre, half) in (cones or {}).items():
+            vote = votes[:, self.names.index(name)]
+            off = np.abs(_wrap_angle(np.arctan2(vote[:, 1], vote[:, 0]) - centre))
+            outside |= (np.hypot(vote[:, 0], vote[:, 1]) > _ZERO) & (
+                off > half + self.coverage_margin)
+        return outside
+
+    def _default_in(self, active: np.ndarray) -> np.ndarray:
+        """The default weights (N,) of the active primitives, 0 for the others."""
+        return np.array([self.default.get(n, 0.0) if on else 0.0
+                         for n, on in zip(self.names, active, strict=True)])
 
     def fuse(self, obs: Observation) -> np.ndarray:
         """The fused vote (2,) for one observation (paper eq. 1)."""
@@ -341,17 +424,28 @@ class FusionPolicy:
         def ordered(weights: Mapping[str, float]) -> dict[str, float]:
             return {name: weights[name] for name in sorted(weights, key=order.__getitem__)}
 
-        return {
+        def context_entry(active: frozenset[str], weights: Mapping[str, float]) -> dict[str, Any]:
+            entry: dict[str, Any] = {"active": sorted(active, key=order.__getitem__),
+                                     "weights": ordered(weights)}
+            cones = self.coverage.get(active)
+            if cones:
+                entry["votes"] = {name: {"bearing_deg": round(math.degrees(cones[name][0]), 6),
+                                         "half_width_deg": round(math.degrees(cones[name][1]), 6)}
+                                  for name in sorted(cones, key=order.__getitem__)}
+            return entry
+
+        data = {
             "format": FORMAT,
             "primitives": [{"name": p.name, "params": p.params()} for p in self.primitives],
-            "contexts": [
-                {"active": sorted(active, key=order.__getitem__), "weights": ordered(weights)}
-                for active, weights in self.contexts.items()
-            ],
+            "contexts": [context_entry(active, weights)
+                         for active, weights in self.contexts.items()],
             "default": {"weights": ordered(self.default)},
             "controller": dataclasses.asdict(self.controller),
             "metadata": self.metadata,
         }
+        if self.coverage_margin is not None:
+            data["coverage"] = {"margin_deg": round(math.degrees(self.coverage_margin), 6)}
+        return data
 
     @classmethod
     def from_dict(cls, data: Any, *, source: str = "the policy") -> FusionPolicy:
@@ -401,7 +495,8 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
-_TOP_KEYS = {"format", "primitives", "contexts", "default", "controller", "metadata", "provenance"}
+_TOP_KEYS = {"format", "primitives", "contexts", "default", "controller", "metadata", "provenance",
+             "coverage"}
 
 
 def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
@@ -421,9 +516,12 @@ def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
 
     primitives = [_primitive(entry, i) for i, entry in enumerate(_list(data, "primitives", None))]
     contexts: dict[frozenset[str], Any] = {}
+    coverage: dict[frozenset[str], dict[str, tuple[Any, Any]]] = {}
     for i, entry in enumerate(_list(data, "contexts", [])):
-        if not isinstance(entry, dict) or set(entry) != {"active", "weights"}:
-            raise PolicyError(f'context {i} must be an object with keys "active" and "weights"')
+        if (not isinstance(entry, dict) or not {"active", "weights"} <= set(entry)
+                or not set(entry) <= {"active", "weights", "votes"}):
+            raise PolicyError(f'context {i} must be an object with keys "active" and "weights" '
+                              '(and optionally "votes")')
         active = entry["active"]
         if not isinstance(active, list) or not all(isinstance(n, str) for n in active):
             raise PolicyError(f'context {i}: "active" must be a list of primitive names')
@@ -433,6 +531,8 @@ def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
                 f"context [{', '.join(sorted(key))}] is listed twice; merge the two entries"
             )
         contexts[key] = _weights(entry["weights"], f"context {i}")
+        if "votes" in entry:
+            coverage[key] = _cones(entry["votes"], f"context {i}")
     default = data.get("default", {"weights": {}})
     if not isinstance(default, dict) or set(default) != {"weights"}:
         raise PolicyError('"default" must be an object with one key, "weights"')
@@ -448,6 +548,14 @@ def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
     metadata = data.get("metadata", {})
     if not isinstance(metadata, dict):
         raise PolicyError('"metadata" must be an object')
+    margin = None
+    if "coverage" in data:
+        block = data["coverage"]
+        if (not isinstance(block, dict) or set(block) != {"margin_deg"}
+                or not _is_number(block["margin_deg"])):
+            raise PolicyError('"coverage" must be an object with one number, "margin_deg", '
+                              'such as {"margin_deg": 20}')
+        margin = math.radians(block["margin_deg"])
     try:
         return cls(
             primitives,
@@ -455,6 +563,8 @@ def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
             default=_weights(default["weights"], "default"),
             controller=Controller(**controller),
             metadata=metadata,
+            coverage=coverage,
+            coverage_margin=margin,
         )
     except ParameterError as error:
         raise PolicyError(str(error)) from None
@@ -469,6 +579,20 @@ def _list(data: dict[str, Any], key: str, missing: list[Any] | None) -> list[Any
     if not isinstance(data[key], list):
         raise PolicyError(f'"{key}" must be a list, got {type(data[key]).__name__}')
     return data[key]
+
+
+def _cones(votes: Any, where: str) -> dict[str, tuple[Any, Any]]:
+    """A context's "votes" entry as primitive -> (centre, half width) in radians."""
+    rule = ('"votes" maps primitive names to {"bearing_deg": number, "half_width_deg": number}')
+    if not isinstance(votes, dict):
+        raise PolicyError(f"{where}: {rule}")
+    cones = {}
+    for name, cone in votes.items():
+        if (not isinstance(cone, dict) or set(cone) != {"bearing_deg", "half_width_deg"}
+                or not all(_is_number(v) for v in cone.values())):
+            raise PolicyError(f"{where}: {rule}; {name!r} has {cone!r}")
+        cones[name] = (math.radians(cone["bearing_deg"]), math.radians(cone["half_width_deg"]))
+    return cones
 
 
 def _weights(weights: Any, where: str) -> dict[str, Any]:

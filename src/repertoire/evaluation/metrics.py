@@ -303,7 +303,7 @@ def command_agreement(policy: FusionPolicy, demo: Demonstration) -> float:
     """Mean cosine between the policy's fused direction and the demonstrated one, over the run.
 
     The policy fuses the demonstration's recorded votes and preconditions of its primitives
-    (``FusionPolicy.fuse_votes``, row by row); the demonstrated direction is (cmd.x, cmd.y).
+    (``FusionPolicy.weights_table``, as ``fuse_votes`` does row by row); the demonstrated direction is (cmd.x, cmd.y).
     Rows where the fused vector is zero or the teacher stood still (v = omega = 0) have no
     direction and are skipped; NaN when no row is left. 1 means the policy would have steered
     exactly like the teacher. The votes are the ones recorded, so they were made with the
@@ -317,9 +317,7 @@ def command_agreement(policy: FusionPolicy, demo: Demonstration) -> float:
     _warn_on_parameter_mismatch(policy, demo)
     if not len(demo):
         return float("nan")
-    contexts, index = np.unique(active, axis=0, return_inverse=True)
-    table = np.array([policy.weights_for(policy.context(row)) for row in contexts])
-    fused = np.einsum("tn,tnk->tk", table[index.reshape(-1)], votes)
+    fused = np.einsum("tn,tnk->tk", policy.weights_table(active, votes), votes)
     fused_norm = np.hypot(fused[:, 0], fused[:, 1])
     shown_norm = np.hypot(shown[:, 0], shown[:, 1])
     valid = (fused_norm > _ZERO) & (shown_norm > _ZERO) & moving & np.isfinite(fused_norm)

@@ -359,11 +359,13 @@ def pooled_rows(results: Sequence[Sequence[TestResult]]) -> list[dict[str, Any]]
 
 def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf",
                  n_particles: int = 1000, runs: int | None = None,
+                 coverage_margin: float | None = None,
                  progress: Callable[[int, int], None] | None = None) -> ScenarioResult:
     """Record, learn and test one scenario; writes demos, policies, figures and report.html.
 
-    ``runs`` overrides every test's number of runs (for quick looks); ``progress(done, total)``
-    is called after each demonstration and each test run.
+    ``runs`` overrides every test's number of runs (for quick looks); ``coverage_margin`` is
+    the estimator's (None: off); ``progress(done, total)`` is called after each demonstration
+    and each test run.
     """
     spec = scenario(name)
     out = Path(out)
@@ -391,7 +393,8 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
                  targets=[demo_spec.goal] if demo_spec.goal else [],
                  title=f"demonstration: {demo_spec.label} ({demo_spec.world})")
         estimator = FusionEstimator(primitives=list(spec.primitives), method=method,
-                                    n_particles=n_particles, random_state=seed).fit([demo])
+                                    n_particles=n_particles, coverage_margin=coverage_margin,
+                                    random_state=seed).fit([demo])
         policy = estimator.policy_
         policy.save(out / "policies" / f"{name}.json")
         demos[demo_spec.label], policies[demo_spec.label] = demo, policy
@@ -431,6 +434,7 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
 
 def run_scenario_seeds(name: str, out: str | Path, seeds: Sequence[int], *, method: str = "pf",
                        n_particles: int = 1000, runs: int | None = None,
+                       coverage_margin: float | None = None,
                        progress: Callable[[int, int], None] | None = None) -> SeedsResult:
     """``run_scenario`` once per seed (new demonstrations, filter and starts), pooled.
 
@@ -451,7 +455,7 @@ def run_scenario_seeds(name: str, out: str | Path, seeds: Sequence[int], *, meth
 
         per_seed.append(run_scenario(name, out / f"seed-{seed}", seed=seed, method=method,
                                      n_particles=n_particles, runs=runs,
-                                     progress=seed_progress))
+                                     coverage_margin=coverage_margin, progress=seed_progress))
     rows = pooled_rows([r.results for r in per_seed])
     report = HtmlReport(f"{spec.title}, seeds {', '.join(map(str, seeds))}")
     report.paragraph(f"Primitives: {', '.join(spec.primitives)}. The paper's claim: "

@@ -70,6 +70,22 @@ a wall ahead with no open space on the right scores 0.79 out of sample (0.88 in 
 the default's 0.82, because its large weight on a nearly slack wall spring only fits the rows
 where the spring is slack. ``holdout_margin=None`` skips the check.
 
+Weights fitted on a context's rows know only the vote directions those rows showed, and a
+context (a set of active primitives) can come up where its votes point elsewhere. With
+``coverage_margin`` set (opt-in; ``COVERAGE_MARGIN`` = 20 deg is the value measured), every
+context that drives with its own weights carries, per active primitive, the cone of its
+demonstrated votes (``vote_cones``: the circular mean bearing and the largest bearing off it),
+and the policy drives a row with the default weights when a vote points more than the margin
+outside its cone. In scenario 2 the context of both wall springs with avoid off is learned in
+the open start of the wide corridor, where both springs pull sideways; at a junction past the
+corner the right spring points ahead at the branch's far wall, and with the context's own
+weights lower keep-right went straight in 6 of 30 runs, in 0 of 30 with the rule (all 12
+junction cells 30 of 30 over seeds 0-2). No out-of-sample check on the demonstration can see
+this: split into blocks, that context's own weights score 0.997 on its held-out rows. It is
+off by default because it changes where the robot drives in cluttered maps: in 30 Willow
+Garage tours of the demo's keep-left policy, one run ended pinned against a corner that the
+rear swung into while turning (the reflex's sonar echoes missed it), against none without it.
+
 Defaults, as measured (weight cosine = cosine between learned and true weight vectors):
 
 * likelihood: von Mises beats the paper's kernel. On synthetic data (300 rows, 5 trials per
@@ -121,6 +137,7 @@ KAPPA = 50.0  # von Mises concentration of the sharper kernel (about 8 deg of he
 _MAD_TO_STD = 1.4826  # median absolute deviation -> standard deviation of a normal
 _NO_DIRECTION = 1e-12  # vectors shorter than this have no direction
 _HOLDOUT_FOLDS = 5  # groups of a context's segments in the out-of-sample check
+COVERAGE_MARGIN = math.radians(20.0)  # the coverage_margin measured (opt-in; module docstring)
 
 
 # -- the particle filter -----------------------------------------------------------------------
@@ -297,6 +314,26 @@ class _Table:
     offsets: np.ndarray  # (D + 1,) start of each demonstration in the stacked rows
 
 
+def vote_cones(table: _Table, rows: np.ndarray, context: frozenset[str],
+               names: Sequence[str]) -> dict[str, tuple[float, float]]:
+    """Per active primitive of ``context``, the cone (centre bearing, half width) [rad] of its
+    votes over ``rows``: the circular mean of the bearings, and the largest bearing off it.
+    Votes without a direction (a slack spring) are left out; so is a primitive with none."""
+    cones = {}
+    for k, name in enumerate(names):
+        if name not in context:
+            continue
+        vote = table.votes[rows, k]
+        vote = vote[np.hypot(vote[:, 0], vote[:, 1]) > _NO_DIRECTION]
+        if not len(vote):
+            continue
+        bearing = np.arctan2(vote[:, 1], vote[:, 0])
+        centre = math.atan2(float(np.sin(bearing).sum()), float(np.cos(bearing).sum()))
+        off = np.abs(np.angle(np.exp(1j * (bearing - centre))))
+        cones[name] = (centre, float(off.max()))
+    return cones
+
+
 class FusionEstimator:
     """Learns per-context fusion weights from demonstrations (scikit-learn style estimator).
 
@@ -318,6 +355,7 @@ class FusionEstimator:
         kappa: float = KAPPA,
         sweeps: int = 2,
         holdout_margin: float | None = 0.01,
+        coverage_margin: float | None = None,
         random_state: int | np.random.Generator | None = None,
     ) -> None:
         self.primitives = primitives  # names to learn weights for; None: the first demo's
@@ -331,6 +369,7 @@ class FusionEstimator:
         self.kappa = kappa  # concentration of the von Mises kernel
         self.sweeps = sweeps  # filter passes over a context's rows; estimates from the last
         self.holdout_margin = holdout_margin  # pooled beats own out of sample by this: pool
+        self.coverage_margin = coverage_margin  # [rad] votes off their demonstrated cone: default
         self.random_state = random_state  # seed or Generator of the particle filter
 
     # -- scikit-learn protocol ----------------------------------------------------------------
@@ -379,6 +418,10 @@ class FusionEstimator:
                        "an integer >= 1"),
             "holdout_margin": (self.holdout_margin, lambda v: v is None or _finite(v),
                                "a number, or None to skip the out-of-sample check"),
+            "coverage_margin": (self.coverage_margin,
+                                lambda v: v is None or (_finite(v) and 0 <= v <= math.pi),
+                                ("an angle in [0, pi] rad, or None to use every context's "
+                                 "weights wherever it comes up")),
         }
         for name, (value, ok, rule) in rules.items():
             if isinstance(value, bool) or not ok(value):
@@ -439,12 +482,20 @@ class FusionEstimator:
                     self.contexts_[context] = self._checked_out_of_sample(
                         self.contexts_[context], context, names, table, parts, default, rng)
         heading_gain = float(demos[0].meta.get("heading_gain", HEADING_GAIN))
+        coverage = {}
+        if self.coverage_margin is not None:
+            for context, parts in groups.items():
+                fit = self.contexts_.get(context)
+                if fit is not None and not fit.uses_default:
+                    coverage[context] = vote_cones(table, np.concatenate(parts), context, names)
         self.policy_ = FusionPolicy(
             primitives,
             contexts={c: self._policy_weights(fit, default) for c, fit in self.contexts_.items()},
             default=default,
             controller=Controller(heading_gain=heading_gain),
             metadata=self._metadata(demos, names),
+            coverage=coverage,
+            coverage_margin=self.coverage_margin,
         )
         logger.info("learned %d contexts over %s with method %s", len(self.contexts_),
                     ", ".join(names), self.method)
@@ -615,9 +666,7 @@ class FusionEstimator:
         _require_columns(demo, names)
         votes = np.stack([demo.votes(n) for n in names], axis=1)
         active = np.column_stack([demo.active(n) for n in names])
-        contexts, which = np.unique(active, axis=0, return_inverse=True)
-        table = np.array([policy.weights_for(policy.context(row)) for row in contexts])
-        return fused_directions(table[which.reshape(-1)], votes)
+        return fused_directions(policy.weights_table(active, votes), votes)
 
     def score(self, demo: Demonstration) -> float:
         """Command agreement: mean cosine between ``predict`` and the demonstrated direction
