@@ -381,7 +381,8 @@ class FusionPolicy:
         """sum_i w_i v_i over the active primitives, for preconditions and votes already known."""
         votes = np.asarray(votes, dtype=float).reshape(len(self.names), 2)
         context = self.context(active)
-        if self._outside(context, votes[None])[0]:
+        checked = self.coverage_margin is not None and context in self.coverage
+        if checked and self._outside(context, votes[None])[0]:
             return self._default_in(np.asarray(active, dtype=bool)) @ votes
         return self.weights_for(context) @ votes
 
