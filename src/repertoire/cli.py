@@ -52,15 +52,22 @@ def _floats(text: str, count: int, what: str, example: str) -> list[float]:
     return values
 
 
-def _degrees(text: str) -> float:
-    """An angle in degrees, 0 to 180, as radians (``--coverage-margin``)."""
+# learning.fusion_pf.COVERAGE_MARGIN in degrees, as text (argparse converts a text default with
+# its type), so that --help needs no import of the learning stack
+_COVERAGE_MARGIN_DEG = "20"
+
+
+def _margin(text: str) -> float | None:
+    """``--coverage-margin``: an angle in degrees, 0 to 180, as radians, or "off" (None)."""
+    if text.strip().lower() == "off":
+        return None
     try:
         value = float(text)
     except ValueError:
         value = math.nan
     if not 0.0 <= value <= 180.0:
         raise argparse.ArgumentTypeError(f"expected an angle in degrees from 0 to 180, such as "
-                                         f"20, got {text!r}")
+                                         f"20, or off, got {text!r}")
     return math.radians(value)
 
 
@@ -150,10 +157,12 @@ def build_parser() -> argparse.ArgumentParser:
     fusion.add_argument("--likelihood", default="von-mises", choices=("von-mises", "paper"),
                         help="particle likelihood kernel")
     fusion.add_argument("--seed", type=int, default=0, help="seed of the particle filter")
-    fusion.add_argument("--coverage-margin", type=_degrees, metavar="DEG",
+    fusion.add_argument("--coverage-margin", type=_margin, metavar="DEG",
+                        default=_COVERAGE_MARGIN_DEG,
                         help="drive a row with the default weights where a vote points more "
-                             "than DEG outside the cone its context was shown (such as 20; "
-                             "default: off)")
+                             "than DEG outside the cone its context was shown (default: "
+                             f"{_COVERAGE_MARGIN_DEG}; off: every context's weights wherever it "
+                             "comes up)")
     fusion.add_argument("--report", type=Path, help="folder for plots and report.html")
     rec = learn_kind.add_parser("recognizer", help="behavior recognizer (features + SVM) from "
                                 "labelled manipulator demonstrations")
@@ -196,9 +205,10 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--method", default="pf", choices=("pf", "lsq", "nnls"))
     experiment.add_argument("--particles", type=int, default=1000)
     experiment.add_argument("--runs", type=int, help="runs per test (default: each test's own)")
-    experiment.add_argument("--coverage-margin", type=_degrees, metavar="DEG",
-                            help="learn the policies with this coverage margin (see learn "
-                                 "fusion; default: off)")
+    experiment.add_argument("--coverage-margin", type=_margin, metavar="DEG",
+                            default=_COVERAGE_MARGIN_DEG,
+                            help="learn the policies with this coverage margin, or off (see "
+                                 f"learn fusion; default: {_COVERAGE_MARGIN_DEG})")
 
     demo = sub.add_parser("demo", help="record, drive and report the whole pipeline")
     demo.add_argument("--out", type=Path, help="output folder (default runs/<timestamp>/)")

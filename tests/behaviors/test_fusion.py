@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -201,6 +202,17 @@ def test_reflex_turns_in_place_to_the_free_heading_nearest_the_fused_one(scenes)
     assert command.omega > wanted.omega > 0.0
 
 
+def test_reflex_drives_on_straight_at_speed_when_only_the_turn_is_blocked(scenes):
+    controller = Controller()
+    # a box beside the front left corner: every arc to the left clips it, and the free heading
+    # nearest the fused one is straight ahead, clear for far more than the horizon's path, so
+    # the robot drives past at cruise speed instead of creeping toward the turn it cannot take
+    obs = scenes.observe(scenes.box(0.3, 0.35, 0.08, 0.08))
+    wanted = vector_to_command(np.array([math.cos(0.35), math.sin(0.35)]), speed=0.4,
+                               omega_max=5.24)
+    assert controller.reflex(wanted, obs) == Command(controller.speed, 0.0)
+
+
 def test_reflex_lets_a_clear_command_through_and_can_be_switched_off(scenes):
     obs = scenes.observe(scenes.corridor(1.0, 1.0))
     vector = np.array([1.0, -0.3])
@@ -219,6 +231,17 @@ def test_reflex_does_not_steer_a_robot_already_close_to_a_wall_closer(scenes):
     along = controller.command(np.array([1.0, 0.0]), obs)
     assert toward.v == 0.0 or toward.omega >= 0.0
     assert along == pytest.approx(Controller(horizon=0.0).command(np.array([1.0, 0.0]), obs))
+
+
+def test_reflex_takes_a_side_echo_as_coming_from_anywhere_in_the_sonar_beam(scenes):
+    controller = Controller()
+    # only the sonar pointing left hears something, 0.3 m out, where the laser does not look:
+    # on the beam's axis the echo clears the left arc, but the beam's forward edge (82.5 deg)
+    # lies in the path the front corner sweeps
+    obs = scenes.observe(laser=np.full(181, 8.0), sonar={0: 0.3})
+    arc = Command(0.2, 2.0)
+    assert controller.reflex(arc, dataclasses.replace(obs, sonar_cone=0.0)) == arc
+    assert controller.reflex(arc, obs).v < arc.v
 
 
 def test_controller_ignores_walls_beside_and_behind(scenes):

@@ -84,16 +84,24 @@ def test_experiment_seed_lists_are_checked(cli, tmp_path):
     assert len(recognition.err.strip().splitlines()) == 1 and not (tmp_path / "r").exists()
 
 
-def test_learn_fusion_with_a_coverage_margin_saves_the_vote_cones(cli, tmp_path):
+def test_learn_fusion_saves_the_vote_cones_with_its_coverage_margin(cli, tmp_path):
     demo = _record(cli, tmp_path, steps=200)
     policy = tmp_path / "covered.json"
-    result = cli("learn", "fusion", demo, "--out", policy, "--particles", "200",
-                 "--coverage-margin", "20")
+    result = cli("learn", "fusion", demo, "--out", policy, "--particles", "200")
     assert result.code == 0, result.err
     raw = json.loads(policy.read_text())
     assert raw["coverage"] == {"margin_deg": 20.0}
     cones = [c["votes"] for c in raw["contexts"] if "votes" in c]
     assert cones and all(0.0 <= v["half_width_deg"] <= 180.0 for c in cones for v in c.values())
     assert FusionPolicy.load(policy).coverage_margin == math.radians(20.0)
+    wider = tmp_path / "wider.json"
+    assert cli("learn", "fusion", demo, "--out", wider, "--particles", "200",
+               "--coverage-margin", "35").code == 0
+    assert json.loads(wider.read_text())["coverage"] == {"margin_deg": 35.0}
+    off = tmp_path / "off.json"
+    assert cli("learn", "fusion", demo, "--out", off, "--particles", "200",
+               "--coverage-margin", "off").code == 0
+    raw = json.loads(off.read_text())
+    assert "coverage" not in raw and not any("votes" in c for c in raw["contexts"])
     bad = cli("learn", "fusion", demo, "--out", tmp_path / "b.json", "--coverage-margin", "-5")
     assert bad.code == 2 and "degrees from 0 to 180" in bad.err and not (tmp_path / "b.json").exists()

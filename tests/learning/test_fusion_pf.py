@@ -455,7 +455,7 @@ def test_the_policy_drives_a_context_with_its_weights_only_where_its_votes_were_
     truth = np.array([3.0, 1.0])
     demo = demonstration_from_votes(votes, np.einsum("n,tnk->tk", truth, votes),
                                     ["avoid", "wander"])
-    estimator = FusionEstimator(random_state=0, coverage_margin=COVERAGE_MARGIN).fit([demo])
+    estimator = FusionEstimator(random_state=0).fit([demo])      # on by default
     policy = estimator.policy_
     context = frozenset({"avoid", "wander"})
     centre, half = policy.coverage[context]["avoid"]
@@ -472,7 +472,28 @@ def test_the_policy_drives_a_context_with_its_weights_only_where_its_votes_were_
                                policy.weights_for(context) @ inside)
     outside = np.array([[0.0, -1.0], [1.0, 0.0]])                 # avoid from the right: unseen
     np.testing.assert_allclose(policy.fuse_votes(active, outside), [1.0, -1.0])
-    off = FusionEstimator(random_state=0).fit([demo]).policy_     # off by default
+    assert policy.coverage_margin == COVERAGE_MARGIN
+    off = FusionEstimator(random_state=0, coverage_margin=None).fit([demo]).policy_
     assert off.coverage == {} and off.coverage_margin is None
+    np.testing.assert_allclose(off.fuse_votes(active, outside), off.weights_for(context) @ outside)
     with pytest.raises(ParameterError, match="coverage_margin"):
         FusionEstimator(coverage_margin=4.0).fit([demo])
+
+
+def test_coverage_leaves_contexts_that_see_the_goal_unchecked_by_default():
+    # a teacher heading for the goal keeps it ahead, and the wall beside it is wherever the goal
+    # happened to be seen: a goal seen elsewhere must still get the context's attract weight
+    rng = np.random.default_rng(5)
+    bearing = np.radians(rng.uniform(-10.0, 10.0, 300))
+    votes = np.zeros((300, 2, 2))
+    votes[:, 0] = np.column_stack((np.cos(bearing), np.sin(bearing)))   # attract: the goal
+    votes[:, 1] = [0.0, -1.0]                                           # wall-attract: right
+    demo = demonstration_from_votes(votes, np.einsum("n,tnk->tk", [3.0, 1.0], votes),
+                                    ["attract", "wall-attract"])
+    context = frozenset({"attract", "wall-attract"})
+    policy = FusionEstimator(random_state=0).fit([demo]).policy_
+    assert context not in policy.coverage and policy.coverage_margin == COVERAGE_MARGIN
+    checked = FusionEstimator(random_state=0, coverage_skip=()).fit([demo]).policy_
+    assert set(checked.coverage[context]) == {"attract", "wall-attract"}
+    with pytest.raises(ParameterError, match="coverage_skip"):
+        FusionEstimator(coverage_skip="attract").fit([demo])

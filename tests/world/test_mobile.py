@@ -109,6 +109,18 @@ def test_sonar_rings_see_front_and_rear_walls():
     assert obs.sonar[3] == pytest.approx(min(9.8 - 1.0 - 0.166, 5.0), abs=0.08)
 
 
+def test_sonar_cone_points_span_each_beam_at_its_range():
+    robot = DiffDriveRobot(room(), sensor_noise=0.0)
+    obs = robot.reset(start=(5.0, 5.0, 0.3))
+    assert obs.sonar_cone == PIONEER_3DX.sonar.cone
+    cone = obs.sonar_cone_points(samples=5).reshape(16, 5, 2) - obs.sonar_origins[:, None, :]
+    ranges = np.hypot(cone[..., 0], cone[..., 1])
+    np.testing.assert_allclose(ranges, np.broadcast_to(obs.sonar[:, None], ranges.shape))
+    np.testing.assert_allclose(cone[:, 2] + obs.sonar_origins, obs.sonar_points())
+    spread = np.arctan2(cone[:, -1, 1], cone[:, -1, 0]) - np.arctan2(cone[:, 0, 1], cone[:, 0, 0])
+    np.testing.assert_allclose(np.mod(spread, 2 * math.pi), PIONEER_3DX.sonar.cone)
+
+
 def test_camera_sees_targets_in_view_and_not_behind_walls_or_behind_it():
     targets = [Target(7.0, 5.0, "green"), Target(2.0, 5.0, "red"), Target(7.0, 8.5, "blue")]
     world = room(targets=targets, walls=[(6.0, 7.0, 9.8, 7.2)])

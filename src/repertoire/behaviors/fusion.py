@@ -97,9 +97,10 @@ class Controller:
 
     The fused vector gives the wanted command (``vector_to_command``), slowed down near walls
     ahead (``slowdown``). The reflex (``reflex``) then checks it against the obstacles the robot
-    sees now (laser hits and sonar echoes, robot frame): it follows the commanded arc for
-    ``horizon`` seconds with the robot's footprint (``length`` x ``width``) and never lets that
-    footprint come nearer than ``margin`` to a seen point, nor nearer than it already is. A
+    sees now (laser hits, and sonar echoes spread over each beam's cone where the laser does not
+    look, robot frame): it follows the commanded arc for ``horizon`` seconds with the robot's
+    footprint (``length`` x ``width``) and never lets that footprint come nearer than
+    ``margin`` to a seen point, nor nearer than it already is. A
     blocked command is slowed down; if no forward speed is safe the robot turns in place toward
     the fused direction, or, when that way is shut too, toward the free heading nearest to it,
     so it frees itself instead of pushing against a wall. ``horizon`` = 0 switches the reflex
@@ -155,9 +156,10 @@ class Controller:
 
         In order: ``wanted``; the same turn rate at 1/2, 1/4 and 1/10 of the speed; turning in
         place toward the free heading (straight path free for 1.5 footprint lengths) nearest
-        the fused direction, which is the fused direction itself when that way is open, or
-        creeping on at 1/10 of the speed when that heading is straight ahead; the opposite
-        turn; backing up slowly; standing still.
+        the fused direction, which is the fused direction itself when that way is open, or,
+        when that heading is straight ahead, driving straight on at the first safe speed of
+        1, 1/2, 1/4 and 1/10 of cruise (creeping at 1/10 only, a robot at a door jamb took
+        15 s to pass it); the opposite turn; backing up slowly; standing still.
         """
         points = _seen_points(obs)
         if not len(points):
@@ -178,8 +180,10 @@ class Controller:
         if free.size:
             target = float(free[np.argmin(np.abs(_wrap_angle(free - phi)))])
             omega = min(max(self.heading_gain * target, -self.omega_max), self.omega_max)
-            if abs(target) < 0.05 and safe(0.1 * self.speed, omega):
-                return Command(0.1 * self.speed, omega)
+            if abs(target) < 0.05:
+                for scale in (1.0, 0.5, 0.25, 0.1):
+                    if safe(scale * self.speed, omega):
+                        return Command(scale * self.speed, omega)
             for turn in (omega, -omega):
                 if abs(turn) > 0 and safe(0.0, turn):
                     return Command(0.0, turn)
@@ -225,11 +229,22 @@ class Controller:
         return headings[free >= 1.5 * self.length + self.margin]
 
 
-def _seen_points(obs: Observation) -> np.ndarray:
-    """Laser hits and sonar echoes (readings below max range), robot frame (P, 2)."""
+def _seen_points(obs: Observation, samples: int = 5) -> np.ndarray:
+    """Laser hits and sonar echoes (readings below max range), robot frame (P, 2).
+
+    A sonar reports the nearest echo anywhere in its beam, so where the laser does not look
+    (beside and behind the robot) each echo is spread over its cone, ``samples`` points per
+    sonar. Inside the laser's view the echo stays on the beam's axis: the laser already shows
+    the walls there exactly, and a cone spread along a grazed wall would put echoes inside it.
+    """
     laser = obs.laser_points()[obs.laser < obs.laser_max_range]
-    sonar = obs.sonar_points()[obs.sonar < obs.sonar_max_range]
-    return np.vstack((laser, sonar))
+    heard = obs.sonar < obs.sonar_max_range
+    cones = obs.sonar_cone_points(samples).reshape(-1, samples, 2)[heard]
+    offset = cones - obs.laser_origin
+    bearing = np.arctan2(offset[..., 1], offset[..., 0])
+    in_view = (bearing >= obs.laser_angles.min()) & (bearing <= obs.laser_angles.max())
+    in_view[:, samples // 2] = False  # the axis point always stays
+    return np.vstack((laser, cones[~in_view]))
 
 
 def _wrap_angle(angle: np.ndarray) -> np.ndarray:

@@ -48,7 +48,7 @@ from repertoire.evaluation import metrics
 from repertoire.evaluation.plots import plot_run
 from repertoire.evaluation.report import HtmlReport
 from repertoire.files import write_text
-from repertoire.learning.fusion_pf import FusionEstimator
+from repertoire.learning.fusion_pf import COVERAGE_MARGIN, FusionEstimator
 from repertoire.world.mobile import DiffDriveRobot
 from repertoire.world.worlds import World, load_world
 
@@ -147,7 +147,7 @@ SCENARIOS: dict[str, Scenario] = {
                   keep_targets=True),
          TestSpec("goal in view down the corridor", "corridor-floor", (34.0, 6.5, np.pi / 2),
                   300, runs=10, goal=(34.0, 12.5)),
-         TestSpec("goal seen through a door", "goal-corridor", (1.5, 3.0, 0.0), 450, runs=10,
+         TestSpec("goal seen through a door", "goal-corridor", (1.5, 3.0, 0.0), 600, runs=10,
                   keep_targets=True),
          TestSpec("goal ahead, wide corridor", "two-corridors", (3.0, 2.5, 0.0), 500, runs=10,
                   goal=(18.0, 2.5), control=True),
@@ -179,6 +179,8 @@ SCENARIOS: dict[str, Scenario] = {
                   (8.0, 8.6, np.pi / 2 - 0.35), 250, junction=T_JUNCTION),
          TestSpec("middle of the T, facing left (stricter)", "t-junction",
                   (8.0, 8.6, np.pi / 2 + 0.35), 250, junction=T_JUNCTION),
+         TestSpec("middle of the mirrored T, facing left (stricter)", "t-junction-mirrored",
+                  (16.0, 8.6, np.pi / 2 + 0.35), 250, junction=T_JUNCTION_MIRRORED),
          TestSpec("mirrored t-junction (left or right)", "t-junction-mirrored",
                   _STEM_MIRRORED, 450, junction=T_JUNCTION_MIRRORED),
          *_SIDE_TESTS),
@@ -186,7 +188,9 @@ SCENARIOS: dict[str, Scenario] = {
         "demonstrated side even when the other side has more open space, where equal weights "
         "would follow the larger space: driving into the T from its stem (t-junction's right "
         "branch is the more open one, its mirror image's left), and starting in the middle of "
-        "the T (our stricter test also starts the robot facing the other side)"),
+        "the T (our stricter tests also turn the robot 20 deg toward the other side, as in the "
+        "paper's Fig. 4: keep-left facing t-junction's more open right branch, keep-right its "
+        "mirror image's more open left)"),
 }
 
 
@@ -359,7 +363,7 @@ def pooled_rows(results: Sequence[Sequence[TestResult]]) -> list[dict[str, Any]]
 
 def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf",
                  n_particles: int = 1000, runs: int | None = None,
-                 coverage_margin: float | None = None,
+                 coverage_margin: float | None = COVERAGE_MARGIN,
                  progress: Callable[[int, int], None] | None = None) -> ScenarioResult:
     """Record, learn and test one scenario; writes demos, policies, figures and report.html.
 
@@ -434,7 +438,7 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
 
 def run_scenario_seeds(name: str, out: str | Path, seeds: Sequence[int], *, method: str = "pf",
                        n_particles: int = 1000, runs: int | None = None,
-                       coverage_margin: float | None = None,
+                       coverage_margin: float | None = COVERAGE_MARGIN,
                        progress: Callable[[int, int], None] | None = None) -> SeedsResult:
     """``run_scenario`` once per seed (new demonstrations, filter and starts), pooled.
 

@@ -71,20 +71,22 @@ the default's 0.82, because its large weight on a nearly slack wall spring only 
 where the spring is slack. ``holdout_margin=None`` skips the check.
 
 Weights fitted on a context's rows know only the vote directions those rows showed, and a
-context (a set of active primitives) can come up where its votes point elsewhere. With
-``coverage_margin`` set (opt-in; ``COVERAGE_MARGIN`` = 20 deg is the value measured), every
+context (a set of active primitives) can come up where its votes point elsewhere. So every
 context that drives with its own weights carries, per active primitive, the cone of its
 demonstrated votes (``vote_cones``: the circular mean bearing and the largest bearing off it),
-and the policy drives a row with the default weights when a vote points more than the margin
-outside its cone. In scenario 2 the context of both wall springs with avoid off is learned in
-the open start of the wide corridor, where both springs pull sideways; at a junction past the
-corner the right spring points ahead at the branch's far wall, and with the context's own
-weights lower keep-right went straight in 6 of 30 runs, in 0 of 30 with the rule (all 12
-junction cells 30 of 30 over seeds 0-2). No out-of-sample check on the demonstration can see
-this: split into blocks, that context's own weights score 0.997 on its held-out rows. It is
-off by default because it changes where the robot drives in cluttered maps: in 30 Willow
-Garage tours of the demo's keep-left policy, one run ended pinned against a corner that the
-rear swung into while turning (the reflex's sonar echoes missed it), against none without it.
+and the policy drives a row with the default weights when a vote points more than
+``coverage_margin`` (``COVERAGE_MARGIN`` = 20 deg) outside its cone. In scenario 2 the context
+of both wall springs with avoid off is learned in the open start of the wide corridor, where
+both springs pull sideways; at a junction past the corner the right spring points ahead at the
+branch's far wall, and with the context's own weights lower keep-right went straight in 12 of
+110 runs over three demonstrations, in none of 90 with the rule. No out-of-sample check on the
+demonstration can see this: split into blocks, that context's own weights score 0.997 on its
+held-out rows. Contexts with a primitive of ``coverage_skip`` active (``attract``) get no
+cones: a teacher heading for a goal keeps it ahead and passes whatever wall stands where it
+first saw the goal, so those cones say where the goal happened to be seen, and a goal seen
+through a door would lose the weights that make the robot go to it (scenario 1's keep-right
+reached such a goal in 1 of 10 runs with cones on those contexts, 6 of 10 without them).
+``coverage_margin=None`` switches the rule off.
 
 Defaults, as measured (weight cosine = cosine between learned and true weight vectors):
 
@@ -137,7 +139,8 @@ KAPPA = 50.0  # von Mises concentration of the sharper kernel (about 8 deg of he
 _MAD_TO_STD = 1.4826  # median absolute deviation -> standard deviation of a normal
 _NO_DIRECTION = 1e-12  # vectors shorter than this have no direction
 _HOLDOUT_FOLDS = 5  # groups of a context's segments in the out-of-sample check
-COVERAGE_MARGIN = math.radians(20.0)  # the coverage_margin measured (opt-in; module docstring)
+COVERAGE_MARGIN = math.radians(20.0)  # the default coverage_margin, as measured (module docstring)
+COVERAGE_SKIP = ("attract",)  # contexts with these active are not checked (module docstring)
 
 
 # -- the particle filter -----------------------------------------------------------------------
@@ -355,7 +358,8 @@ class FusionEstimator:
         kappa: float = KAPPA,
         sweeps: int = 2,
         holdout_margin: float | None = 0.01,
-        coverage_margin: float | None = None,
+        coverage_margin: float | None = COVERAGE_MARGIN,
+        coverage_skip: Sequence[str] = COVERAGE_SKIP,
         random_state: int | np.random.Generator | None = None,
     ) -> None:
         self.primitives = primitives  # names to learn weights for; None: the first demo's
@@ -370,6 +374,7 @@ class FusionEstimator:
         self.sweeps = sweeps  # filter passes over a context's rows; estimates from the last
         self.holdout_margin = holdout_margin  # pooled beats own out of sample by this: pool
         self.coverage_margin = coverage_margin  # [rad] votes off their demonstrated cone: default
+        self.coverage_skip = coverage_skip  # contexts with one of these active get no cones
         self.random_state = random_state  # seed or Generator of the particle filter
 
     # -- scikit-learn protocol ----------------------------------------------------------------
@@ -422,6 +427,10 @@ class FusionEstimator:
                                 lambda v: v is None or (_finite(v) and 0 <= v <= math.pi),
                                 ("an angle in [0, pi] rad, or None to use every context's "
                                  "weights wherever it comes up")),
+            "coverage_skip": (self.coverage_skip,
+                              lambda v: isinstance(v, list | tuple | set | frozenset)
+                              and all(isinstance(n, str) for n in v),
+                              "a list of primitive names, such as ['attract']"),
         }
         for name, (value, ok, rule) in rules.items():
             if isinstance(value, bool) or not ok(value):
@@ -486,7 +495,8 @@ class FusionEstimator:
         if self.coverage_margin is not None:
             for context, parts in groups.items():
                 fit = self.contexts_.get(context)
-                if fit is not None and not fit.uses_default:
+                if (fit is not None and not fit.uses_default
+                        and not context & frozenset(self.coverage_skip)):
                     coverage[context] = vote_cones(table, np.concatenate(parts), context, names)
         self.policy_ = FusionPolicy(
             primitives,

@@ -297,8 +297,8 @@ class DiffDriveRobot:
             laser_origin=np.asarray(spec.laser.origin, dtype=float),
             laser_max_range=spec.laser.max_range, sonar=sonar, sonar_angles=self._sonar_angles,
             sonar_origins=self._sonar_origins, sonar_max_range=spec.sonar.max_range,
-            blobs=tuple(blobs), pose=self.pose.copy(), velocity=self.velocity,
-            collision=collision,
+            sonar_cone=spec.sonar.cone, blobs=tuple(blobs), pose=self.pose.copy(),
+            velocity=self.velocity, collision=collision,
         )
 
     def distance_to(self, x: float, y: float) -> float:

@@ -9,6 +9,7 @@ radians wrapped to (-pi, pi]. Ranges are metres from each sensor's own origin.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -45,6 +46,7 @@ class Observation:
     sonar_origins: np.ndarray         # (16, 2) sonar positions in the robot frame [m]
     sonar_max_range: float
     blobs: tuple[Blob, ...] = ()
+    sonar_cone: float = math.radians(15.0)  # full sonar beam width [rad]
     pose: np.ndarray = field(default_factory=lambda: np.zeros(3))   # x, y, theta in the world
     velocity: Command = Command(0.0, 0.0)                            # measured (v, omega)
     collision: bool = False
@@ -60,6 +62,19 @@ class Observation:
         return self.sonar_origins + self.sonar[:, None] * np.column_stack(
             (np.cos(self.sonar_angles), np.sin(self.sonar_angles))
         )
+
+    def sonar_cone_points(self, samples: int = 5) -> np.ndarray:
+        """Points (16 * samples, 2) spread over each sonar cone at its range, robot frame.
+
+        A sonar reports the nearest echo anywhere in its beam, not on its axis: checking a
+        footprint against the axis point alone misses a corner off to the side of the beam.
+        """
+        offsets = np.linspace(-self.sonar_cone / 2, self.sonar_cone / 2, samples)
+        angles = self.sonar_angles[:, None] + offsets[None, :]
+        points = self.sonar_origins[:, None, :] + self.sonar[:, None, None] * np.stack(
+            (np.cos(angles), np.sin(angles)), axis=-1
+        )
+        return points.reshape(-1, 2)
 
     def blob(self, color: str) -> Blob | None:
         """The nearest visible blob of ``color``, or None when none is seen."""
