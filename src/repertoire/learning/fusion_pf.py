@@ -84,8 +84,9 @@ demonstration can see this: split into blocks, that context's own weights score 
 held-out rows. Contexts with a primitive of ``coverage_skip`` active (``attract``) get no
 cones: a teacher heading for a goal keeps it ahead and passes whatever wall stands where it
 first saw the goal, so those cones say where the goal happened to be seen, and a goal seen
-through a door would lose the weights that make the robot go to it (scenario 1's keep-right
-reached such a goal in 1 of 10 runs with cones on those contexts, 6 of 10 without them).
+elsewhere would lose the weights that make the robot go to it (in scenario 1, with cones on
+those contexts, keep-right reached a goal seen through a door in 1 of 10 runs instead of 4, and
+pulled off its wall toward a goal ahead by 0.10 m instead of 0.23 m).
 ``coverage_margin=None`` switches the rule off.
 
 Defaults, as measured (weight cosine = cosine between learned and true weight vectors):
