@@ -3,7 +3,10 @@
 import json
 import math
 
+import pytest
+
 from repertoire.behaviors.fusion import FusionPolicy
+from repertoire.learning.fusion_pf import COVERAGE_MARGIN
 
 
 def _record(cli, tmp_path, teacher="keep-right", steps=300):
@@ -93,7 +96,7 @@ def test_learn_fusion_saves_the_vote_cones_with_its_coverage_margin(cli, tmp_pat
     assert raw["coverage"] == {"margin_deg": 20.0}
     cones = [c["votes"] for c in raw["contexts"] if "votes" in c]
     assert cones and all(0.0 <= v["half_width_deg"] <= 180.0 for c in cones for v in c.values())
-    assert FusionPolicy.load(policy).coverage_margin == math.radians(20.0)
+    assert FusionPolicy.load(policy).coverage_margin == pytest.approx(COVERAGE_MARGIN)
     wider = tmp_path / "wider.json"
     assert cli("learn", "fusion", demo, "--out", wider, "--particles", "200",
                "--coverage-margin", "35").code == 0

@@ -100,11 +100,10 @@ class Controller:
     sees now (laser hits, and sonar echoes spread over each beam's cone where the laser does not
     look, robot frame): it follows the commanded arc for ``horizon`` seconds with the robot's
     footprint (``length`` x ``width``) and never lets that footprint come nearer than
-    ``margin`` to a seen point, nor nearer than it already is. A
-    blocked command is slowed down; if no forward speed is safe the robot turns in place toward
-    the fused direction, or, when that way is shut too, toward the free heading nearest to it,
-    so it frees itself instead of pushing against a wall. ``horizon`` = 0 switches the reflex
-    off. The learned weights never see the reflex: it only vetoes, it does not steer where the
+    ``margin`` to a seen point, nor nearer than it already is. A blocked command is slowed
+    down; if no forward speed is safe the robot turns in place toward the fused direction, or,
+    when that way is shut too, toward the free heading nearest to it, so it frees itself
+    instead of pushing against a wall. ``horizon`` = 0 switches the reflex off. The learned weights never see the reflex: it only vetoes, it does not steer where the
     way is clear.
     """
 
