@@ -103,8 +103,8 @@ class Controller:
     ``margin`` to a seen point, nor nearer than it already is. A blocked command is slowed
     down; if no forward speed is safe the robot turns in place toward the fused direction, or,
     when that way is shut too, toward the free heading nearest to it, so it frees itself
-    instead of pushing against a wall. ``horizon`` = 0 switches the reflex off. The learned weights never see the reflex: it only vetoes, it does not steer where the
-    way is clear.
+    instead of pushing against a wall. ``horizon`` = 0 switches the reflex off. The learned
+    weights never see the reflex: it only vetoes, it does not steer where the way is clear.
     """
 
     speed: float = 0.4  # [m/s] cruise speed when facing the fused direction
@@ -157,8 +157,8 @@ class Controller:
         place toward the free heading (straight path free for 1.5 footprint lengths) nearest
         the fused direction, which is the fused direction itself when that way is open, or,
         when that heading is straight ahead, driving straight on at the first safe speed of
-        1, 1/2, 1/4 and 1/10 of cruise (creeping at 1/10 only, a robot at a door jamb took
-        15 s to pass it); the opposite turn; backing up slowly; standing still.
+        1, 1/2, 1/4 and 1/10 of cruise, so a blocked turn does not slow the robot to a crawl;
+        the opposite turn; backing up slowly; standing still.
         """
         points = _seen_points(obs)
         if not len(points):
