@@ -32,14 +32,9 @@ from typing import ClassVar
 import numpy as np
 
 import repertoire
-from repertoire.learning.fusion_pf import (
-    KAPPA,
-    LIKELIHOODS,
-    likelihood_of,
-    run_filter,
-    unit_rows,
-)
+from repertoire.learning.particle_filter import KAPPA, LIKELIHOODS, likelihood_of, run_filter
 from repertoire.learning.synthetic import synthetic_demonstration
+from repertoire.world.geometry import unit_rows
 
 TRUE_WEIGHTS = (1.0, 0.6, 0.3, 0.8, 0.2)  # the teacher's fusion weights of the 5 primitives
 AMBIGUITY = 0.5      # synthetic_demonstration defaults: how alike the votes of one row are

@@ -3,23 +3,25 @@
     $ python benchmarks/bench_manipulator.py                      # door, seed 0, 3 repeats
     $ python benchmarks/bench_manipulator.py --task window --repeats 1 --physics-rate 1000
 
-Prints one JSON line. The timed loop is the whole recording (``ManipRecorder.record``): the
-scripted demonstrator, the spacemouse model, the behavior fusion, the robot's whole-body
-damped-least-squares control, MuJoCo physics at ``--physics-rate`` and the wrist wrench, pose,
-twist and task state logged at every control step (``--rate``), then the Parquet table built:
+Prints one JSON line. The timed loop is the whole recording (``Recorder.record`` with a
+``ManipLog``): the scripted teacher (its spacemouse model and the behavior fusion), the robot's
+whole-body damped-least-squares control, MuJoCo physics at ``--physics-rate`` and the wrist
+wrench, pose, twist, task state and fixtures observed at every control step (``--rate``), the
+row logged, then the Parquet table built:
 
-    demonstrator --> fuse --> MobileManipulator.step (DLS + n x mj_step + wrench) --> row
-         ^                                                                            |
-         +------------------------------- observation -------------------------------+
+    teacher (spacemouse + fuse) --> ManipAction --> MobileManipulator.step (DLS + n x mj_step
+         ^                                          + wrench + fixtures) --> row
+         +---------------------------------- observation ----------------------------------+
 
 Two references run the same number of physics steps of the same model in the same process:
 ``bare``, ``mujoco.mj_step`` alone from the robot's reset state (no control, no sensing), and
 ``robot``, ``MobileManipulator.step`` with a zero twist (the robot layer without our
-demonstrator, fusion and logging). ``ratio_vs_bare`` is recording time over bare time, so the
+teacher, fusion and logging). ``ratio_vs_bare`` is recording time over bare time, so the
 whole overhead above physics is visible; ``ratio_vs_robot`` isolates this layer's share.
 Runs on one core: BLAS threads are pinned to 1 before NumPy loads.
 """
 
+# ruff: noqa: E402  (BLAS threads are pinned before NumPy loads)
 from __future__ import annotations
 
 import os
@@ -37,10 +39,10 @@ import mujoco
 import numpy as np
 
 import repertoire
-from repertoire.demonstration.demonstrators import make_demonstrator
-from repertoire.demonstration.record_manip import ManipRecorder, check_rates
+from repertoire.demonstration.record_manip import ManipLog, Recorder, check_rates, steps_for
+from repertoire.demonstration.teachers import make_teacher
 from repertoire.errors import RepertoireError
-from repertoire.world.manipulator.robot import MobileManipulator
+from repertoire.world.manipulator import ManipAction, MobileManipulator
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,17 +56,18 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         check_rates(args.rate, args.physics_rate)
-        make_demonstrator(args.task, args.seed)
-        robot = MobileManipulator(args.task, seed=args.seed, physics_rate=args.physics_rate,
+        make_teacher(args.task, seed=args.seed)
+        robot = MobileManipulator(args.task, physics_rate=args.physics_rate,
                                   control_rate=args.rate)
     except RepertoireError as err:
         print(f"bench_manipulator: error: {err}", file=sys.stderr)
         return 2
-    recorder = ManipRecorder(robot)
+    recorder = Recorder(robot, ManipLog())
     record_s, sim_s, steps, run = [], 0.0, 0, None
     for _ in range(args.repeats):
         start = time.perf_counter()
-        run = recorder.record(make_demonstrator(args.task, args.seed), seed=args.seed)
+        run = recorder.record(make_teacher(args.task, seed=args.seed), seed=args.seed,
+                              steps=steps_for(robot, 240.0))
         record_s.append(time.perf_counter() - start)
         sim_s, steps = run.seconds, run.steps
     substeps = round(args.physics_rate / args.rate)
@@ -80,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
         bare_s.append(time.perf_counter() - start)
 
     robot_s = []
-    zero = np.zeros(6)
+    zero = ManipAction(np.zeros(6))
     for _ in range(args.repeats):
         robot.reset(args.seed)
         start = time.perf_counter()

@@ -9,15 +9,17 @@ rows, on one core (BLAS threads pinned to 1 before NumPy loads):
 
     household (T rows) --extract (window 10)--> X --standardize, SVM decision--> raw --vote--> final
 
-Two references in the same run: scikit-learn's ``predict`` of the same fitted SVM on the same
-standardized features (SVM step alone), and a naive per-sample Python loop computing the
-paper's plane feature (eq. 2) with one ``np.linalg.svd`` per window (feature step alone).
+Two references in the same run: scikit-learn's ``predict`` of the same fitted SVM (the last
+step of the recognizer's ``pipeline_``) on the same standardized features (SVM step alone), and
+a naive per-sample Python loop computing the paper's plane feature (eq. 2) with one
+``np.linalg.svd`` per window (feature step alone).
 """
 
 from __future__ import annotations
 
 import os
 
+# ruff: noqa: E402 -- BLAS reads these when NumPy loads, so they are set before any import
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
@@ -36,12 +38,13 @@ from repertoire.demonstration.dataset import Demonstration
 
 def record(task: str, seed: int) -> Demonstration:
     """One scripted manipulator demonstration."""
-    from repertoire.demonstration.demonstrators import make_demonstrator
-    from repertoire.demonstration.record_manip import ManipRecorder
+    from repertoire.demonstration.record_manip import ManipLog, Recorder, steps_for
+    from repertoire.demonstration.teachers import make_teacher
     from repertoire.world.manipulator.robot import MobileManipulator
 
     robot = MobileManipulator(task=task, seed=seed, physics_rate=500.0, control_rate=50.0)
-    return ManipRecorder(robot).record(make_demonstrator(task, seed=seed), seed=seed).demonstration
+    return Recorder(robot, ManipLog()).record(make_teacher(task, seed=seed), seed=seed,
+                                              steps=steps_for(robot, 240.0)).demonstration
 
 
 def tiled(demo: Demonstration, rows: int) -> Demonstration:
@@ -99,23 +102,15 @@ def main() -> None:
     total = best_of(pipeline, args.repeat)
     needed = list(dict.fromkeys(COLUMN_FEATURE[c] for c in model.features_))
     features = best_of(lambda: extract(demo, model.window, needed), args.repeat)
-    Z, _ = model.transform(demo)
-    svm = best_of(lambda: model.decision_function(Z).argmax(axis=1), args.repeat)
+    Z, _ = model.standardized_features(demo)
+    svm = best_of(lambda: model.decision_from_features(Z).argmax(axis=1), args.repeat)
     raw = model.predict(demo)
     voting = best_of(lambda: vote(raw, 15, 13, model.labels_), args.repeat)
-    reference = model._estimator(**model.params_)  # the same SVM, predicted by scikit-learn
-    from repertoire.learning.recognition import balanced_rows
-
-    code = {n: k for k, n in enumerate(model.labels_)}
-    y = np.array([code[v] for v in model._train_y])
-    rows = balanced_rows(y, max(1, model.max_samples // len(model.labels_)))
-    columns = [model._train_columns.index(c) for c in model.features_]
-    Ztrain = (model._train_X[rows][:, columns] - model._mean) / model._scale
-    reference.fit(Ztrain, y[rows])
+    reference = model.pipeline_.named_steps["svm"]  # the same fitted SVM, scikit-learn's predict
     sk_rows = min(len(Z), 50_000)
     sklearn_svm = best_of(lambda: reference.predict(Z[:sk_rows]), 1) * len(Z) / sk_rows
     agree = float(np.mean(reference.predict(Z[:sk_rows]) ==
-                          model.decision_function(Z[:sk_rows]).argmax(axis=1)))
+                          model.decision_from_features(Z[:sk_rows]).argmax(axis=1)))
     positions = np.column_stack([channels_of(demo)[c] for c in POSITION])[:args.naive_samples]
     naive = best_of(lambda: naive_plane(positions, model.window), 1) * len(demo) / len(positions)
     plane = best_of(lambda: extract(demo, model.window, ["plane"]), args.repeat)

@@ -19,8 +19,8 @@ import sys
 import time
 
 from repertoire.behaviors.constraints import SEQUENCES
-from repertoire.demonstration.demonstrators import make_demonstrator
-from repertoire.demonstration.record_manip import ManipRecorder
+from repertoire.demonstration.record_manip import ManipLog, Recorder, steps_for
+from repertoire.demonstration.teachers import make_teacher
 from repertoire.world.manipulator.robot import MobileManipulator
 
 
@@ -53,11 +53,11 @@ def main(argv: list[str] | None = None) -> int:
           f"{'max_T_Nm':>8s} {'sim_s':>6s}  status")
     for task in args.tasks.split(","):
         robot = MobileManipulator(task, seed=args.first)
+        recorder, steps = Recorder(robot, ManipLog()), steps_for(robot, 240.0)
         rows = []
         start = time.perf_counter()
         for seed in range(args.first, args.first + args.seeds):
-            run = ManipRecorder(robot, max_seconds=240.0).record(
-                make_demonstrator(task, seed), seed=seed)
+            run = recorder.record(make_teacher(task, seed=seed), seed=seed, steps=steps)
             bad = failures(task, run)
             broken += bool(bad)
             rows.append(run)

@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
 import json
 import logging
@@ -24,8 +25,6 @@ from pathlib import Path
 from typing import Any
 
 from repertoire.errors import MapError
-from repertoire.evaluation.plots import plot_run
-from repertoire.evaluation.report import HtmlReport
 from repertoire.evaluation.scenarios import (
     FLOOR_T_APPROACH,
     FLOOR_T_APPROACH_WEST,
@@ -33,14 +32,11 @@ from repertoire.evaluation.scenarios import (
     SCENARIOS,
     T_JUNCTION,
     DemoSpec,
+    Scenario,
     TestSpec,
-    plot_test,
-    record_demonstration,
-    run_test,
-    slug,
+    run_scenario,
 )
 from repertoire.files import provenance, write_text
-from repertoire.learning.fusion_pf import FusionEstimator
 from repertoire.world.worlds import load_world
 
 log = logging.getLogger(__name__)
@@ -75,12 +71,22 @@ def demo_tests(real_map: Path | None, runs: int) -> list[TestSpec]:
     return tests
 
 
+def demo_scenario(real_map: Path | None, steps: int, runs: int) -> Scenario:
+    """The demo as a scenario: two styles demonstrated in two-corridors, tested elsewhere."""
+    where = f"; real map: {real_map}" if real_map else "; no real map was given or found"
+    return Scenario(
+        "demo", "repertoire demo: learning keep-left and keep-right by demonstration",
+        PRIMITIVES, tuple(dataclasses.replace(d, steps=steps) for d in DEMOS),
+        tuple(demo_tests(real_map, runs)),
+        "a learned policy keeps its teacher's side and takes its side's way at junctions in "
+        f"worlds it never saw{where}")
+
+
 def run_demo(out: Path | None = None, seed: int = 0, steps: int = 2500,
              real_map: Path | None = None, runs: int = 10,
              progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
-    """Run the demo pipeline into ``out`` and return its summary."""
+    """Run the demo pipeline into ``out`` and return its summary (also ``summary.json``)."""
     out = Path(out) if out else Path("runs") / _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    out.mkdir(parents=True, exist_ok=True)
     real = real_map if real_map is not None else find_shared_map()
     if real is not None:
         try:
@@ -88,57 +94,12 @@ def run_demo(out: Path | None = None, seed: int = 0, steps: int = 2500,
         except MapError as err:
             log.warning("skipping the real map: %s", err)
             real = None
-    tests = demo_tests(real, runs)
-    total = len(DEMOS) * (1 + runs * len(tests))
-    done = 0
-    summary: dict[str, Any] = {"output": str(out), "seed": seed, "real_map": str(real) if real
-                               else None, "demonstrations": {}, "tests": [], **provenance()}
-    report = HtmlReport("repertoire demo: learning keep-left and keep-right by demonstration")
-    report.paragraph(
-        "Two scripted teachers drive through two-corridors; a particle filter learns one fusion "
-        f"policy per demonstration over {', '.join(PRIMITIVES)}; the learned policies then "
-        "drive in worlds they never saw." + (f" Real map: {real}." if real else
-                                             " No real map was given or found."))
-
-    def tick() -> None:
-        nonlocal done
-        done += 1
-        if progress is not None:
-            progress(done, total)
-
-    policies = {}
-    report.heading("Demonstrations")
-    for k, spec in enumerate(DEMOS):
-        spec = DemoSpec(spec.label, spec.teacher, spec.world, spec.start, spec.goal, steps)
-        demo = record_demonstration(spec, PRIMITIVES, seed=seed + k)
-        demo.write(out / f"demo-{spec.label}.parquet")
-        estimator = FusionEstimator(primitives=list(PRIMITIVES), random_state=seed).fit([demo])
-        policies[spec.label] = estimator.policy_
-        estimator.policy_.save(out / f"policy-{spec.label}.json")
-        figure = plot_run(demo, load_world(spec.world).grid, out / f"demo-{spec.label}.png",
-                          targets=[spec.goal] if spec.goal else [],
-                          title=f"demonstration: {spec.label} teacher in {spec.world}")
-        report.figure(figure, f"{spec.label} demonstration ({len(demo)} steps)")
-        summary["demonstrations"][spec.label] = {
-            "rows": len(demo), "contexts": len(estimator.contexts_),
-            "agreement": round(estimator.score(demo), 4)}
-        tick()
-    report.table([{"demonstration": k, **v} for k, v in summary["demonstrations"].items()],
-                 caption="agreement: mean cosine of the learned fused direction and the "
-                         "teacher's command on the demonstration")
-
-    report.heading("The learned policies in unseen worlds")
-    figures = []
-    for label, policy in policies.items():
-        for test in tests:
-            result = run_test(policy, label, test, seed, on_run=tick)
-            summary["tests"].append(result.row())
-            name = f"run-{slug(label)}-{slug(test.name)}.png"
-            figures.append((plot_test(result, test, out / name),
-                            f"{label}: {test.name}"))
-    report.table(summary["tests"], caption="counts over jittered runs")
-    for figure, caption in figures:
-        report.figure(figure, caption)
-    summary["report"] = str(report.write(out / "report.html"))
+    result = run_scenario(demo_scenario(real, steps, runs), out, seed=seed, progress=progress)
+    summary: dict[str, Any] = {
+        "output": str(out), "seed": seed, "real_map": str(real) if real else None,
+        "demonstrations": {row["demonstration"]: {
+            "rows": row["rows"], "contexts": row["contexts"],
+            "agreement": round(float(row["agreement"]), 4)} for row in result.training},
+        "tests": result.rows, **provenance(), "report": str(result.report)}
     write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary

@@ -6,7 +6,15 @@ single sentence in the user's terms (a file, a name, a flag), never a traceback.
 
 
 class RepertoireError(Exception):
-    """Base class of every error caused by the user's input rather than by a bug."""
+    """Base class of every error caused by the user's input rather than by a bug.
+
+    ``param`` names the API parameter at fault (``"steps"``, ``"seed"``), when there is one,
+    so a front end can say which of its own inputs that is (the CLI prefixes the flag).
+    """
+
+    def __init__(self, message: str = "", *, param: str | None = None) -> None:
+        super().__init__(message)
+        self.param = param
 
 
 class MapError(RepertoireError):
@@ -47,3 +55,23 @@ class ModelError(RepertoireError):
 
 class DiagramError(RepertoireError):
     """A behavior diagram XML file is malformed or lacks the parts a diagram needs."""
+
+
+def __getattr__(name: str) -> type:
+    """``NotFittedError``, built on first use.
+
+    It subclasses scikit-learn's ``NotFittedError`` as well as ``RepertoireError``, so code
+    written for scikit-learn catches it and the CLI prints it as one line. Importing
+    scikit-learn takes seconds, so the class is made only when someone asks for it (every
+    learner that raises it imports scikit-learn anyway); this module stays instant to import.
+    """
+    if name == "NotFittedError":
+        from sklearn.exceptions import NotFittedError as SklearnNotFittedError
+
+        class NotFittedError(RepertoireError, SklearnNotFittedError):
+            """A learner was used before ``fit`` (or ``load``); the message says which to call."""
+
+        NotFittedError.__module__, NotFittedError.__qualname__ = __name__, name
+        globals()[name] = NotFittedError
+        return NotFittedError
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

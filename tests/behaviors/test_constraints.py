@@ -1,4 +1,4 @@
-"""The six constraint behaviors and their fusion with the operator twist, on hand-made observations."""
+"""The six constraint behaviors and their fusion with the operator twist, on made-up readings."""
 
 from dataclasses import dataclass
 
@@ -7,8 +7,8 @@ import pytest
 
 from repertoire.behaviors.constraints import (
     SEQUENCES,
+    axis_dead_band,
     behavior_names,
-    dead_band,
     fuse,
     make_behavior,
 )
@@ -64,7 +64,7 @@ def test_force_axis_dead_band_and_speed_limit():
     b = make_behavior("force-following", force_gain=0.01, force_dead_band=2.0, max_speed=0.2)
     assert np.allclose(fuse(b, OPERATOR, obs((1.5, -1.9, 0, 0, 0, 0))), 0)
     assert fuse(b, OPERATOR, obs((500, 0, 0, 0, 0, 0)))[0] == pytest.approx(0.2)
-    assert dead_band(np.array([-3.0, 1.0, 5.0]), np.array([2.0, 2.0, 2.0])).tolist() == \
+    assert axis_dead_band(np.array([-3.0, 1.0, 5.0]), np.array([2.0, 2.0, 2.0])).tolist() == \
         [-1.0, 0.0, 3.0]
 
 

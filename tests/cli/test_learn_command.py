@@ -5,8 +5,8 @@ import math
 
 import pytest
 
-from repertoire.behaviors.fusion import FusionPolicy
-from repertoire.learning.fusion_pf import COVERAGE_MARGIN
+from repertoire.behaviors.policy import FusionPolicy
+from repertoire.learning.coverage import COVERAGE_MARGIN
 
 
 def _record(cli, tmp_path, teacher="keep-right", steps=300):
@@ -83,7 +83,7 @@ def test_experiment_seed_lists_are_checked(cli, tmp_path):
     assert bad.code == 2 and "comma-separated list such as 0,1,2" in bad.err
     assert len(bad.err.splitlines()) == 1
     recognition = cli("experiment", "recognition", "--seed", "0,1", "--out", tmp_path / "r")
-    assert recognition.code != 0 and "one --seed" in recognition.err
+    assert recognition.code != 0 and "--seed" in recognition.err and "one seed" in recognition.err
     assert len(recognition.err.strip().splitlines()) == 1 and not (tmp_path / "r").exists()
 
 

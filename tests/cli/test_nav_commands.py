@@ -6,7 +6,7 @@ import numpy as np
 import pyarrow.parquet as pq
 
 from repertoire.demonstration.dataset import Demonstration
-from repertoire.behaviors.fusion import hand_tuned_policy
+from repertoire.behaviors.policy import hand_tuned_policy
 
 SUMMARY_KEYS = {"reached_goal", "collisions", "steps", "path_length_m", "min_clearance_m",
                 "final_pose"}

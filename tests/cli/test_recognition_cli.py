@@ -97,7 +97,7 @@ def test_demonstration_without_channels_the_model_needs(cli, recorded, model, tm
     bare = tmp_path / "bare.parquet"
     Demonstration.from_columns({"t": np.arange(100) / 50.0, "something": np.zeros(100)},
                                {"kind": "manip", "rate": 50.0}).write(bare)
-    _one_line_failure(cli("recognize", model, bare), "channels")
+    _one_line_failure(cli("recognize", model, bare), "'ee.x'", "missing")
 
 
 def test_label_column_with_a_single_class(cli, recorded, tmp_path):
@@ -118,7 +118,7 @@ def test_window_larger_than_the_demonstration(cli, recorded, model, tmp_path):
     _one_line_failure(cli("recognize", model, short, "--window", "15", "--hits", "13"),
                       "window")
     _one_line_failure(cli("learn", "recognizer", short, "--window", "20", "--out",
-                          tmp_path / "y.model"), "--window 20")
+                          tmp_path / "y.model"), "--window", "20 samples")
 
 
 def test_hits_greater_than_window(cli, recorded, model):

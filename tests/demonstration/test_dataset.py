@@ -1,4 +1,5 @@
-"""The Parquet demonstration format: round trip, metadata, foreign files, bad files."""
+"""The Parquet demonstration format: round trip, metadata, foreign files, bad files, and the
+reader's validation against the kind's schema."""
 
 import json
 
@@ -83,3 +84,70 @@ def test_require_rows_and_non_finite_values_are_reported():
     broken = Demonstration.from_columns({"t": [0.0, float("nan")]}, {})
     with pytest.raises(DemonstrationError, match="'t'.*row 1"):
         broken.check_finite(["t"])
+
+
+def _nav_file(tmp_path, drop=(), retype=None):
+    """A navigation file as `repertoire record nav` writes it, less ``drop``, with one column
+    rewritten as ``retype = (name, arrow array)``."""
+    demo = _demo()
+    demo.meta.update({"kind": "nav", "primitives": [{"name": "avoid", "params": {}}]})
+    table = demo.table.drop_columns(list(drop))
+    if retype is not None:
+        name, array = retype
+        table = table.set_column(table.column_names.index(name), name, array)
+    path = tmp_path / "nav.parquet"
+    Demonstration(table, demo.meta).write(path)
+    return path
+
+
+def test_a_file_written_before_the_schema_module_still_reads(tmp_path):
+    path = _nav_file(tmp_path)
+    assert Demonstration.read(path).primitives == ["avoid"]
+
+
+@pytest.mark.parametrize("column", ["cmd.v", "pose.theta", "vote.avoid.y", "active.avoid"])
+def test_a_missing_required_column_is_one_line_naming_it_and_the_fix(tmp_path, column):
+    path = _nav_file(tmp_path, drop=[column])
+    with pytest.raises(DemonstrationError) as err:
+        Demonstration.read(path)
+    message = str(err.value)
+    assert f"{column!r}" in message and "re-record" in message and "\n" not in message
+
+
+def test_sensor_columns_are_optional(tmp_path):
+    path = _nav_file(tmp_path, drop=["obs.laser", "obs.sonar", "obs.blobs", "collision"])
+    assert len(Demonstration.read(path)) == 5
+
+
+def test_a_column_of_the_wrong_type_names_both_types(tmp_path):
+    path = _nav_file(tmp_path, retype=("cmd.v", pa.array(["fast"] * 5)))
+    with pytest.raises(DemonstrationError) as err:
+        Demonstration.read(path)
+    message = str(err.value)
+    assert "'cmd.v'" in message and "string" in message and "float64" in message
+    assert "\n" not in message
+
+
+def test_compatible_types_from_other_tools_are_accepted(tmp_path):
+    path = _nav_file(tmp_path, retype=("t", pa.array(np.arange(5), type=pa.int64())))
+    np.testing.assert_array_equal(Demonstration.read(path).column("t"), np.arange(5))
+
+
+def test_a_foreign_file_with_one_of_our_columns_mistyped_is_refused(tmp_path):
+    path = tmp_path / "foreign.parquet"
+    pq.write_table(pa.table({"t": [0.0, 0.1], "wrench.fz": ["a", "b"]}), path)
+    with pytest.raises(DemonstrationError, match=r"'wrench\.fz'"):
+        Demonstration.read(path)
+
+
+def test_from_columns_gives_declared_columns_their_declared_types():
+    demo = Demonstration.from_columns({"t": [0, 1], "vote.avoid.x": [1, 2],
+                                       "active.avoid": [1, 0], "extra": [1, 2]}, {})
+    types = {f.name: f.type for f in demo.table.schema}
+    assert types["t"] == pa.float64() and types["vote.avoid.x"] == pa.float64()
+    assert types["active.avoid"] == pa.bool_() and types["extra"] == pa.int64()
+
+
+def test_vote_columns_come_from_the_nav_schema():
+    assert vote_columns("wall-attract-left") == (
+        "vote.wall-attract-left.x", "vote.wall-attract-left.y", "active.wall-attract-left")

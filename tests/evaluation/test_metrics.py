@@ -18,10 +18,10 @@ import numpy as np
 import pyarrow as pa
 import pytest
 
-from repertoire.behaviors.fusion import FusionPolicy, hand_tuned_policy
+from repertoire.behaviors.policy import FusionPolicy, hand_tuned_policy
 from repertoire.behaviors.primitive import make, names
 from repertoire.demonstration.dataset import Demonstration, list_array
-from repertoire.demonstration.record import Recorder, Run, navigation_repertoire
+from repertoire.demonstration.record import NavLog, Recorder, Run, navigation_repertoire
 from repertoire.demonstration.teachers import make_teacher
 from repertoire.errors import DemonstrationError, ParameterError
 from repertoire.evaluation.metrics import (
@@ -317,7 +317,7 @@ def policy_run(folder: str) -> Demonstration:
     path = policy.save(Path(folder) / "hand-tuned.json")
     world = load_world("two-corridors")
     others = [make(n) for n in names() if n not in policy.names]
-    recorder = Recorder(DiffDriveRobot(world, sensor_noise=0.0), [*policy.primitives, *others])
+    recorder = Recorder(DiffDriveRobot(world, sensor_noise=0.0), NavLog([*policy.primitives, *others]))
     return recorder.record(make_teacher(f"fusion:{path}"), steps=300, seed=0,
                            start=world.start).demonstration
 
@@ -348,7 +348,7 @@ def test_a_policy_primitive_missing_from_the_demo_is_a_one_line_error() -> None:
 # -- real runs of the teachers ---------------------------------------------------------------------
 def record(world: World, style: str, steps: int, seed: int = 0) -> Run:
     """One run of a scripted teacher from the world's default start."""
-    recorder = Recorder(DiffDriveRobot(world), navigation_repertoire())
+    recorder = Recorder(DiffDriveRobot(world), NavLog(navigation_repertoire()))
     return recorder.record(make_teacher(style), steps=steps, seed=seed, start=world.start)
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 from PIL import Image
 
-from repertoire.demonstration.record import Recorder, navigation_repertoire
+from repertoire.demonstration.record import NavLog, Recorder, navigation_repertoire
 from repertoire.demonstration.teachers import make_teacher
 from repertoire.evaluation.plots import blob_world_points, laser_world_points, plot_run
 from repertoire.world.mobile import DiffDriveRobot
@@ -13,7 +13,7 @@ from repertoire.world.worlds import load_world
 def _run():
     world = load_world("two-corridors").with_goal(6.0, 2.0)
     robot = DiffDriveRobot(world, sensor_noise=0.0)
-    run = Recorder(robot, navigation_repertoire()).record(
+    run = Recorder(robot, NavLog(navigation_repertoire())).record(
         make_teacher("center"), steps=200, start=np.array([2.0, 2.0, 0.0]))
     return world, run.demonstration
 

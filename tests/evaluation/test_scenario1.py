@@ -35,7 +35,7 @@ def test_every_style_is_demonstrated_once() -> None:
 
 
 def test_a_controlled_goal_test_drives_each_run_again_without_the_goal() -> None:
-    from repertoire.behaviors.fusion import hand_tuned_policy
+    from repertoire.behaviors.policy import hand_tuned_policy
     from repertoire.evaluation.scenarios import TestSpec, run_test
 
     spec = TestSpec("goal ahead", "goal-corridor", (15.2, 2.6, 0.0), 150, runs=2,

@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from repertoire.behaviors.fusion import hand_tuned_policy
+from repertoire.behaviors.policy import hand_tuned_policy
 from repertoire.evaluation.scenarios import run_test, scenario
 from repertoire.world.worlds import load_world
 

@@ -89,3 +89,56 @@ def test_bad_arguments():
     bad = demo.table.set_column(demo.table.column_names.index("ee.x"), "ee.x", pa.array(x))
     with pytest.raises(DemonstrationError, match="row 7"):
         extract(Demonstration(bad, demo.meta), features=["plane"])
+
+
+def test_feature_channels_are_the_manipulation_schema_columns():
+    from repertoire.demonstration.schema import MANIP
+    from repertoire.learning import features
+
+    declared = set(MANIP.names())
+    for feature in FEATURES.values():
+        assert set(feature.channels) <= declared, feature.name
+    assert features.QUATERNION == ("ee.qw", "ee.qx", "ee.qy", "ee.qz")  # w first, for rotate
+    assert features.FORCE == ("wrench.fx", "wrench.fy", "wrench.fz")
+    assert features.COMMAND_ANGULAR == ("cmd.wx", "cmd.wy", "cmd.wz")
+
+
+def _turning_tool(n=120, seed=0):
+    """Random positions, velocities, forces and unit orientation quaternions of a tool."""
+    rng = np.random.default_rng(seed)
+    q = rng.normal(size=(n, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    cols = {"t": np.arange(n) / 50.0, **{f"ee.{a}": rng.normal(size=n) for a in "xyz"},
+            **{f"ee.v{a}": rng.normal(size=n) for a in "xyz"},
+            **{f"wrench.f{a}": rng.normal(size=n) for a in "xyz"},
+            **{f"ee.q{a}": q[:, k] for k, a in enumerate("wxyz")}}
+    return Demonstration.from_columns(cols, {"rate": 50.0}), q
+
+
+def test_tool_frame_features_rotate_by_the_orientation():
+    demo, q = _turning_tool()
+    w, x, y, z = q.T  # R(q), world <- tool, from the textbook formula
+    R = np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)],
+        axis=1)
+    v = np.column_stack([demo.column(f"ee.v{a}") for a in "xyz"])
+    f = np.column_stack([demo.column(f"wrench.f{a}") for a in "xyz"])
+    table = extract(demo, window=1, features=["tool-velocity", "power"])
+    tool_v = np.einsum("tji,tj->ti", R, v)  # R^T v: world velocity in the tool frame
+    assert np.allclose(table.select(["tool-velocity.x", "tool-velocity.y", "tool-velocity.z"]),
+                       tool_v, atol=1e-12)
+    power = np.einsum("td,td->t", np.einsum("tij,tj->ti", R, f), v)  # (R f) . v
+    assert np.allclose(table.select(["power"])[:, 0], power, atol=1e-12)
+
+
+def test_an_all_zero_orientation_counts_as_identity():
+    demo, _ = _turning_tool(n=20)
+    table = demo.table
+    for a in "wxyz":
+        table = table.set_column(table.column_names.index(f"ee.q{a}"), f"ee.q{a}",
+                                 pa.array(np.zeros(len(demo))))
+    out = extract(Demonstration(table, demo.meta), window=1, features=["tool-velocity"])
+    v = np.column_stack([demo.column(f"ee.v{a}") for a in "xyz"])
+    assert np.allclose(out.X, v)

@@ -6,7 +6,7 @@ import numpy as np
 
 from repertoire.learning import fusion_kernel
 from repertoire.learning.fast_normal import seed_streams
-from repertoire.learning.fusion_pf import run_filter
+from repertoire.learning.particle_filter import run_filter
 
 
 def _frames(votes: np.ndarray, targets: np.ndarray) -> np.ndarray:

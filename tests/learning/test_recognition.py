@@ -9,12 +9,21 @@ import pytest
 
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.demonstration.record_manip import label_sequence
-from repertoire.errors import DemonstrationError, ModelError, ParameterError
+from repertoire.errors import (
+    DemonstrationError,
+    ModelError,
+    NotFittedError,
+    ParameterError,
+    RepertoireError,
+)
 from repertoire.learning.diagram import segment_edit_distance
 from repertoire.learning.recognition import (
     BehaviorRecognizer,
     ModelVersionWarning,
+    TreeSelection,
+    label_scores,
     labels_of,
+    recognition_scores,
     vote,
 )
 
@@ -24,12 +33,13 @@ HOUSEHOLD = ["stand-still", "force-following", "plane-move", "moving-back", "for
 
 def _record(task, seed):
     pytest.importorskip("mujoco")
-    from repertoire.demonstration.demonstrators import make_demonstrator
-    from repertoire.demonstration.record_manip import ManipRecorder
+    from repertoire.demonstration.record_manip import ManipLog, Recorder, steps_for
+    from repertoire.demonstration.teachers import make_teacher
     from repertoire.world.manipulator.robot import MobileManipulator
 
     robot = MobileManipulator(task=task, seed=seed, physics_rate=500.0, control_rate=50.0)
-    return ManipRecorder(robot).record(make_demonstrator(task, seed=seed), seed=seed).demonstration
+    return Recorder(robot, ManipLog()).record(make_teacher(task, seed=seed), seed=seed,
+                                              steps=steps_for(robot, 240.0)).demonstration
 
 
 @pytest.fixture(scope="session")
@@ -159,6 +169,81 @@ def test_adding_behaviors_keeps_the_old_ones(demos):
     assert np.mean(both.predict(demos["door"][0]) == labels_of(demos["door"][0])) > 0.9
 
 
+# -- the scikit-learn estimator ------------------------------------------------------------------
+SKLEARN_CHECKS = ["check_no_attributes_set_in_init", "check_get_params_invariance",
+                  "check_set_params", "check_parameters_default_constructible",
+                  "check_estimator_cloneable", "check_estimator_repr",
+                  "check_do_not_raise_errors_in_init_or_set_params", "check_mixin_order",
+                  "check_valid_tag_types", "check_estimator_tags_renamed"]
+
+
+@pytest.mark.parametrize("check", SKLEARN_CHECKS)
+def test_scikit_learn_checks_that_need_no_array_input(check):
+    from sklearn.utils import estimator_checks
+
+    getattr(estimator_checks, check)("BehaviorRecognizer", BehaviorRecognizer(random_state=0))
+
+
+@pytest.mark.filterwarnings("ignore::sklearn.exceptions.SkipTestWarning")  # array-API check
+def test_the_selection_step_passes_every_scikit_learn_check():
+    from sklearn.utils.estimator_checks import check_estimator
+
+    results = check_estimator(TreeSelection(random_state=0), on_fail=None)
+    failed = [r["check_name"] for r in results if r["status"] == "failed"]
+    assert len(results) > 30 and not failed
+
+
+def test_one_demonstration_or_many_and_a_clone(model, demos):
+    from sklearn.base import clone
+
+    door, window = demos["door"][0], demos["window"][0]
+    both = model.predict([door, window])
+    assert list(both) == list(model.predict(door)) + list(model.predict(window))
+    assert model.decision_function([door, window]).shape == (len(both), len(model.labels_))
+    truth = np.concatenate([labels_of(door), labels_of(window)])
+    assert model.score([door, window]) == pytest.approx(np.mean(both == truth))
+    assert model.score(door) == pytest.approx(np.mean(model.predict(door) == labels_of(door)))
+    fresh = clone(model)
+    assert fresh.get_params() == model.get_params() and not hasattr(fresh, "labels_")
+    single = BehaviorRecognizer(svm="linear", C=0.1, random_state=0).fit(door)
+    assert single.cv_score_ is None and single.labels_[:2] == ["stand-still", "force-following"]
+
+
+def test_the_fitted_pipeline_predicts_what_the_fast_decision_function_does(model, demos):
+    from sklearn.pipeline import Pipeline
+
+    demo = demos["household"]
+    assert isinstance(model.pipeline_, Pipeline)
+    assert list(model.pipeline_.named_steps) == ["select", "scale", "svm"]
+    Z, _ = model.standardized_features(demo)
+    sklearn_codes = model.pipeline_.named_steps["svm"].predict(Z)
+    assert np.mean(np.asarray(model.labels_)[sklearn_codes] == model.predict(demo)) > 0.999
+
+
+def test_recognition_scores_are_what_the_cli_prints(model, demos):
+    demo = demos["household"]
+    result = model.recognize(demo)
+    scores = recognition_scores(result, demo)
+    assert list(scores) == ["frame_accuracy_raw", "frame_accuracy_final", "true_sequence",
+                            "segment_edit_distance"]
+    truth = labels_of(demo)
+    assert scores["frame_accuracy_raw"] == round(float(np.mean(result.raw == truth)), 4)
+    assert scores["frame_accuracy_final"] == round(float(np.mean(result.final == truth)), 4)
+    assert scores["true_sequence"] == label_sequence(truth) == HOUSEHOLD
+    assert scores["segment_edit_distance"] == segment_edit_distance(result.diagram, HOUSEHOLD)
+    with pytest.raises(DemonstrationError, match="no 'label' column"):
+        recognition_scores(result, _drop(demo, "label"))
+
+
+def test_label_scores_of_plain_label_arrays():
+    truth = ["a", "a", "b", "b", "c"]
+    scores = label_scores(truth, ["a", "b", "b", "b", "c"], ["a", "a", "a", "b", "b"])
+    assert scores == {"frame_accuracy_raw": 0.8, "frame_accuracy_final": 0.6,
+                      "true_sequence": ["a", "b", "c"], "segment_edit_distance": 1}
+    with pytest.raises(ParameterError, match="one demonstration"):
+        label_scores(truth, truth[:2], truth)
+
+
 # -- persistence ---------------------------------------------------------------------------------
 def test_save_and_load_round_trip(model, demos, tmp_path):
     path = model.save(tmp_path / "household.model")
@@ -183,9 +268,31 @@ def test_a_model_of_another_version_warns(model, tmp_path, monkeypatch):
 def test_a_file_that_is_not_a_model(tmp_path, content):
     path = tmp_path / "x.model"
     path.write_bytes(content)
-    with pytest.raises(ModelError, match="BehaviorRecognizer.save") as err:
+    with pytest.raises(ModelError, match=r"BehaviorRecognizer\.save") as err:
         BehaviorRecognizer.load(path)
     assert "\n" not in str(err.value)
+
+
+def test_a_model_of_another_format_says_to_retrain(model, tmp_path):
+    import json
+
+    path = model.save(tmp_path / "m.model")
+    with np.load(path) as archive:
+        arrays = dict(archive)
+    header = json.loads(str(arrays["header"][()]))
+    with (tmp_path / "future.model").open("wb") as handle:
+        np.savez(handle, **{**arrays, "header": np.array(json.dumps(
+            {**header, "format": "repertoire.recognizer/0"}))})
+    del arrays["dual"]
+    with (tmp_path / "partial.model").open("wb") as handle:
+        np.savez(handle, **arrays)
+    for name in ("future", "partial"):
+        with pytest.raises(ModelError, match="retrain it with `repertoire learn recognizer`") \
+                as err:
+            BehaviorRecognizer.load(tmp_path / f"{name}.model")
+        assert "\n" not in str(err.value)
+    back = BehaviorRecognizer.load(path)
+    assert back.pipeline_ is None and back.cv_score_ == model.cv_score_
 
 
 def test_an_npz_that_is_not_ours(tmp_path):
@@ -221,11 +328,22 @@ def test_recognize_window_and_hits_are_checked(model, demos):
         model.recognize(demos["door"][0], window=15, hits=16)
 
 
-def test_unknown_svm_and_untrained_model(demos):
+def test_unknown_svm(demos):
     with pytest.raises(ParameterError, match="crammer-singer"):
         BehaviorRecognizer(svm="poly").fit(demos["door"])
-    with pytest.raises(ModelError, match="not trained"):
-        BehaviorRecognizer().predict(demos["door"][0])
+
+
+@pytest.mark.parametrize("method", ["predict", "decision_function", "score", "recognize",
+                                    "standardized_features", "extend"])
+def test_an_untrained_model_raises_not_fitted(demos, method, tmp_path):
+    from sklearn.exceptions import NotFittedError as SklearnNotFittedError
+
+    with pytest.raises(NotFittedError, match="not trained; call fit") as err:
+        getattr(BehaviorRecognizer(), method)(demos["door"][0])
+    assert isinstance(err.value, SklearnNotFittedError) and isinstance(err.value, RepertoireError)
+    with pytest.raises(NotFittedError):
+        BehaviorRecognizer().save(tmp_path / "never-written.model")
+    assert not list(tmp_path.iterdir())
 
 
 def test_compensation_moves_changes_back_by_the_vote_delay():

@@ -1,20 +1,47 @@
 """Switching conditions learned from a recorded door demonstration, and their XML round trip."""
 
+import numpy as np
 import pytest
 
 pytest.importorskip("mujoco")
 
-from repertoire.demonstration.demonstrators import make_demonstrator
-from repertoire.demonstration.record_manip import ManipRecorder
+from repertoire.demonstration.record_manip import ManipLog, Recorder, steps_for
+from repertoire.demonstration.teachers import make_teacher
+from repertoire.errors import DemonstrationError
 from repertoire.learning.diagram import BehaviorDiagram
-from repertoire.learning.switching import GOAL_HANDLE, learn_conditions
+from repertoire.learning.switching import GOAL_HANDLE, learn_conditions, reference_fixtures
 from repertoire.world.manipulator.robot import MobileManipulator
 
 
 @pytest.fixture(scope="module")
 def door_demo():
-    robot = MobileManipulator("door", seed=0)
-    return ManipRecorder(robot).record(make_demonstrator("door", 0), seed=0).demonstration
+    robot = MobileManipulator("door")
+    return Recorder(robot, ManipLog()).record(make_teacher("door", seed=0), seed=0,
+                                              steps=steps_for(robot, 240.0)).demonstration
+
+
+def _without(demo, *keys):
+    return type(demo)(demo.table, {k: v for k, v in demo.meta.items() if k not in keys})
+
+
+def test_fixtures_come_from_the_metadata_or_a_rebuilt_scene(door_demo):
+    stored = reference_fixtures(door_demo)
+    assert stored == door_demo.meta["fixtures"] and "handle" in stored
+    assert reference_fixtures(_without(door_demo, "fixtures")) == stored  # an older file
+    assert reference_fixtures(_without(door_demo, "fixtures", "seed")) == {}
+    odd = _without(door_demo, "fixtures")
+    odd.meta["task"] = "garage"
+    with pytest.raises(DemonstrationError, match="re-record"):
+        reference_fixtures(odd)
+
+
+def test_the_grasp_offset_is_the_style_s(door_demo):
+    truth = BehaviorDiagram.from_labels(door_demo.column("t"), door_demo.column("label"), "door")
+    reach = learn_conditions(truth, door_demo).segments[1].conditions
+    style = make_teacher("door", seed=0).style.grasp_offset
+    offset = [reach[f"grasp_offset.{a}"] for a in "xyz"]
+    # the fingers close within 8 mm of where the teacher meant to grasp (the style's offset)
+    assert np.linalg.norm(np.subtract(offset, style)) < 0.012
 
 
 def test_each_behavior_gets_its_measurable_condition(door_demo, tmp_path):

@@ -5,12 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from repertoire.behaviors.fusion import command_vector
+from repertoire.behaviors.controller import command_vector
 from repertoire.behaviors.primitive import names as primitive_names
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.errors import ParameterError
-from repertoire.learning.fusion_pf import FusionEstimator, unit_rows, weight_cosine
+from repertoire.learning.fusion_estimator import FusionEstimator, weight_cosine
 from repertoire.learning.synthetic import compare_methods, synthetic_demonstration
+from repertoire.world.geometry import unit_rows
 from repertoire.world.observation import Command
 
 

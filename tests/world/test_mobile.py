@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 
 from repertoire.errors import ParameterError, PoseError
+from repertoire.world.base import DEFAULT_SEED, Robot
 from repertoire.world.grid import OccupancyGrid
 from repertoire.world.mobile import PIONEER_3DX, DiffDriveRobot, RobotSpec
 from repertoire.world.observation import Command
-from repertoire.world.worlds import Target, World
+from repertoire.world.worlds import Target, World, load_world
 
 INSTANT = RobotSpec(accel_max=1e9, alpha_max=1e9)  # no acceleration limits: exact kinematics
 
@@ -145,14 +146,80 @@ def test_noise_is_seeded_and_zero_noise_is_exact():
     assert 0.01 < np.std(noisy - exact) < 0.03
 
 
-def test_reset_without_start_draws_a_free_pose_from_the_seed():
+def test_the_robot_satisfies_the_robot_contract():
+    robot = DiffDriveRobot(room())
+    assert isinstance(robot, Robot) and robot.rate == 10.0
+
+
+def test_reset_without_start_starts_at_the_worlds_start():
+    world = load_world("two-corridors")
+    robot = DiffDriveRobot(world)
+    for seed in (1, 2, None):
+        np.testing.assert_array_equal(robot.reset(seed).pose, world.start)
+    declared = World("room", room().grid, start=np.array([3.0, 4.0, 7.0]))
+    np.testing.assert_allclose(DiffDriveRobot(declared).reset(0).pose,
+                               [3.0, 4.0, 7.0 - 2 * math.pi])
+
+
+def test_a_random_start_is_a_free_pose_drawn_from_the_seed():
     world = room()
-    a = DiffDriveRobot(world).reset(seed=5).pose
-    b = DiffDriveRobot(world).reset(seed=5).pose
-    c = DiffDriveRobot(world).reset(seed=6).pose
+    a = DiffDriveRobot(world).reset(seed=5, start="random").pose
+    b = DiffDriveRobot(world).reset(seed=5, start="random").pose
+    c = DiffDriveRobot(world).reset(seed=6, start="random").pose
     np.testing.assert_array_equal(a, b)
     assert not np.allclose(a, c)
     assert world.grid.clearance(a[None, :2])[0] >= PIONEER_3DX.radius
+    # the recorded derivation: the first of two generators spawned from the seed
+    layout = np.random.default_rng(np.random.SeedSequence(5).spawn(2)[0])
+    robot = DiffDriveRobot(world)
+    np.testing.assert_array_equal(
+        a, world.grid.sample_free_pose(layout, clearance=robot.start_clearance))
+
+
+def test_reset_without_a_seed_is_reproducible_and_never_draws_os_entropy(monkeypatch):
+    real_rng, real_sequence = np.random.default_rng, np.random.SeedSequence
+
+    def rng(seed=None):
+        assert seed is not None, "default_rng() drew OS entropy"
+        return real_rng(seed)
+
+    def sequence(entropy=None, **kwargs):
+        assert entropy is not None, "SeedSequence() drew OS entropy"
+        return real_sequence(entropy, **kwargs)
+
+    monkeypatch.setattr(np.random, "default_rng", rng)
+    monkeypatch.setattr(np.random, "SeedSequence", sequence)
+
+    def two_resets(first_seed=None):
+        robot = DiffDriveRobot(room(), sensor_noise=0.02)
+        first = robot.reset(first_seed, start="random")
+        second = robot.reset(start="random")     # goes on from the first reset's generators
+        return first, second
+
+    first, second = two_resets()
+    again_first, again_second = two_resets()
+    for a, b in ((first, again_first), (second, again_second)):
+        np.testing.assert_array_equal(a.pose, b.pose)
+        np.testing.assert_array_equal(a.laser, b.laser)
+    assert not np.array_equal(first.pose, second.pose)
+    # the first reset without a seed is DEFAULT_SEED's
+    seeded, seeded_second = two_resets(DEFAULT_SEED)
+    np.testing.assert_array_equal(first.pose, seeded.pose)
+    np.testing.assert_array_equal(first.laser, seeded.laser)
+    np.testing.assert_array_equal(second.laser, seeded_second.laser)
+
+
+def test_noise_goes_on_across_unseeded_resets_at_a_fixed_start():
+    robot = DiffDriveRobot(room(), sensor_noise=0.02)
+    first = robot.reset(3, start=(4.0, 5.0, 0.0)).laser
+    second = robot.reset(start=(4.0, 5.0, 0.0)).laser
+    assert not np.array_equal(first, second)
+    np.testing.assert_array_equal(first, robot.reset(3, start=(4.0, 5.0, 0.0)).laser)
+
+
+def test_an_unknown_start_word_is_refused():
+    with pytest.raises(ParameterError, match="random"):
+        DiffDriveRobot(room()).reset(0, start="anywhere")
 
 
 @pytest.mark.parametrize("start, message", [

@@ -1,4 +1,5 @@
-"""Built-in worlds: they build, their starts and goals make sense, and their shapes are what they claim."""
+"""Built-in worlds build, their starts and goals make sense, their shapes are what they claim;
+maps without a start get a deterministic one."""
 
 from __future__ import annotations
 
@@ -72,7 +73,8 @@ def test_corridor_floor_is_a_building_floor_with_a_loop_rooms_and_t_junctions():
     xmin, ymin, xmax, ymax = grid.bounds
     assert 35 <= xmax - xmin <= 45 and 20 <= ymax - ymin <= 30
     # the corridor loop is about 2 m wide on all four sides
-    for x, y, vertical in ((12.0, 6.0, True), (12.0, 19.0, True), (6.0, 11.0, False), (34.0, 12.5, False)):
+    for x, y, vertical in ((12.0, 6.0, True), (12.0, 19.0, True), (6.0, 11.0, False),
+                           (34.0, 12.5, False)):
         angles = [np.pi / 2, -np.pi / 2] if vertical else [0.0, np.pi]
         assert grid.raycast([x, y], angles, 10.0).sum() == pytest.approx(2.0, abs=0.06)
     # around the loop: start and goal are connected both ways round the central block
@@ -122,7 +124,8 @@ def test_t_junction_is_a_t_with_branches_of_different_length():
     assert abs(right - left) > 2.0                                # one side has more open space
     # both corridors are 2 m wide
     assert grid.raycast([x, y + 3.0], [0.0, np.pi], 10.0).sum() == pytest.approx(2.0, abs=0.06)
-    assert grid.raycast(centre - [3.0, 0.0], [np.pi / 2, -np.pi / 2], 10.0).sum() == pytest.approx(2.0, abs=0.06)
+    across = grid.raycast(centre - [3.0, 0.0], [np.pi / 2, -np.pi / 2], 10.0)
+    assert across.sum() == pytest.approx(2.0, abs=0.06)
     assert world.targets == []
 
 
@@ -167,3 +170,59 @@ def test_unknown_world_names_list_the_choices(tmp_path, monkeypatch, name):
     assert all(built_in in message for built_in in world_names())
     if name == "corridor":
         assert "YAML" in message
+
+
+# -- start poses -----------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", sorted(WORLDS))
+def test_a_built_in_world_starts_at_its_declared_start(name):
+    world = load_world(name)
+    np.testing.assert_array_equal(world.start_pose(), world.start)
+    world.start_pose()[0] = -1.0                                 # a copy, not the world's own
+    assert world.start[0] != -1.0
+
+
+def test_a_map_without_a_start_starts_in_its_widest_space_facing_its_longest_ray(tmp_path):
+    # A 6 x 4 m hall with a 2 x 2 m block in its lower right: the widest space is left of it.
+    grid = OccupancyGrid.blank(6.0, 4.0).fill_rect(4.0, 0.0, 6.0, 2.0)
+    world = load_world(str(grid.save(tmp_path / "hall.yaml")))
+    assert world.start is None
+    pose = world.start_pose()
+    centres = np.stack(np.meshgrid(np.arange(120) * 0.05 + 0.025, np.arange(80) * 0.05 + 0.025),
+                       axis=-1)
+    assert world.grid.clearance(pose[:2]) == world.grid.clearance(centres).max()
+    rays = world.grid.raycast(pose[:2], np.radians(np.arange(-179.0, 181.0)), 10.0)
+    assert world.grid.raycast(pose[:2], pose[2], 10.0) == rays.max()
+    assert -np.pi < pose[2] <= np.pi
+    np.testing.assert_array_equal(load_world(str(tmp_path / "hall.yaml")).start_pose(), pose)
+
+
+def test_the_default_start_follows_edits_to_the_grid():
+    world = World("hall", OccupancyGrid.blank(6.0, 4.0))
+    before = world.start_pose()
+    assert world.start_pose() is not before and np.array_equal(world.start_pose(), before)
+    world.grid.fill_circle(before[0], before[1], 0.5)             # a pillar where it stood
+    after = world.start_pose()
+    assert world.grid.is_free(after[:2]) and not np.array_equal(after, before)
+
+
+def test_a_map_with_no_free_cell_has_no_start():
+    world = World("rock", OccupancyGrid.blank(2.0, 2.0).fill_rect(0.0, 0.0, 2.0, 2.0))
+    with pytest.raises(PoseError, match="no free cell"):
+        world.start_pose()
+
+
+def test_shared_maps_default_starts_are_free_and_deterministic(shared_maps):
+    from repertoire.world.mobile import DiffDriveRobot
+
+    yamls = sorted(shared_maps.glob("*/*.yaml"))
+    if not yamls:
+        pytest.skip("no map YAML under ../shared/data/maps")
+    for yaml in yamls:
+        world = load_world(str(yaml))
+        pose = world.start_pose()
+        assert world.start is None, yaml.name
+        assert world.grid.clearance(pose[:2]) >= ROBOT_CLEARANCE, yaml.name
+        np.testing.assert_array_equal(load_world(str(yaml)).start_pose(), pose)
+        obs = DiffDriveRobot(world, sensor_noise=0.0).reset(0)      # starts there, collision-free
+        np.testing.assert_allclose(obs.pose, pose, rtol=0.0, atol=1e-12)
+        assert obs.laser.max() > 2.0, yaml.name                     # it faces open space

@@ -78,8 +78,15 @@ _REGISTRY: dict[str, type[ConstraintBehavior]] = {}
 class PoseObservation(Protocol):
     """What fusion reads from an observation: the tool orientation and the wrist wrench."""
 
-    ee_rot: np.ndarray
-    wrench: np.ndarray
+    @property
+    def ee_rot(self) -> np.ndarray:
+        """(3, 3) world <- tool."""
+        ...
+
+    @property
+    def wrench(self) -> np.ndarray:
+        """(6,) wrench on the tool, tool frame."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -167,19 +174,13 @@ class ConstraintBehavior(abc.ABC):
         return vel, frc, np.where(vel, values, 0.0), np.where(frc, values, 0.0), limits
 
 
-def dead_band(error: np.ndarray, band: np.ndarray) -> np.ndarray:
-    """Shrink ``error`` toward zero by ``band`` per axis; zero inside the band."""
+def axis_dead_band(error: np.ndarray, band: np.ndarray) -> np.ndarray:
+    """Shrink each axis of ``error`` toward zero by its ``band``; zero inside the band.
+
+    Per axis, as the admittance of each force axis needs (a radial band that keeps a vector's
+    direction is ``world.manipulator.control.radial_dead_band``).
+    """
     return np.sign(error) * np.maximum(np.abs(error) - band, 0.0)
-
-
-def to_frame(vector6: np.ndarray, rot: np.ndarray) -> np.ndarray:
-    """A world-frame 6-vector (twist or wrench at the tool point) expressed in the frame ``rot``."""
-    return np.concatenate((rot.T @ vector6[:3], rot.T @ vector6[3:]))
-
-
-def from_frame(vector6: np.ndarray, rot: np.ndarray) -> np.ndarray:
-    """A 6-vector in the frame ``rot`` (world <- frame) expressed in the world frame."""
-    return np.concatenate((rot @ vector6[:3], rot @ vector6[3:]))
 
 
 @functools.lru_cache(maxsize=256)
@@ -214,8 +215,7 @@ def fuse(behavior: ConstraintBehavior, operator_twist: np.ndarray,
         wrench = (tool_rot @ wrench.reshape(2, 3).T).T.ravel()
         operator = operator_twist
     error = wrench + f_set
-    admittance = np.clip(gain * np.sign(error) * np.maximum(np.abs(error) - band, 0.0),
-                         -limit, limit)
+    admittance = np.clip(gain * axis_dead_band(error, band), -limit, limit)
     if guarded.any():  # a guarded move: the set speed, but never push harder than the limit
         backoff = behavior.guard_gain * (sign * wrench + guard)
         v_set = np.where(guarded, sign * np.minimum(np.abs(v_set), backoff), v_set)
@@ -234,7 +234,7 @@ class StandStill(ConstraintBehavior):
 
     def constraints(self) -> tuple[Axis, Axis, Axis, Axis, Axis, Axis]:
         """All six world axes at zero velocity."""
-        return (velocity(),) * 6  # type: ignore[return-value]
+        return (velocity(),) * 6
 
 
 @dataclass(frozen=True)

@@ -32,8 +32,9 @@ from typing import ClassVar, Literal
 
 import numpy as np
 
-from repertoire.behaviors.primitive import Primitive, unit
+from repertoire.behaviors.primitive import Primitive
 from repertoire.errors import ParameterError
+from repertoire.world.geometry import free_path, unit_rows
 from repertoire.world.observation import Observation
 
 Side = Literal["both", "left", "right"]
@@ -73,7 +74,7 @@ def _laser_hits(obs: Observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def _repulsion(points: np.ndarray, distances: np.ndarray, strength: np.ndarray) -> np.ndarray:
     """unit( sum_i -(p_i / d_i) * strength_i ): push away from each point, by its strength."""
     directions = points / np.maximum(distances, 1e-12)[:, None]
-    return unit(-(directions * strength[:, None]).sum(axis=0))
+    return unit_rows(-(directions * strength[:, None]).sum(axis=0))
 
 
 def _band_free_path(obs: Observation, half_width: float) -> np.ndarray:
@@ -84,12 +85,7 @@ def _band_free_path(obs: Observation, half_width: float) -> np.ndarray:
     """
     points, distances, hit = _laser_hits(obs)
     reach = float(obs.laser_max_range)
-    c, s = np.cos(obs.laser_angles), np.sin(obs.laser_angles)
-    seen = points[hit]
-    along = seen[:, :1] * c + seen[:, 1:] * s
-    across = seen[:, 1:] * c - seen[:, :1] * s
-    inside = (along > 0.0) & (np.abs(across) <= half_width)
-    band = np.where(inside, along, reach).min(axis=0, initial=reach)
+    band = free_path(points[hit], obs.laser_angles, half_width, reach, inclusive=True)
     return np.minimum(band, np.where(hit, distances, reach))
 
 
@@ -221,7 +217,7 @@ class Wander(Primitive):
         angles = obs.laser_angles
         rays = np.column_stack((np.cos(angles), np.sin(angles)))
         if self.side != "both":  # the side's opening, as open as its most open beam
-            return float(openness.max(initial=0.0)) * unit(openness @ rays)
+            return float(openness.max(initial=0.0)) * unit_rows(openness @ rays)
         full = float(np.hypot(*rays[self._sector(obs)].sum(axis=0)))
         if full < 1e-12:
             return np.zeros(2)
@@ -300,7 +296,7 @@ class WallAttract(Primitive):
             return np.zeros(2)
         k = int(np.argmin(distances))
         pull = _ramp(float(distances[k]), self.rest, self.rest + self.stretch)
-        return pull * unit(points[k])
+        return pull * unit_rows(points[k])
 
 
 @dataclass(frozen=True)

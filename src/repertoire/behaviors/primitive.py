@@ -11,6 +11,12 @@ length in [0, 1] how strongly (the potential field's strength); fusion weights s
 
 User hooks, written by each primitive: ``precondition`` and ``vote``.
 Framework methods, not overridden: ``params``, ``evaluate`` and the registry functions.
+
+The registry: a subclass with a ``name`` registers itself when its class statement runs, so
+primitives are known by name wherever they are defined, and this module imports none of them.
+The built-in ones (``navigation``) are imported by the ``repertoire.behaviors`` package itself,
+which Python runs before any of its modules, so ``make`` and ``names`` always know them; a
+user's own primitive is known once the module defining it is imported.
 """
 
 from __future__ import annotations
@@ -58,9 +64,7 @@ class Primitive(abc.ABC):
 
 
 def names() -> list[str]:
-    """Names of every registered primitive, in registration order."""
-    import repertoire.behaviors.navigation  # noqa: F401  (registers the built-in primitives)
-
+    """Names of every registered primitive, in registration order (the built-in ones first)."""
     return list(_REGISTRY)
 
 
@@ -78,9 +82,3 @@ def make(name: str, **params: float) -> Primitive:
             f"{', '.join(sorted(fields)) or 'none'}"
         )
     return cls(**params)
-
-
-def unit(vector: np.ndarray) -> np.ndarray:
-    """``vector`` scaled to length 1, or the zero vector when it has no direction."""
-    norm = float(np.hypot(vector[0], vector[1]))
-    return np.asarray(vector, dtype=float) / norm if norm > 1e-12 else np.zeros(2)

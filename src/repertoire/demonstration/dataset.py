@@ -5,9 +5,11 @@
 
 One row per control step; row i holds the observation at pose i and the command issued from it.
 Column names are flat and dotted (``pose.x``, ``vote.avoid.x``, ``active.avoid``); the schema
-metadata key ``repertoire`` holds JSON describing the recording (format, rate, robot, world,
-teacher, seed, software, sensors). The format is documented in docs/demonstration-format.md;
-every learner reads this one table.
+metadata key ``repertoire`` holds JSON describing the recording (format, kind, rate, robot,
+world, teacher, seed, software, sensors). The columns of each kind are declared once in
+``demonstration.schema`` (``NAV``, ``MANIP``): ``read`` validates a file against its kind's
+declaration, ``from_columns`` gives declared columns their declared types, and
+docs/demonstration-format.md is rendered from it. Every learner reads this one table.
 """
 
 from __future__ import annotations
@@ -23,43 +25,29 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from repertoire.demonstration.schema import (
+    FORMAT,
+    NAV,
+    Schema,
+    check_table,
+    find_column,
+    list_array,
+)
 from repertoire.errors import DemonstrationError
 from repertoire.files import atomic_path
 
+__all__ = ["FORMAT", "METADATA_KEY", "Demonstration", "list_array", "vote_columns"]
+
 log = logging.getLogger(__name__)
 
-FORMAT = "repertoire.demonstration/1"
 METADATA_KEY = b"repertoire"
 
-#: Columns every navigation demonstration has, with their Arrow types.
-NAV_COLUMNS: dict[str, pa.DataType] = {
-    "t": pa.float64(),
-    "pose.x": pa.float64(),
-    "pose.y": pa.float64(),
-    "pose.theta": pa.float64(),
-    "cmd.v": pa.float64(),
-    "cmd.omega": pa.float64(),
-    "cmd.x": pa.float64(),
-    "cmd.y": pa.float64(),
-    "obs.laser": pa.list_(pa.float32()),
-    "obs.sonar": pa.list_(pa.float32()),
-    "obs.blobs": pa.list_(pa.struct([("color", pa.string()), ("bearing", pa.float32()),
-                                     ("range", pa.float32())])),
-    "collision": pa.bool_(),
-}
 
-
-def vote_columns(primitive: str) -> tuple[str, str, str]:
-    """The three columns a primitive contributes: its vote's x and y, and its precondition."""
-    return f"vote.{primitive}.x", f"vote.{primitive}.y", f"active.{primitive}"
-
-
-def list_array(matrix: np.ndarray, value_type: pa.DataType = pa.float32()) -> pa.ListArray:
-    """A (T, n) array as an Arrow list column without a Python loop."""
-    matrix = np.asarray(matrix)
-    rows, width = matrix.shape
-    offsets = pa.array(np.arange(0, rows * width + 1, width, dtype=np.int32))
-    return pa.ListArray.from_arrays(offsets, pa.array(matrix.ravel(), type=value_type))
+def vote_columns(primitive: str) -> tuple[str, ...]:
+    """The columns a primitive contributes (``NAV``'s primitive family): its vote's x and y,
+    and its precondition."""
+    return tuple(name for group in NAV.groups(primitive=[primitive])
+                 if group.member == primitive for name in group.names)
 
 
 @dataclass
@@ -72,15 +60,20 @@ class Demonstration:
 
     # -- construction and IO -------------------------------------------------------------------
     @classmethod
-    def from_columns(cls, columns: Mapping[str, Any], meta: Mapping[str, Any]) -> Demonstration:
-        """Build from a mapping of column name to array (or Arrow array) and metadata."""
+    def from_columns(cls, columns: Mapping[str, Any], meta: Mapping[str, Any],
+                     schema: Schema | None = None) -> Demonstration:
+        """Build from a mapping of column name to array (or Arrow array) and metadata.
+
+        A column the schemas declare (``schema``, else any kind's) gets its declared type;
+        any other column the type NumPy gives it.
+        """
         arrays, names = [], []
         for name, values in columns.items():
-            kind = NAV_COLUMNS.get(name)
+            column = schema.find(name) if schema is not None else find_column(name)
             if isinstance(values, pa.Array | pa.ChunkedArray):
                 arrays.append(values)
-            elif kind is not None:
-                arrays.append(pa.array(values, type=kind))
+            elif column is not None:
+                arrays.append(column.to_arrow(values))
             else:
                 arrays.append(pa.array(np.asarray(values)))
             names.append(name)
@@ -89,7 +82,11 @@ class Demonstration:
 
     @classmethod
     def read(cls, path: str | Path) -> Demonstration:
-        """Read a demonstration Parquet file; a file without our metadata gets defaults."""
+        """Read a demonstration Parquet file; a file without our metadata gets defaults.
+
+        The table is checked against its kind's schema (``schema.check_table``): a missing
+        required column or a column of the wrong type is a one-line DemonstrationError.
+        """
         path = Path(path)
         if not path.is_file():
             raise DemonstrationError(
@@ -111,7 +108,15 @@ class Demonstration:
             except json.JSONDecodeError:
                 raise DemonstrationError(
                     f"{path} has corrupt 'repertoire' metadata (not JSON); re-record it") from None
+            if not isinstance(meta, dict):
+                raise DemonstrationError(
+                    f"{path} has 'repertoire' metadata that is not a JSON object; re-record it")
+        check_table(table.schema, meta, str(path))
         return cls(table.replace_schema_metadata(None), meta, path)
+
+    def validate(self) -> None:
+        """Check the table against its kind's schema, as ``read`` does; DemonstrationError if not."""
+        check_table(self.table.schema, self.meta, self.name)
 
     def write(self, path: str | Path) -> Path:
         """Write atomically as Parquet with the metadata under the 'repertoire' key."""

@@ -1,45 +1,41 @@
-"""Record a run: step a robot under any command source and log every channel.
+"""Navigation demonstrations: what the mobile robot logs at every step, and its run's figures.
 
     >>> robot = DiffDriveRobot(load_world("two-corridors"))
-    >>> run = Recorder(robot, navigation_repertoire()).record(make_teacher("keep-right"), seed=1)
-    >>> run.demonstration.write("keep-right.parquet"); run.summary()
+    >>> run = Recorder(robot, NavLog(navigation_repertoire())).record(
+    ...     make_teacher("keep-right"), steps=600, seed=1, start=(2.0, 5.0, 0.0))
+    >>> run.demonstration.write("keep-right.parquet"); run.summary()   # {"reached_goal": ...}
 
-The loop, one row per control step::
+``NavLog`` is the step log the generic ``recorder.Recorder`` drives (``recorder.StepLog``)::
 
     obs_i --> source(obs_i) --> cmd_i --> robot.step(cmd_i) --> obs_{i+1}
       |                           |
       +-- every primitive's ------+--> row i: pose_i, obs_i, votes_i, active_i, cmd_i
           (precondition, vote)
 
-The command source is a teacher or a FusionPolicy: anything with ``reset(seed)`` and
-``__call__(obs) -> Command``. Recording stops early when the robot reaches a goal target.
+The row's columns are ``schema.NAV`` bound to the repertoire's primitives. The command source
+is a teacher or a FusionPolicy: anything with ``reset(seed)`` and ``__call__(obs) -> Command``.
+Recording stops early when the robot reaches a goal target.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from typing import Any, Protocol
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from repertoire.behaviors.fusion import HEADING_GAIN, command_vector
+from repertoire.behaviors.controller import HEADING_GAIN, command_vector
 from repertoire.behaviors.primitive import Primitive, make, names
-from repertoire.demonstration.dataset import Demonstration, list_array, vote_columns
+from repertoire.demonstration.dataset import Demonstration
+from repertoire.demonstration.recorder import Recorder, Recording
+from repertoire.demonstration.schema import NAV, Schema
 from repertoire.evaluation.trajectory import min_clearance, path_length
-from repertoire.files import provenance
+from repertoire.world.base import describe_source
 from repertoire.world.mobile import DiffDriveRobot
 from repertoire.world.observation import Command, Observation
 
-
-class CommandSource(Protocol):
-    """Anything that drives a robot: a teacher, a fusion policy, a joystick."""
-
-    def reset(self, seed: int | None = None) -> None:
-        """Forget state from a previous run."""
-
-    def __call__(self, obs: Observation) -> Command:
-        """The command to issue from this observation."""
+__all__ = ["NavLog", "Recorder", "Run", "navigation_repertoire", "repertoire_for"]
 
 
 def navigation_repertoire(primitive_names: Sequence[str] | None = None) -> list[Primitive]:
@@ -47,21 +43,26 @@ def navigation_repertoire(primitive_names: Sequence[str] | None = None) -> list[
     return [make(name) for name in (primitive_names or names())]
 
 
-@dataclass
-class Run:
-    """A finished run: its demonstration table and the figures a user checks first."""
+def repertoire_for(source: Any) -> list[Primitive]:
+    """What to log for ``source``: its own primitives (a policy's, with its parameters) first,
+    then every other navigation primitive with default parameters."""
+    own = list(getattr(source, "primitives", None) or [])
+    known = {p.name for p in own}
+    return own + [p for p in navigation_repertoire() if p.name not in known]
 
-    demonstration: Demonstration
+
+@dataclass
+class Run(Recording):
+    """A finished navigation run: its demonstration and the figures a user checks first."""
+
     reached_goal: bool
     collisions: int
-    steps: int
     path_length_m: float
     min_clearance_m: float
     final_pose: list[float]
-    extra: dict[str, Any] = field(default_factory=dict)
 
-    def summary(self) -> dict[str, Any]:
-        """The run's figures as a JSON-ready dict."""
+    def figures(self) -> dict[str, Any]:
+        """Goal, collisions, length, clearance and final pose, rounded to millimetres."""
         return {
             "reached_goal": self.reached_goal,
             "collisions": self.collisions,
@@ -69,96 +70,86 @@ class Run:
             "path_length_m": round(self.path_length_m, 3),
             "min_clearance_m": round(self.min_clearance_m, 3),
             "final_pose": [round(v, 3) for v in self.final_pose],
-            **self.extra,
         }
 
 
-class Recorder:
-    """Steps a robot under a command source and logs each step as a demonstration row."""
+class NavLog:
+    """The navigation step log: pose, command, every primitive's vote and precondition, sensors.
 
-    def __init__(self, robot: DiffDriveRobot, repertoire: Sequence[Primitive],
-                 goal_radius: float = 0.5, heading_gain: float = HEADING_GAIN) -> None:
-        self.robot = robot
+    ``goal_radius`` [m]: the run is over once the robot is this close to a goal target;
+    ``heading_gain`` [1/s]: maps ``cmd.omega`` to the direction logged in ``cmd.x/y``.
+    """
+
+    def __init__(self, repertoire: Sequence[Primitive], goal_radius: float = 0.5,
+                 heading_gain: float = HEADING_GAIN) -> None:
         self.repertoire = list(repertoire)
         self.goal_radius = goal_radius
         self.heading_gain = heading_gain
+        self._schema = NAV.bind(primitive=[p.name for p in self.repertoire])
+        self._pose = self._schema.group("pose")
+        self._cmd = self._schema.group("cmd")
+        self._direction = self._schema.group("cmd.direction")
+        self._primitives = [(p, self._schema.group("vote", p.name),
+                             self._schema.group("active", p.name).names[0])
+                            for p in self.repertoire]
 
-    def record(self, source: CommandSource, *, steps: int = 3000, seed: int | None = None,
-               start: np.ndarray | None = None, meta: dict[str, Any] | None = None,
-               on_step: Callable[[int], None] | None = None) -> Run:
-        """Drive up to ``steps`` control steps (or until a goal is reached) and log them."""
-        robot = self.robot
-        obs = robot.reset(seed=seed, start=start)
-        source.reset(seed)
-        n_prims = len(self.repertoire)
-        n_beams, n_sonar = len(obs.laser), len(obs.sonar)
-        poses = np.zeros((steps, 3))
-        times = np.zeros(steps)
-        cmds = np.zeros((steps, 2))
-        votes = np.zeros((steps, n_prims, 2))
-        active = np.zeros((steps, n_prims), dtype=bool)
-        laser = np.zeros((steps, n_beams), dtype=np.float32)
-        sonar = np.zeros((steps, n_sonar), dtype=np.float32)
-        collision = np.zeros(steps, dtype=bool)
-        blobs: list[list[dict[str, Any]]] = []
-        targets = [(t.x, t.y) for t in robot.world.targets]
-        reached = False
-        n = 0
-        for i in range(steps):
-            for k, primitive in enumerate(self.repertoire):
-                active[i, k], votes[i, k] = primitive.evaluate(obs)
-            command = source(obs)
-            poses[i], times[i], cmds[i] = obs.pose, obs.t, command
-            laser[i], sonar[i], collision[i] = obs.laser, obs.sonar, obs.collision
-            blobs.append([{"color": b.color, "bearing": b.bearing, "range": b.range}
-                          for b in obs.blobs])
-            n = i + 1
-            obs = robot.step(command)
-            if on_step is not None:
-                on_step(n)
-            if any(robot.distance_to(x, y) <= self.goal_radius for x, y in targets):
-                reached = True
-                break
+    @property
+    def schema(self) -> Schema:
+        """``NAV`` with the repertoire's vote and precondition columns."""
+        return self._schema
 
-        columns: dict[str, Any] = {
-            "t": times[:n], "pose.x": poses[:n, 0], "pose.y": poses[:n, 1],
-            "pose.theta": poses[:n, 2], "cmd.v": cmds[:n, 0], "cmd.omega": cmds[:n, 1],
-        }
-        directions = np.array([command_vector(Command(*c), self.heading_gain)
-                               for c in cmds[:n]]).reshape(n, 2)
-        columns["cmd.x"], columns["cmd.y"] = directions[:, 0], directions[:, 1]
-        for k, primitive in enumerate(self.repertoire):
-            x, y, a = vote_columns(primitive.name)
-            columns[x], columns[y], columns[a] = votes[:n, k, 0], votes[:n, k, 1], active[:n, k]
-        columns["obs.laser"] = list_array(laser[:n])
-        columns["obs.sonar"] = list_array(sonar[:n])
-        columns["obs.blobs"] = blobs
-        columns["collision"] = collision[:n]
+    def begin(self, robot: DiffDriveRobot, source: Any, obs: Observation) -> None:
+        """Nothing to note: the metadata is read from the robot at the end."""
 
+    def row(self, obs: Observation, command: Command | tuple[float, float]) -> dict[str, Any]:
+        """Row i: the observation at pose i, every primitive's evaluation, the command issued."""
+        v, omega = (float(c) for c in command)
+        row: dict[str, Any] = {"t": float(obs.t), **self._pose.values(obs.pose),
+                               **self._cmd.values((v, omega)),
+                               **self._direction.values(command_vector(Command(v, omega),
+                                                                       self.heading_gain))}
+        for primitive, vote, active in self._primitives:
+            holds, direction = primitive.evaluate(obs)
+            row.update(vote.values(direction))
+            row[active] = bool(holds)
+        row["obs.laser"] = np.asarray(obs.laser, dtype=np.float32)
+        row["obs.sonar"] = np.asarray(obs.sonar, dtype=np.float32)
+        row["obs.blobs"] = [{"color": b.color, "bearing": b.bearing, "range": b.range}
+                            for b in obs.blobs]
+        row["collision"] = bool(obs.collision)
+        return row
+
+    def done(self, robot: DiffDriveRobot, source: Any, obs: Observation) -> bool:
+        """Whether the robot is within ``goal_radius`` of a goal target."""
+        return any(robot.distance_to(t.x, t.y) <= self.goal_radius for t in robot.world.targets)
+
+    def metadata(self, robot: DiffDriveRobot, source: Any, demo: Demonstration
+                 ) -> dict[str, Any]:
+        """World, targets, teacher, sensors, primitives and the pose after the last command."""
         world = robot.world
-        metadata = {
-            "kind": "nav",
+        return {
+            "kind": NAV.kind,
             "rate": robot.rate,
             "robot": robot.spec.name,
             "world": world.name,
             "world_source": world.source,
             "targets": [{"x": t.x, "y": t.y, "color": t.color} for t in world.targets],
-            "teacher": getattr(source, "spec", type(source).__name__),
-            "seed": seed,
+            "teacher": describe_source(source),
             "sensor_noise": robot.sensor_noise,
             "heading_gain": self.heading_gain,
             "primitives": [{"name": p.name, "params": p.params()} for p in self.repertoire],
             "sensors": robot.spec.sensors(),
             "units": {"length": "m", "angle": "rad", "time": "s"},
             "final_pose": [float(v) for v in robot.pose],  # the pose after the last command
-            **provenance(),
-            **(meta or {}),
         }
-        demo = Demonstration.from_columns(columns, metadata)
-        final = np.vstack((poses[:n], robot.pose[None, :]))
+
+    def result(self, demo: Demonstration, robot: DiffDriveRobot, source: Any,
+               obs: Observation) -> Run:
+        """The run's figures: goal reached, collisions, path length and clearance."""
+        final = np.vstack((demo.poses(), robot.pose[None, :]))
         return Run(
-            demonstration=demo, reached_goal=reached, collisions=robot.collisions, steps=n,
-            path_length_m=path_length(final),
-            min_clearance_m=min_clearance(world.grid, final, robot.spec),
+            demonstration=demo, steps=len(demo), reached_goal=self.done(robot, source, obs),
+            collisions=robot.collisions, path_length_m=path_length(final),
+            min_clearance_m=min_clearance(robot.world.grid, final, robot.spec),
             final_pose=[float(v) for v in robot.pose],
         )

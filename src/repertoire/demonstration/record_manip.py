@@ -1,103 +1,82 @@
-"""Record a mobile-manipulator demonstration: a demonstrator teleoperates, every channel is logged.
+"""Manipulator demonstrations: what the mobile manipulator logs at every step, and its figures.
 
     >>> robot = MobileManipulator(task="door", physics_rate=500.0, control_rate=50.0)
-    >>> run = ManipRecorder(robot).record(make_demonstrator("door", seed=3), seed=3)
+    >>> run = Recorder(robot, ManipLog()).record(make_teacher("door"), seed=3,
+    ...                                          steps=steps_for(robot, seconds=240.0))
     >>> run.demonstration.write("door.parquet"); run.summary()     # {"door_angle": 1.21, ...}
 
-The loop, one row per control step::
+``ManipLog`` is the step log the generic ``recorder.Recorder`` drives (``recorder.StepLog``)::
 
-    obs_i --> demonstrator(obs_i) --> label_i (behavior), cmd_i (operator twist),
-      |                               hand wrench, gripper
+    obs_i --> teacher(obs_i) --> ManipAction_i: fused twist, gripper, hand wrench,
+      |                                         label_i (behavior), operator_i (spacemouse)
       |                                   |
-      |       robot.apply_hand_force(hand) | fuse(behavior_i, cmd_i, obs_i) --> twist_i
-      |                                   v
       +--> row i: t, ee pose and twist, wrench, joints, gripper, task state, cmd_i, label_i
-                                      robot.step(twist_i, gripper_i) --> obs_{i+1}
+                                      robot.step(action_i) --> obs_{i+1}
 
-The columns are declared once in ``MANIP_COLUMNS`` (name -> (Arrow type, unit, meaning)); the
-table, the documentation check in the tests and ``repertoire show`` all read that declaration.
+The row's columns are ``schema.MANIP``; the diagram executor (``programs.sequencer``) logs its
+runs through the same ``ManipLog`` and ``manip_metadata``, so an execution reads like a
+demonstration. The run ends when the teacher is ``done`` (its whole sequence performed).
 """
 
 from __future__ import annotations
 
 import logging
 import math
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pyarrow as pa
 
-from repertoire.behaviors.constraints import fuse
 from repertoire.demonstration.dataset import Demonstration
+from repertoire.demonstration.recorder import Recorder, Recording
+from repertoire.demonstration.schema import MANIP, Schema
 from repertoire.errors import ParameterError
-from repertoire.files import provenance
+from repertoire.world.base import describe_source
 
 if TYPE_CHECKING:  # the simulator is only needed to run, not to read the schema
-    from repertoire.demonstration.demonstrators import Demonstrator
+    from repertoire.world.manipulator.observation import ManipAction, ManipObservation
     from repertoire.world.manipulator.robot import MobileManipulator
+
+__all__ = ["MANIP", "PANELS", "SENSORS", "ManipLog", "ManipRun", "Recorder", "check_rates",
+           "control_rate", "label_sequence", "label_spans", "manip_metadata", "physics_rate",
+           "plot_channels", "steps_for"]
 
 log = logging.getLogger(__name__)
 
-KIND = "manip"
-_F64 = pa.float64()
 
-#: Every column of a manipulator demonstration: name -> (Arrow type, unit, meaning).
-MANIP_COLUMNS: dict[str, tuple[pa.DataType, str, str]] = {
-    "t": (_F64, "s", "time since the start of the run"),
-    **{f"ee.{a}": (_F64, "m", f"tool point {a} in the world frame") for a in "xyz"},
-    **{f"ee.q{a}": (_F64, "1", f"tool orientation quaternion {a} (world <- tool, w first)")
-       for a in "wxyz"},
-    **{f"ee.v{a}": (_F64, "m/s", f"measured tool velocity along world {a}") for a in "xyz"},
-    **{f"ee.w{a}": (_F64, "rad/s", f"measured tool angular velocity about world {a}")
-       for a in "xyz"},
-    **{f"cmd.v{a}": (_F64, "m/s", f"operator command: velocity along world {a}") for a in "xyz"},
-    **{f"cmd.w{a}": (_F64, "rad/s", f"operator command: angular velocity about world {a}")
-       for a in "xyz"},
-    **{f"wrench.f{a}": (_F64, "N", f"wrist force along tool {a}, on the tool") for a in "xyz"},
-    **{f"wrench.t{a}": (_F64, "N m", f"wrist torque about tool {a}, on the tool") for a in "xyz"},
-    **{f"joint.{k}": (_F64, "rad", f"arm joint {k} position") for k in range(6)},
-    "base.x": (_F64, "m", "mobile base x in the world frame"),
-    "base.y": (_F64, "m", "mobile base y in the world frame"),
-    "base.yaw": (_F64, "rad", "mobile base heading"),
-    "gripper": (_F64, "1", "gripper opening, 1 open, 0 closed"),
-    "grasped": (pa.string(), "", "name of the grasped object, null when nothing is held"),
-    "label": (pa.string(), "", "the behavior being demonstrated (the operator's selection)"),
-    "door.angle": (_F64, "rad", "door leaf angle from closed"),
-    "handle.angle": (_F64, "rad", "door handle angle from rest"),
-    "window.wiped": (_F64, "1", "fraction of the window's wipe region wiped so far"),
-}
+def _panel(title: str, *groups: str) -> tuple[str, tuple[str, ...]]:
+    return title, tuple(n for g in groups for n in MANIP.names(group=g))
+
 
 #: Channels ``repertoire show`` draws, one panel each: (title, columns).
 PANELS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("tool position [m]", ("ee.x", "ee.y", "ee.z")),
-    ("measured twist [m/s, rad/s]", ("ee.vx", "ee.vy", "ee.vz", "ee.wx", "ee.wy", "ee.wz")),
-    ("operator command [m/s, rad/s]",
-     ("cmd.vx", "cmd.vy", "cmd.vz", "cmd.wx", "cmd.wy", "cmd.wz")),
-    ("wrist force, tool frame [N]", ("wrench.fx", "wrench.fy", "wrench.fz")),
-    ("wrist torque, tool frame [N m]", ("wrench.tx", "wrench.ty", "wrench.tz")),
-    ("joints [rad]", tuple(f"joint.{k}" for k in range(6))),
-    ("task state", ("door.angle", "handle.angle", "window.wiped", "gripper")),
+    _panel("tool position [m]", "ee.position"),
+    _panel("measured twist [m/s, rad/s]", "ee.velocity", "ee.angular"),
+    _panel("operator command [m/s, rad/s]", "cmd"),
+    _panel("wrist force, tool frame [N]", "wrench.force"),
+    _panel("wrist torque, tool frame [N m]", "wrench.torque"),
+    _panel("joints [rad]", "joints"),
+    _panel("task state", "task", "gripper"),
 )
 
 #: What the wrist sensor measures, for the metadata.
 SENSORS: dict[str, Any] = {
     "wrist_ft": {"frame": "tool", "quantity": "wrench the environment exerts on the tool",
-                 "gravity_compensated": True, "columns": [f"wrench.{a}" for a in
-                                                          ("fx", "fy", "fz", "tx", "ty", "tz")]},
-    "twist": {"frame": "world", "point": "tool point", "columns": [
-        f"ee.{a}" for a in ("vx", "vy", "vz", "wx", "wy", "wz")]},
+                 "gravity_compensated": True,
+                 "columns": MANIP.names(group="wrench.force") + MANIP.names(group="wrench.torque")},
+    "twist": {"frame": "world", "point": "tool point",
+              "columns": MANIP.names(group="ee.velocity") + MANIP.names(group="ee.angular")},
     "operator": {"device": "spacemouse", "frame": "world"},
 }
 
+UNITS = {"length": "m", "angle": "rad", "time": "s", "force": "N", "torque": "N m"}
+
 
 @dataclass
-class ManipRun:
+class ManipRun(Recording):
     """A finished manipulator recording: its table and the figures a user checks first."""
 
-    demonstration: Demonstration
-    steps: int
     seconds: float
     door_angle: float
     handle_angle: float
@@ -106,16 +85,15 @@ class ManipRun:
     max_torque: float
     finite: bool
     labels: list[str]
-    extra: dict[str, Any] = field(default_factory=dict)
 
-    def summary(self) -> dict[str, Any]:
-        """The run's figures as a JSON-ready dict."""
+    def figures(self) -> dict[str, Any]:
+        """Duration, task state, wrench extremes and the label sequence, rounded."""
         return {
             "steps": self.steps, "seconds": round(self.seconds, 3),
             "door_angle": round(self.door_angle, 4), "handle_angle": round(self.handle_angle, 4),
             "window_wiped": round(self.wiped, 4), "max_force_N": round(self.max_force, 3),
             "max_torque_Nm": round(self.max_torque, 3), "wrench_finite": self.finite,
-            "labels": self.labels, **self.extra,
+            "labels": self.labels,
         }
 
 
@@ -152,7 +130,14 @@ def physics_rate(robot: Any) -> float:
     return float(round(1.0 / float(robot.model.opt.timestep), 9))
 
 
-def label_sequence(labels: np.ndarray | list[str]) -> list[str]:
+def steps_for(robot: Any, seconds: float) -> int:
+    """The control steps that fill ``seconds`` of the robot's time (at least one)."""
+    if not (seconds > 0 and math.isfinite(seconds)):
+        raise ParameterError(f"the recording time must be > 0 s, got {seconds}")
+    return max(1, math.ceil(seconds / float(robot.dt)))
+
+
+def label_sequence(labels: np.ndarray | Sequence[str | None]) -> list[str]:
     """The labels with consecutive repeats collapsed: the demonstrated behavior sequence."""
     out: list[str] = []
     for label in labels:
@@ -161,7 +146,7 @@ def label_sequence(labels: np.ndarray | list[str]) -> list[str]:
     return out
 
 
-def label_spans(labels: np.ndarray | list[str]) -> list[tuple[str, int, int]]:
+def label_spans(labels: np.ndarray | Sequence[str | None]) -> list[tuple[str, int, int]]:
     """(label, first row, row after the last) of each run of equal labels."""
     spans: list[tuple[str, int, int]] = []
     for i, label in enumerate(labels):
@@ -172,118 +157,139 @@ def label_spans(labels: np.ndarray | list[str]) -> list[tuple[str, int, int]]:
     return spans
 
 
-def manip_columns(floats: np.ndarray, grasped: list[str | None],
-                  labels: list[str]) -> dict[str, Any]:
-    """The MANIP_COLUMNS of a table from logged rows: ``floats`` (T, 39) in column order with
-    the task state last, the held object and the label per row."""
-    task_names = ("door.angle", "handle.angle", "window.wiped")
-    names = [c for c in MANIP_COLUMNS if c not in ("grasped", "label", *task_names)]
-    columns: dict[str, Any] = {name: floats[:, k] for k, name in enumerate(names)}
-    columns["grasped"] = pa.array(grasped, type=pa.string())
-    columns["label"] = pa.array(labels, type=pa.string())
-    for k, name in enumerate(task_names):
-        columns[name] = floats[:, len(names) + k]
-    return {name: columns[name] for name in MANIP_COLUMNS}
+def manip_metadata(robot: MobileManipulator, demo: Demonstration, *, teacher: dict[str, Any],
+                   behaviors: dict[str, Any], fixtures: dict[str, Any],
+                   **extra: Any) -> dict[str, Any]:
+    """The metadata of a manipulator table: the one rule for recordings and executions.
+
+    ``teacher`` describes what drove (the scripted person, or the diagram executor),
+    ``behaviors`` each behavior used with its parameters, ``fixtures`` the scene's fixtures
+    right after the reset (``MobileManipulator.fixtures()``); ``extra`` is added as is. The
+    caller adds ``format`` and the provenance.
+    """
+    return {
+        "kind": MANIP.kind,
+        "rate": control_rate(robot),
+        "physics_rate": physics_rate(robot),
+        "robot": getattr(robot, "name", "mobile-manipulator"),
+        "task": robot.task,
+        "seed": robot.seed,
+        "teacher": teacher,
+        "labels": label_sequence(demo.column("label")) if len(demo) else [],
+        "behaviors": behaviors,
+        "fixtures": fixtures,
+        "sensors": SENSORS,
+        "columns": MANIP.column_docs(),
+        "units": UNITS,
+        **extra,
+    }
 
 
-class ManipRecorder:
-    """Steps a mobile manipulator under a demonstrator and logs each control step as a row."""
+class ManipLog:
+    """The manipulator step log: tool pose and twist, wrench, joints, task state, command, label.
 
-    def __init__(self, robot: MobileManipulator, max_seconds: float = 240.0) -> None:
-        if not (max_seconds > 0 and math.isfinite(max_seconds)):
-            raise ParameterError(f"max_seconds must be > 0, got {max_seconds}")
-        self.robot = robot
-        self.max_seconds = max_seconds
+    ``cmd.*`` is the action's ``operator`` twist (the spacemouse), or the twist sent when the
+    command source has no operator. A run ends when the source says it is ``done``. The log
+    keeps the scene's fixtures of the run's first observation (``begin``) for the metadata.
+    """
 
-    def record(self, demonstrator: Demonstrator, *, seed: int = 0,
-               meta: dict[str, Any] | None = None,
-               on_step: Callable[[int, int], None] | None = None) -> ManipRun:
-        """Run the demonstrator until it is done (or ``max_seconds``) and log every step."""
-        robot = self.robot
-        obs = robot.reset(seed)
-        demonstrator.reset(robot, obs, seed)
-        dt = float(robot.dt)
-        limit = math.ceil(self.max_seconds / dt)
-        floats = np.zeros((limit, 41))
-        grasped: list[str | None] = []
-        labels: list[str] = []
-        n = 0
-        for i in range(limit):
-            act = demonstrator.act(obs)
-            twist = fuse(act.behavior, act.operator, obs)
-            self._log_row(floats[i], obs, act.operator)
-            grasped.append(obs.grasped)
-            labels.append(act.behavior.name)
-            n = i + 1
-            robot.apply_hand_force(act.hand_force, act.hand_torque)
-            obs = robot.step(twist, gripper=act.gripper)
-            if on_step is not None:
-                on_step(n, limit)
-            if demonstrator.done:
-                break
-        if not demonstrator.done:
-            log.warning("%s stopped after %.0f s before finishing its sequence (phase %s)",
-                        demonstrator.name, self.max_seconds, labels[-1] if labels else "-")
-        return self._finish(floats[:n], grasped, labels, demonstrator, seed, meta, obs)
+    def __init__(self) -> None:
+        schema = MANIP
+        self._twist = schema.names(group="ee.velocity") + schema.names(group="ee.angular")
+        self._wrench = schema.names(group="wrench.force") + schema.names(group="wrench.torque")
+        self._groups = {key: schema.group(key) for key in
+                        ("ee.position", "ee.orientation", "cmd", "joints", "base")}
+        self._task = schema.names(group="task")
+        self.fixtures: dict[str, Any] = {}
 
-    @staticmethod
-    def _log_row(row: np.ndarray, obs: Any, operator: np.ndarray) -> None:
-        """Fill one row of float channels in ``MANIP_COLUMNS`` order (strings apart)."""
-        row[0] = obs.t
-        row[1:4] = obs.ee_pos
-        row[4:8] = obs.ee_quat
-        row[8:14] = obs.ee_twist
-        row[14:20] = operator
-        row[20:26] = obs.wrench
-        row[26:32] = obs.joints
-        row[32:35] = obs.base
-        row[35] = obs.gripper
-        task = obs.task
-        row[36] = task.get("door.angle", np.nan)
-        row[37] = task.get("handle.angle", np.nan)
-        row[38] = task.get("window.wiped", np.nan)
+    @property
+    def schema(self) -> Schema:
+        """``MANIP``."""
+        return MANIP
 
-    def _finish(self, floats: np.ndarray, grasped: list[str | None], labels: list[str],
-                demonstrator: Demonstrator, seed: int, meta: dict[str, Any] | None,
-                final: Any) -> ManipRun:
-        """Build the table and metadata from the logged rows."""
-        columns = manip_columns(floats, grasped, labels)
-        robot = self.robot
-        sequence = label_sequence(labels)
-        metadata = {
-            "kind": KIND,
-            "rate": control_rate(robot),
-            "physics_rate": physics_rate(robot),
-            "robot": getattr(robot, "name", "mobile-manipulator"),
-            "task": robot.task,
-            "seed": seed,
-            "demonstrator": demonstrator.describe(),
-            "labels": sequence,
-            "behaviors": demonstrator.behaviors(),
-            "sensors": SENSORS,
-            "columns": {name: {"unit": unit, "meaning": meaning}
-                        for name, (_, unit, meaning) in MANIP_COLUMNS.items()},
-            "units": {"length": "m", "angle": "rad", "time": "s", "force": "N",
-                      "torque": "N m"},
-            **provenance(),
-            **(meta or {}),
+    def begin(self, robot: MobileManipulator, source: Any, obs: ManipObservation) -> None:
+        """Keep the fixtures as the reset placed them (the door still closed)."""
+        self.fixtures = robot.fixtures()
+
+    def row(self, obs: ManipObservation, action: ManipAction) -> dict[str, Any]:
+        """Row i: the observation at step i, the operator's command and the label of action i."""
+        groups = self._groups
+        operator = action.operator if action.operator is not None else action.twist
+        row: dict[str, Any] = {
+            "t": float(obs.t),
+            **groups["ee.position"].values(obs.ee_pos),
+            **groups["ee.orientation"].values(obs.ee_quat),
+            **_spread(self._twist, obs.ee_twist),
+            **groups["cmd"].values(operator),
+            **_spread(self._wrench, obs.wrench),
+            **groups["joints"].values(obs.joints),
+            **groups["base"].values(obs.base),
+            "gripper": float(obs.gripper),
+            "grasped": obs.grasped,
+            "label": action.label,
         }
-        demo = Demonstration.from_columns(columns, metadata)
-        wrench = floats[:, 20:26]
-        finite = bool(np.all(np.isfinite(wrench)))
-        forces = np.linalg.norm(np.nan_to_num(wrench[:, :3], nan=np.inf), axis=1)
-        torques = np.linalg.norm(np.nan_to_num(wrench[:, 3:], nan=np.inf), axis=1)
-        task = final.task
+        row.update({name: float(obs.task.get(name, math.nan)) for name in self._task})
+        return row
+
+    def done(self, robot: MobileManipulator, source: Any, obs: ManipObservation) -> bool:
+        """Whether the teacher has performed its whole sequence (a source without ``done``
+        runs for all the steps)."""
+        return bool(getattr(source, "done", False))
+
+    def metadata(self, robot: MobileManipulator, source: Any, demo: Demonstration
+                 ) -> dict[str, Any]:
+        """``manip_metadata`` with the teacher's description and behaviors."""
+        describe = getattr(source, "describe", None)
+        behaviors = getattr(source, "behaviors", None)
+        return manip_metadata(
+            robot, demo,
+            teacher=describe() if callable(describe) else {"name": describe_source(source)},
+            behaviors=behaviors() if callable(behaviors) else {}, fixtures=self.fixtures)
+
+    def result(self, demo: Demonstration, robot: MobileManipulator, source: Any,
+               obs: ManipObservation) -> ManipRun:
+        """Final door and window state, the largest wrist force and torque, the labels."""
+        finished = self.done(robot, source, obs)
+        if not finished:
+            labels = demo.column("label")
+            log.warning("%s stopped after %.0f s before finishing its sequence (phase %s)",
+                        describe_source(source), len(demo) * float(robot.dt),
+                        labels[-1] if len(labels) else "-")
+        force, torque = wrench_extremes(demo)
+        handle = demo.column("handle.angle")
         return ManipRun(
-            demonstration=demo, steps=len(labels), seconds=len(labels) * float(robot.dt),
-            door_angle=float(task.get("door.angle", float("nan"))),
-            handle_angle=float(np.nanmax(np.abs(floats[:, 37]))) if len(floats) else 0.0,
-            wiped=float(task.get("window.wiped", float("nan"))),
-            max_force=float(forces.max()) if len(forces) else 0.0,
-            max_torque=float(torques.max()) if len(torques) else 0.0,
-            finite=finite, labels=sequence,
-            extra={"finished": bool(demonstrator.done)},
+            demonstration=demo, steps=len(demo), seconds=len(demo) * float(robot.dt),
+            door_angle=float(obs.task.get("door.angle", math.nan)),
+            handle_angle=float(np.nanmax(np.abs(handle))) if len(handle) else 0.0,
+            wiped=float(obs.task.get("window.wiped", math.nan)),
+            max_force=force, max_torque=torque,
+            finite=bool(np.all(np.isfinite(_matrix(demo, self._wrench)))),
+            labels=demo.meta["labels"], extra={"finished": finished},
         )
+
+
+def wrench_extremes(demo: Demonstration) -> tuple[float, float]:
+    """The largest wrist force [N] and torque [N m] norms of a manipulator table (inf for a
+    non-finite reading, 0 for an empty table)."""
+    out = []
+    for group in ("wrench.force", "wrench.torque"):
+        values = _matrix(demo, MANIP.names(group=group))
+        norms = np.linalg.norm(np.nan_to_num(values, nan=np.inf), axis=1)
+        out.append(float(norms.max()) if len(norms) else 0.0)
+    return out[0], out[1]
+
+
+def _spread(names: Sequence[str], vector: np.ndarray) -> dict[str, float]:
+    """A row's entries for ``names`` from a vector of as many parts."""
+    values = np.asarray(vector, dtype=float).reshape(-1)
+    if len(values) != len(names):
+        raise ValueError(f"{len(names)} columns ({', '.join(names)}), got {len(values)} values")
+    return {name: float(v) for name, v in zip(names, values, strict=True)}
+
+
+def _matrix(demo: Demonstration, names: Sequence[str]) -> np.ndarray:
+    return np.column_stack([demo.column(n) for n in names]) if len(demo) else \
+        np.zeros((0, len(names)))
 
 
 def plot_channels(demo: Demonstration, out: Any) -> Any:

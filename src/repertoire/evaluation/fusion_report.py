@@ -27,7 +27,8 @@ import numpy as np
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.evaluation.report import HtmlReport
 from repertoire.files import atomic_path
-from repertoire.learning.fusion_pf import FusionEstimator, unit_rows
+from repertoire.learning.fusion_estimator import FusionEstimator
+from repertoire.world.geometry import unit_rows
 
 MAX_CONTEXTS = 9  # the most frequent contexts get a posterior panel
 

@@ -5,12 +5,12 @@ which branch it takes at a T-junction, whether it reaches the goal, and how it p
 the wall once it sees the goal. Each function here measures one of these on any run: the
 Demonstration a recording left behind, plus the World it ran in.
 
-    >>> from repertoire.demonstration.record import Recorder, navigation_repertoire
+    >>> from repertoire.demonstration.record import NavLog, Recorder, navigation_repertoire
     >>> from repertoire.demonstration.teachers import make_teacher
     >>> from repertoire.world.mobile import DiffDriveRobot
     >>> from repertoire.world.worlds import load_world
     >>> world = load_world("t-junction")      # stem x 7..9 m, crossbar y 8.2..10.2 m
-    >>> recorder = Recorder(DiffDriveRobot(world), navigation_repertoire())
+    >>> recorder = Recorder(DiffDriveRobot(world), NavLog(navigation_repertoire()))
     >>> demo = recorder.record(make_teacher("keep-right"), steps=300, seed=0,
     ...                        start=world.start).demonstration
     >>> side_preference(world.grid, demo.poses())["side"]
@@ -34,10 +34,11 @@ from typing import Any
 
 import numpy as np
 
-from repertoire.behaviors.fusion import FusionPolicy
+from repertoire.behaviors.policy import FusionPolicy
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.errors import ParameterError
 from repertoire.evaluation.trajectory import goal_distance, min_clearance, path_length
+from repertoire.world.geometry import wrap_angle
 from repertoire.world.grid import OccupancyGrid
 from repertoire.world.mobile import PIONEER_3DX, RobotSpec
 from repertoire.world.worlds import World
@@ -141,7 +142,7 @@ def turn_choice(poses: np.ndarray, junction: tuple[float, float], *,
             return "none"
     heading_in = _approach(poses, entry) if approach_heading is None else float(approach_heading)
     out = poses[leave, :2] - centre
-    turn = _wrap(math.atan2(out[1], out[0]) - heading_in)
+    turn = wrap_angle(math.atan2(out[1], out[0]) - heading_in)
     if abs(turn) > _BACK:
         return "back"
     if abs(turn) <= _STRAIGHT:
@@ -448,7 +449,7 @@ def _goal_color(world: World, demo: Demonstration) -> str:
 
 def _heading_error(pose: np.ndarray, goal: np.ndarray) -> float:
     """|angle| [rad] between the robot's heading and the direction to ``goal``."""
-    return abs(_wrap(math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - float(pose[2])))
+    return abs(wrap_angle(math.atan2(goal[1] - pose[1], goal[0] - pose[0]) - float(pose[2])))
 
 
 def _end_pose(demo: Demonstration) -> np.ndarray:
@@ -465,7 +466,7 @@ def _end_pose(demo: Demonstration) -> np.ndarray:
         return np.array([x + v * dt * math.cos(th), y + v * dt * math.sin(th), th])
     th1 = th + w * dt
     return np.array([x + v / w * (math.sin(th1) - math.sin(th)),
-                     y - v / w * (math.cos(th1) - math.cos(th)), _wrap(th1)])
+                     y - v / w * (math.cos(th1) - math.cos(th)), wrap_angle(th1)])
 
 
 def _warn_on_parameter_mismatch(policy: FusionPolicy, demo: Demonstration) -> None:
@@ -477,12 +478,6 @@ def _warn_on_parameter_mismatch(policy: FusionPolicy, demo: Demonstration) -> No
             log.warning("%s: primitive %r was recorded with parameters %s, the policy uses %s; "
                         "its recorded votes may differ from the policy's", demo.name,
                         primitive.name, params, primitive.params())
-
-
-def _wrap(angle: float) -> float:
-    """``angle`` wrapped to (-pi, pi]."""
-    wrapped = math.remainder(angle, 2 * math.pi)
-    return math.pi if wrapped == -math.pi else wrapped
 
 
 def _json_ready(value: Any) -> Any:

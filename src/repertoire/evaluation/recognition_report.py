@@ -2,7 +2,7 @@
 
     $ repertoire experiment recognition --out runs/recognition
     >>> result = run_recognition(Path("runs/recognition"), seed=0)
-    >>> result.rows[0]   # {"method": "svm linear", "test": "household", "frame_accuracy_final": ...}
+    >>> result.rows[0]   # {"method": "svm rbf", "test": "household", "demos": 10, ...}
 
 What it does, in the paper's order:
 
@@ -13,9 +13,10 @@ What it does, in the paper's order:
 2. trains the recognizer once per SVM flag (rbf, linear, crammer-singer) and two baselines from
    the time-series field on the same features (a windowed random forest, and a supervised HMM
    decoded by Viterbi), and reports per test set: per-frame accuracy of the raw and the final
-   labels (voted with the paper's window 15, hits 13, and with the wider 30 / 26), the exact-sequence rate, the segment edit distance and
-   the boundary error [s] (each true boundary against the nearest recognised one between the
-   same two behaviors; unmatched boundaries are counted apart);
+   labels (voted with the paper's window 15, hits 13, and with the wider 30 / 26), the
+   exact-sequence rate, the segment edit distance and the boundary error [s] (each true
+   boundary against the nearest recognised one between the same two behaviors; unmatched
+   boundaries are counted apart);
 3. draws the confusion matrix of each method on the household test set and the per-behavior
    feature importances (a one-against-rest decision tree per behavior on the selected features);
 4. executes: the diagram recognised from one held-out door demonstration, with its learned
@@ -82,17 +83,21 @@ def boundary_errors(t: np.ndarray, truth: np.ndarray, found: np.ndarray) -> tupl
 
 def score(t: np.ndarray, truth: np.ndarray, raw: np.ndarray, final: np.ndarray
           ) -> dict[str, Any]:
-    """Frame accuracies, exact sequence, edit distance and boundary errors of one test."""
-    from repertoire.demonstration.record_manip import label_sequence
-    from repertoire.learning.diagram import segment_edit_distance
+    """Frame accuracies, exact sequence, edit distance and boundary errors of one test.
 
-    truth, raw, final = (np.asarray(v).astype(str) for v in (truth, raw, final))
+    The first three are ``learning.recognition.label_scores`` (what ``repertoire recognize``
+    prints, unrounded), with the sequence read off the final labels, so the baselines, which
+    have no diagram, are scored the same way as the recognizer.
+    """
+    from repertoire.learning.recognition import label_scores
+
+    truth, final = np.asarray(truth).astype(str), np.asarray(final).astype(str)
+    labels = label_scores(truth, raw, final)
     errors, unmatched = boundary_errors(t, truth, final)
-    true_seq, seq = label_sequence(truth), label_sequence(final)
-    return {"frame_accuracy_raw": float(np.mean(raw == truth)),
-            "frame_accuracy_final": float(np.mean(final == truth)),
-            "exact_sequence": seq == true_seq,
-            "edit_distance": int(segment_edit_distance(seq, true_seq)),
+    return {"frame_accuracy_raw": labels["frame_accuracy_raw"],
+            "frame_accuracy_final": labels["frame_accuracy_final"],
+            "exact_sequence": labels["segment_edit_distance"] == 0,
+            "edit_distance": labels["segment_edit_distance"],
             "boundary_errors": errors, "unmatched_boundaries": unmatched}
 
 
@@ -185,13 +190,13 @@ def per_behavior_importances(demos: Sequence[Any], columns: Sequence[str], windo
 # -- the experiment ---------------------------------------------------------------------------
 def _record(task: str, seed: int) -> Any:
     """One scripted demonstration of ``task`` with the scene and style of ``seed``."""
-    from repertoire.demonstration.demonstrators import make_demonstrator
-    from repertoire.demonstration.record_manip import ManipRecorder
+    from repertoire.demonstration.record_manip import ManipLog, Recorder, steps_for
+    from repertoire.demonstration.teachers import make_teacher
     from repertoire.world.manipulator.robot import MobileManipulator
 
     robot = MobileManipulator(task=task, seed=seed)
-    run = ManipRecorder(robot, max_seconds=240.0).record(make_demonstrator(task, seed),
-                                                         seed=seed)
+    run = Recorder(robot, ManipLog()).record(make_teacher(task, seed=seed), seed=seed,
+                                             steps=steps_for(robot, 240.0))
     return run.demonstration
 
 
@@ -201,8 +206,7 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
     """Record, train, test, execute, and write the report to ``out``."""
     from repertoire.evaluation.report import HtmlReport
     from repertoire.learning.baselines import SupervisedHMM, WindowedForest
-    from repertoire.learning.diagram import BehaviorDiagram
-    from repertoire.learning.recognition import MAX_PAUSE, BehaviorRecognizer, vote
+    from repertoire.learning.recognition import MAX_PAUSE, BehaviorRecognizer, post_process
     from repertoire.learning.switching import learn_conditions
     from repertoire.programs.sequencer import DiagramExecutor
     from repertoire.world.manipulator.robot import MobileManipulator
@@ -272,9 +276,7 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
                 raw = forest.predict(demo)
                 final = raw
                 if "vote" in method:  # the same post-processing as the recognizer's
-                    final = BehaviorDiagram.from_labels(
-                        t, vote(raw, VOTE_WINDOW, VOTE_HITS, labels, compensate=True)
-                    ).without_pauses(MAX_PAUSE).labels_at(t).astype(str)
+                    final, _ = post_process(raw, t, VOTE_WINDOW, VOTE_HITS, labels)
             per_kind.setdefault(task, []).append(score(t, truth, raw, final))
             if task == "household":
                 index = {lab: k for k, lab in enumerate(labels)}

@@ -39,16 +39,17 @@ from typing import Any
 
 import numpy as np
 
-from repertoire.behaviors.fusion import FusionPolicy
+from repertoire.behaviors.policy import FusionPolicy
 from repertoire.demonstration.dataset import Demonstration
-from repertoire.demonstration.record import Recorder, navigation_repertoire
+from repertoire.demonstration.record import NavLog, Recorder, navigation_repertoire
 from repertoire.demonstration.teachers import make_teacher
 from repertoire.errors import ParameterError, UnknownNameError
 from repertoire.evaluation import metrics
 from repertoire.evaluation.plots import plot_run
 from repertoire.evaluation.report import HtmlReport
 from repertoire.files import write_text
-from repertoire.learning.fusion_pf import COVERAGE_MARGIN, FusionEstimator
+from repertoire.learning.coverage import COVERAGE_MARGIN
+from repertoire.learning.fusion_estimator import FusionEstimator
 from repertoire.world.mobile import DiffDriveRobot
 from repertoire.world.worlds import World, load_world
 
@@ -78,7 +79,7 @@ class TestSpec:
 
     name: str
     world: str
-    start: tuple[float, float, float] | None      # None: a free pose drawn from the seed
+    start: tuple[float, float, float] | None      # None: a free pose drawn from each run's seed
     steps: int
     runs: int = 10
     junction: tuple[float, float] | None = None
@@ -227,7 +228,7 @@ def record_demonstration(spec: DemoSpec, primitives: Sequence[str], seed: int,
              else dataclasses.replace(world, targets=[]))
     robot = DiffDriveRobot(world, sensor_noise=sensor_noise)
     names = list(dict.fromkeys([*primitives, *(p.name for p in navigation_repertoire())]))
-    recorder = Recorder(robot, navigation_repertoire(names))
+    recorder = Recorder(robot, NavLog(navigation_repertoire(names)))
     run = recorder.record(make_teacher(spec.teacher), steps=spec.steps, seed=seed,
                           start=np.asarray(spec.start), meta={"teacher": spec.teacher,
                                                               "label": spec.label})
@@ -293,14 +294,15 @@ def run_test(policy: FusionPolicy, label: str, spec: TestSpec, seed: int,
     result = TestResult(label, spec.name)
     for k in range(spec.runs):
         robot = DiffDriveRobot(world, sensor_noise=0.01)
-        start = None if spec.start is None else jittered(spec.start, rng)
-        recorder = Recorder(robot, list(policy.primitives))
+        start = "random" if spec.start is None else jittered(spec.start, rng)
+        recorder = Recorder(robot, NavLog(list(policy.primitives)))
         run = recorder.record(policy, steps=spec.steps, seed=seed * 1000 + k, start=start,
                               meta={"teacher": f"policy:{label}"})
         control = None
         if spec.control:  # the same run with the goal taken out of the world
             recorder = Recorder(DiffDriveRobot(dataclasses.replace(world, targets=[]),
-                                               sensor_noise=0.01), list(policy.primitives))
+                                               sensor_noise=0.01),
+                                NavLog(list(policy.primitives)))
             control = recorder.record(policy, steps=spec.steps, seed=seed * 1000 + k,
                                       start=start, meta={"teacher": f"policy:{label}",
                                                          "control": "no goal"}).demonstration
@@ -361,7 +363,7 @@ def pooled_rows(results: Sequence[Sequence[TestResult]]) -> list[dict[str, Any]]
     return rows
 
 
-def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf",
+def run_scenario(name: str | Scenario, out: str | Path, *, seed: int = 0, method: str = "pf",
                  n_particles: int = 1000, runs: int | None = None,
                  coverage_margin: float | None = COVERAGE_MARGIN,
                  progress: Callable[[int, int], None] | None = None) -> ScenarioResult:
@@ -369,9 +371,10 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
 
     ``runs`` overrides every test's number of runs (for quick looks); ``coverage_margin`` is
     the estimator's (None: off); ``progress(done, total)`` is called after each demonstration
-    and each test run.
+    and each test run. ``name`` is one of ``SCENARIOS`` or a ``Scenario`` of one's own (the
+    demo is one).
     """
-    spec = scenario(name)
+    spec = name if isinstance(name, Scenario) else scenario(name)
     out = Path(out)
     for sub in ("demos", "policies", "figures"):
         (out / sub).mkdir(parents=True, exist_ok=True)
@@ -431,7 +434,7 @@ def run_scenario(name: str, out: str | Path, *, seed: int = 0, method: str = "pf
     for figure, caption in figures:
         report.figure(figure, caption)
     page = report.write(out / "report.html")
-    write_text(out / "results.json", json.dumps({"scenario": name, "training": training,
+    write_text(out / "results.json", json.dumps({"scenario": spec.name, "training": training,
                                                  "tests": rows}, indent=2) + "\n")
     return ScenarioResult(spec, demos, policies, rows, training, page, results)
 

@@ -6,7 +6,8 @@
 
 Both read the features of ``learning.features.extract`` (the same sliding-window pool the SVM
 recognizer selects from) and follow the scikit-learn conventions of ``BehaviorRecognizer``:
-``fit(demos) -> self``, fitted attributes end in ``_``, ``predict(demo) -> labels``.
+``fit(demos) -> self``, fitted attributes end in ``_``, ``predict(demo) -> labels``, and
+``NotFittedError`` before ``fit``.
 
 - ``WindowedForest``: a random forest per sample over the windowed features; a strong static
   classifier with no notion of time beyond the window.
@@ -24,14 +25,22 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from sklearn.base import BaseEstimator
+from sklearn.exceptions import NotFittedError as SklearnNotFittedError
+from sklearn.utils.validation import check_is_fitted
 
-from repertoire.errors import DemonstrationError, ParameterError
+from repertoire.errors import DemonstrationError, NotFittedError, ParameterError
 
 log = logging.getLogger(__name__)
 
 
-def _labelled(demos: Sequence[Any], window: int) -> tuple[list[Any], list[np.ndarray], list[str]]:
-    """Feature tables and labels of ``demos``, and the feature columns every one of them has."""
+def _labelled(demos: Sequence[Any], window: int
+              ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list[str]]:
+    """Stacked features X and labels y of ``demos`` on the feature columns all of them have.
+
+    Also returns the label sequence of each demonstration (the HMM counts its transitions in
+    them) and those columns.
+    """
     from repertoire.learning.features import extract
 
     if not demos:
@@ -50,10 +59,11 @@ def _labelled(demos: Sequence[Any], window: int) -> tuple[list[Any], list[np.nda
     if len(set(np.concatenate(labels))) < 2:
         raise DemonstrationError("the label column holds a single behavior; a classifier needs "
                                  "demonstrations of at least two behaviors")
-    return tables, labels, common
+    X = np.vstack([t.select(common) for t in tables])
+    return X, np.concatenate(labels), labels, common
 
 
-class _Baseline:
+class _Baseline(BaseEstimator):
     """Shared plumbing: window, feature columns, and the features of a new demonstration."""
 
     def __init__(self, window: int = 10, random_state: int | None = None) -> None:
@@ -61,8 +71,14 @@ class _Baseline:
         self.random_state = random_state
 
     def _features(self, demo: Any) -> np.ndarray:
-        """The fitted columns of ``demo``'s features."""
+        """The fitted columns of ``demo``'s features; NotFittedError before ``fit``."""
         from repertoire.learning.features import extract
+
+        try:
+            check_is_fitted(self, "columns_")
+        except SklearnNotFittedError:
+            raise NotFittedError(f"this {type(self).__name__} is not trained; call "
+                                 "fit(demos) first") from None
 
         table = extract(demo, window=self.window)
         lacking = [c for c in self.columns_ if c not in table.columns]
@@ -71,7 +87,7 @@ class _Baseline:
                                      "the baseline was trained on; record its channels")
         return table.select(self.columns_)
 
-    columns_: list[str]
+    columns_: list[str]  # the feature columns of the training data, set by fit
 
 
 class WindowedForest(_Baseline):
@@ -87,9 +103,7 @@ class WindowedForest(_Baseline):
         """Train on every labelled sample of ``demos``."""
         from sklearn.ensemble import RandomForestClassifier
 
-        tables, labels, self.columns_ = _labelled(demos, self.window)
-        X = np.vstack([t.select(self.columns_) for t in tables])
-        y = np.concatenate(labels)
+        X, y, _, self.columns_ = _labelled(demos, self.window)
         self.model_ = RandomForestClassifier(
             n_estimators=self.n_estimators, max_depth=self.max_depth, n_jobs=1,
             class_weight="balanced", random_state=self.random_state).fit(X, y)
@@ -114,9 +128,7 @@ class SupervisedHMM(_Baseline):
 
     def fit(self, demos: Sequence[Any]) -> SupervisedHMM:
         """Estimate emissions per behavior and transitions from the labelled sequences."""
-        tables, labels, self.columns_ = _labelled(demos, self.window)
-        X = np.vstack([t.select(self.columns_) for t in tables])
-        y = np.concatenate(labels)
+        X, y, labels, self.columns_ = _labelled(demos, self.window)
         self.mean_, self.scale_ = X.mean(axis=0), X.std(axis=0) + 1e-9
         Z = (X - self.mean_) / self.scale_
         _, _, vt = np.linalg.svd(Z - Z.mean(axis=0), full_matrices=False)

@@ -1,14 +1,20 @@
 """The feature pool of behavior recognition: virtual sensors over a sliding window of samples.
 
+    $ repertoire record manip --task door --seed 1 --out door.parquet
+
+    >>> from repertoire.demonstration.dataset import Demonstration
+    >>> from repertoire.learning.features import extract
     >>> table = extract(Demonstration.read("door.parquet"), window=10)
     >>> table.X.shape, table.columns[:3], table.missing     # (T, F), ['plane', 'line', ...], {}
 
 Each ``Feature`` declares the demonstration channels it reads, so a demonstration that holds
 only some of them (say position and velocity, no wrist force) gets every feature it can and
-``FeatureTable.missing`` names the rest. The paper's four (plane, eq. 2; line, eq. 3; velocity,
-eq. 4; force, eq. 5) come first, then the ones a careful engineer adds: torque, angular
-velocity, norms, tool-frame twists, force-velocity relations, the operator's command and how
-far the constrained robot departs from it, and window means and spreads of the noisy channels.
+``FeatureTable.missing`` names the rest. The channel names are not spelled out here: they are
+column groups of the manipulation schema (``demonstration.schema.MANIP``), declared once there.
+The paper's four (plane, eq. 2; line, eq. 3; velocity, eq. 4; force, eq. 5) come first, then
+the ones a careful engineer adds: torque, angular velocity, norms, tool-frame twists (rotated
+by ``world.geometry.rotate``), force-velocity relations, the operator's command and how far the
+constrained robot departs from it, and window means and spreads of the noisy channels.
 
 Everything is vectorized over the whole demonstration. Window features at row i use the rows
 max(0, i - n + 1) .. i, so the first rows use the partial window and X has one row per sample:
@@ -26,19 +32,24 @@ from typing import Any
 
 import numpy as np
 
+from repertoire.demonstration.schema import MANIP
 from repertoire.errors import DemonstrationError, ParameterError, UnknownNameError
+from repertoire.world.geometry import rotate
 
 log = logging.getLogger(__name__)
 
-XYZ = ("x", "y", "z")
-POSITION = tuple(f"ee.{a}" for a in XYZ)
-QUATERNION = ("ee.qw", "ee.qx", "ee.qy", "ee.qz")
-VELOCITY = tuple(f"ee.v{a}" for a in XYZ)
-ANGULAR = tuple(f"ee.w{a}" for a in XYZ)
-FORCE = tuple(f"wrench.f{a}" for a in XYZ)
-TORQUE = tuple(f"wrench.t{a}" for a in XYZ)
-COMMAND = tuple(f"cmd.v{a}" for a in XYZ)
-COMMAND_ANGULAR = tuple(f"cmd.w{a}" for a in XYZ)
+XYZ = ("x", "y", "z")  # column suffixes of the three-part features (velocity.x, ...)
+#: the demonstration channels the features read, named by their group in the MANIP schema
+TIME = tuple(MANIP.names(group="t"))
+POSITION = tuple(MANIP.names(group="ee.position"))  # world frame
+QUATERNION = tuple(MANIP.names(group="ee.orientation"))  # world <- tool, w first
+VELOCITY = tuple(MANIP.names(group="ee.velocity"))  # world frame
+ANGULAR = tuple(MANIP.names(group="ee.angular"))  # world frame
+FORCE = tuple(MANIP.names(group="wrench.force"))  # tool frame
+TORQUE = tuple(MANIP.names(group="wrench.torque"))  # tool frame
+COMMAND = tuple(MANIP.names(group="cmd", unit="m/s"))  # world frame
+COMMAND_ANGULAR = tuple(MANIP.names(group="cmd", unit="rad/s"))  # world frame
+GRIPPER = tuple(MANIP.names(group="gripper"))
 
 Channels = Mapping[str, np.ndarray]
 
@@ -124,11 +135,11 @@ def _scatter(positions: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray
 def _cached_scatter(data: Channels, window: int) -> tuple[np.ndarray, np.ndarray]:
     """One eigen-decomposition per window, kept in the channel dict for the geometric features."""
     key = ("__scatter__", window)
-    cached = data.get(key) if isinstance(data, dict) else None  # type: ignore[call-overload]
+    cached = data.get(key) if isinstance(data, dict) else None
     if cached is None:
         cached = _scatter(_stack(data, POSITION), window)
         if isinstance(data, dict):
-            data[key] = cached  # type: ignore[index]
+            data[key] = cached
     return cached
 
 
@@ -139,22 +150,21 @@ def _successive_cosine(vectors: np.ndarray) -> np.ndarray:
     return out[:, None]
 
 
-def _rotate_to_tool(data: Channels, vectors: np.ndarray) -> np.ndarray:
-    """World-frame vectors in the tool frame, R(q)^T v, for unit quaternions w first."""
+def _orientation(data: Channels) -> np.ndarray:
+    """(T, 4) world <- tool quaternions, w first; an all-zero row (no orientation): identity."""
     q = _stack(data, QUATERNION)
-    q = q / np.maximum(np.linalg.norm(q, axis=1, keepdims=True), 1e-12)
-    w, u = q[:, :1], -q[:, 1:]  # the inverse rotation
-    t = 2.0 * np.cross(u, vectors)
-    return vectors + w * t + np.cross(u, t)
+    q[np.linalg.norm(q, axis=1) < 1e-12] = (1.0, 0.0, 0.0, 0.0)
+    return q
 
 
-def _rotate_to_world(data: Channels, vectors: np.ndarray) -> np.ndarray:
+def _to_tool(data: Channels, vectors: np.ndarray) -> np.ndarray:
+    """World-frame vectors in the tool frame, R(q)^T v."""
+    return rotate(_orientation(data), vectors, inverse=True)
+
+
+def _to_world(data: Channels, vectors: np.ndarray) -> np.ndarray:
     """Tool-frame vectors in the world frame, R(q) v."""
-    q = _stack(data, QUATERNION)
-    q = q / np.maximum(np.linalg.norm(q, axis=1, keepdims=True), 1e-12)
-    w, u = q[:, :1], q[:, 1:]
-    t = 2.0 * np.cross(u, vectors)
-    return vectors + w * t + np.cross(u, t)
+    return rotate(_orientation(data), vectors)
 
 
 def _norm(data: Channels, names: Sequence[str]) -> np.ndarray:
@@ -183,19 +193,20 @@ def _extent(data: Channels, window: int) -> np.ndarray:
 
 
 def _power(data: Channels, window: int) -> np.ndarray:
-    force = _rotate_to_world(data, _stack(data, FORCE))
+    force = _to_world(data, _stack(data, FORCE))
     return np.einsum("td,td->t", force, _stack(data, VELOCITY))[:, None]
 
 
 def _force_velocity_cosine(data: Channels, window: int) -> np.ndarray:
-    force = _window_mean(_rotate_to_world(data, _stack(data, FORCE)), window)
+    force = _window_mean(_to_world(data, _stack(data, FORCE)), window)
     velocity = _window_mean(_stack(data, VELOCITY), window)
     scale = np.linalg.norm(force, axis=1) * np.linalg.norm(velocity, axis=1)
     dot = np.einsum("td,td->t", force, velocity)
     return np.where(scale > 1e-9, dot / np.maximum(scale, 1e-12), 0.0)[:, None]
 
 
-def _gap(command: tuple[str, ...], measured: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
+def _gap(command: tuple[str, ...],
+         measured: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
     def compute(data: Channels, window: int) -> np.ndarray:
         diff = _stack(data, command) - _stack(data, measured)
         return _window_mean(np.linalg.norm(diff, axis=1), window)
@@ -223,7 +234,7 @@ def _mean_of(names: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
 
 
 def _tool(names: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
-    return lambda data, window: _window_mean(_rotate_to_tool(data, _stack(data, names)), window)
+    return lambda data, window: _window_mean(_to_tool(data, _stack(data, names)), window)
 
 
 def _axial_lateral(names: tuple[str, ...], tool: bool) -> Callable[[Channels, int], np.ndarray]:
@@ -231,7 +242,7 @@ def _axial_lateral(names: tuple[str, ...], tool: bool) -> Callable[[Channels, in
     def compute(data: Channels, window: int) -> np.ndarray:
         vectors = _stack(data, names)
         if tool:
-            vectors = _rotate_to_tool(data, vectors)
+            vectors = _to_tool(data, vectors)
         pair = np.column_stack([vectors[:, 2], np.hypot(vectors[:, 0], vectors[:, 1])])
         return _window_mean(pair, window)
     return compute
@@ -240,7 +251,7 @@ def _axial_lateral(names: tuple[str, ...], tool: bool) -> Callable[[Channels, in
 def _axis_cosines(data: Channels, window: int) -> np.ndarray:
     """Cosines of the window-mean force and velocity with the tool axis (0 when negligible)."""
     force = _window_mean(_stack(data, FORCE), window)
-    velocity = _window_mean(_rotate_to_tool(data, _stack(data, VELOCITY)), window)
+    velocity = _window_mean(_to_tool(data, _stack(data, VELOCITY)), window)
     out = []
     for vectors, floor in ((force, 0.5), (velocity, MOVING_SPEED)):
         size = np.linalg.norm(vectors, axis=1)
@@ -255,7 +266,7 @@ IDLE_CAP = 3.0
 
 def _motion_history(data: Channels, window: int) -> np.ndarray:
     """Whether the tool has moved yet, and seconds since it last moved (capped; cap before)."""
-    t = np.asarray(data["t"], dtype=float)
+    t = np.asarray(data[TIME[0]], dtype=float)
     moving = np.linalg.norm(_stack(data, VELOCITY), axis=1) > MOVING_SPEED
     last = np.maximum.accumulate(np.where(moving, np.arange(len(t)), -1))
     ever = last >= 0
@@ -265,7 +276,7 @@ def _motion_history(data: Channels, window: int) -> np.ndarray:
 
 def _last_motion(data: Channels, window: int) -> np.ndarray:
     """Tool-axis cosine of the window-mean velocity when the tool last moved (0 before)."""
-    velocity = _window_mean(_rotate_to_tool(data, _stack(data, VELOCITY)), window)
+    velocity = _window_mean(_to_tool(data, _stack(data, VELOCITY)), window)
     speed = np.linalg.norm(velocity, axis=1)
     moving = speed > MOVING_SPEED
     last = np.maximum.accumulate(np.where(moving, np.arange(len(speed)), -1))
@@ -329,13 +340,13 @@ def _pool() -> dict[str, Feature]:
         Feature("axis-cosine", FORCE + VELOCITY + QUATERNION, 2, _axis_cosines,
                 ("force", "velocity"), doc="cosines of force and velocity with the tool axis: "
                 "press, pull or slide, whatever the speed or force scale of the demonstrator"),
-        Feature("motion-history", ("t",) + VELOCITY, 2, _motion_history, ("moved", "idle"),
+        Feature("motion-history", TIME + VELOCITY, 2, _motion_history, ("moved", "idle"),
                 doc="whether the tool has moved yet and seconds since it last moved (capped): "
                 "tells a pause inside a behavior from standing still before the task"),
         Feature("last-motion", VELOCITY + QUATERNION, 1, _last_motion,
                 doc="tool-axis cosine of the last motion: a pause after sliding along the "
                 "surface differs from the stop after backing away from it"),
-        Feature("gripper", ("gripper",), 1, _plain(("gripper",)), doc="gripper opening"),
+        Feature("gripper", GRIPPER, 1, _plain(GRIPPER), doc="gripper opening"),
     ]
     return {feature.name: feature for feature in f}
 
@@ -353,15 +364,19 @@ def feature_names() -> list[str]:
 def channels_of(source: Any) -> dict[str, np.ndarray]:
     """The float channels of a Demonstration, Arrow table, pandas DataFrame or mapping."""
     table = getattr(source, "table", source)  # a Demonstration holds an Arrow table
-    if hasattr(table, "column_names") and hasattr(table, "column"):  # pyarrow.Table
+    arrow = hasattr(table, "column_names") and hasattr(table, "column")  # pyarrow.Table
+
+    def get(name: str) -> np.ndarray:
+        if arrow:
+            return table.column(name).to_numpy(zero_copy_only=False)
+        return np.asarray(table[name])
+
+    if arrow:
         names = list(table.column_names)
-        get = lambda n: table.column(n).to_numpy(zero_copy_only=False)
     elif hasattr(table, "columns") and hasattr(table, "__getitem__"):  # pandas.DataFrame
         names = [str(c) for c in table.columns]
-        get = lambda n: np.asarray(table[n])
     elif isinstance(table, Mapping):
         names = list(table)
-        get = lambda n: np.asarray(table[n])
     else:
         raise DemonstrationError(
             f"cannot read channels from a {type(source).__name__}; pass a Demonstration, a "

@@ -1,7 +1,7 @@
 """The compiled inner loop of the fusion particle filter, one row after the other.
 
-``fusion_pf.run_filter`` prepares the rows and calls ``filter_rows``; the maths is in the
-``fusion_pf`` module docstring. The particles are float32 and stored one per column, (N, M),
+``particle_filter.run_filter`` prepares the rows and calls ``filter_rows``; the maths is in
+``docs/fusion-estimation.md``. The particles are float32 and stored one per column, (N, M),
 so the loops over them run over contiguous memory, and every loop but the resampling's is free
 of branches and library calls: LLVM vectorises them, 16 particles an instruction with AVX-512.
 Per row:
@@ -33,7 +33,7 @@ from repertoire.learning.vector_math import exp_neg
 
 MEAN, MAX, ROBUST_MEAN = 0, 1, 2  # estimator codes of ``filter_rows``
 F = np.float32
-_TINY = F(1e-12)  # vectors shorter than this have no direction; as fusion_pf._NO_DIRECTION
+_TINY = F(1e-12)  # vectors shorter than this have no direction; as geometry.unit_rows
 _ZERO, _HALF, _ONE, _TWO = F(0.0), F(0.5), F(1.0), F(2.0)
 TILE = 256  # particles per tile: N x TILE particles, noise and sums fit in the L1 cache
 

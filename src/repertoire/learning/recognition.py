@@ -1,18 +1,37 @@
 """Behavior recognition: feature selection, a multi-class SVM and vote smoothing -> a diagram.
 
-    >>> model = BehaviorRecognizer(svm="linear", random_state=0).fit([door, window])
-    >>> result = model.recognize(household, window=15, hits=13)
-    >>> result.diagram.sequence, result.final[:3], model.features_[:4]
+    $ repertoire record manip --task door --seed 1 --out door1.parquet
+    $ repertoire record manip --task window --seed 1 --out window1.parquet
+    $ repertoire record manip --task household --seed 5 --out household5.parquet
+
+    >>> from repertoire.learning.recognition import BehaviorRecognizer, recognition_scores
+    >>> model = BehaviorRecognizer(svm="linear", random_state=0)
+    >>> model.fit(["door1.parquet", "window1.parquet"]).score("household5.parquet")  # ~0.97
+    >>> result = model.recognize("household5.parquet", window=15, hits=13)
+    >>> result.diagram.sequence[:3], recognition_scores(result, "household5.parquet")
     >>> model.save("household.model"); BehaviorRecognizer.load("household.model")
 
-The pipeline of the paper, per sample::
+``BehaviorRecognizer`` is a scikit-learn estimator whose input is demonstrations: ``fit``,
+``predict``, ``decision_function`` and ``score`` take one demonstration or a sequence of them
+(Demonstration objects, Parquet paths, Arrow tables or DataFrames) and work on all their rows.
+Training is the paper's pipeline, per sample::
 
-    demonstration --features.extract (window n)--> pool X (T, F)
-      --decision tree (entropy, C4.5-like) importances--> selected columns
-      --standardize--> multi-class SVM (one-against-all linear or RBF, eqs. 6-7, or the
-        Crammer-Singer joint formulation the paper's structural SVM builds on) --> raw labels
-      --vote: sliding-window counts (eqs. 8-9) + hit threshold (eq. 10)--> final labels
-      --BehaviorDiagram.from_labels--> diagram
+    demonstrations --features.extract (window n)--> pool X (T, F), labels, demonstration ids
+      Pipeline: TreeSelection (decision tree, entropy splits, C4.5-like importances)
+                --> StandardScaler --> multi-class SVM (one-against-all linear or RBF,
+                    eqs. 6-7, or the Crammer-Singer joint formulation the paper's structural
+                    SVM builds on)
+      GridSearchCV(Pipeline, C (and gamma) grid, cv=GroupKFold over the demonstrations)
+
+and recognition adds the post-processing::
+
+    raw labels --vote: sliding-window counts (eqs. 8-9) + hit threshold (eq. 10)--> final labels
+      --BehaviorDiagram.from_labels, short pauses joined--> diagram
+
+The selection and the scaler are fitted once on all training rows, then frozen in the searched
+pipeline (``sklearn.frozen.FrozenEstimator``), so the folds tune the SVM alone: that is the
+paper's order (select with the tree, then train the SVM on the selected features) and it keeps
+the grid's RBF widths relative to a fixed number of selected columns.
 
 Labels are data: the label set is whatever the training demonstrations' ``label`` column holds,
 in order of first appearance. ``extend`` retrains on the stored training features merged with
@@ -28,6 +47,7 @@ from __future__ import annotations
 import json
 import logging
 import math
+import os
 import pickle
 import warnings
 import zipfile
@@ -38,13 +58,16 @@ from typing import Any
 
 import numpy as np
 from sklearn.base import BaseEstimator
+from sklearn.exceptions import NotFittedError as SklearnNotFittedError
+from sklearn.feature_selection import SelectorMixin
+from sklearn.utils.validation import check_is_fitted, validate_data
 
 from repertoire import __version__
 from repertoire.demonstration.dataset import FORMAT as DEMO_FORMAT
 from repertoire.demonstration.dataset import Demonstration
-from repertoire.errors import DemonstrationError, ModelError, ParameterError
+from repertoire.errors import DemonstrationError, ModelError, NotFittedError, ParameterError
 from repertoire.files import atomic_path, provenance
-from repertoire.learning.diagram import BehaviorDiagram, DiagramSegment
+from repertoire.learning.diagram import BehaviorDiagram, DiagramSegment, segment_edit_distance
 from repertoire.learning.features import FEATURES, FeatureTable, extract
 
 log = logging.getLogger(__name__)
@@ -65,6 +88,7 @@ DIRECTIONAL = ("velocity", "force", "torque", "angular-velocity", "velocity-mean
                "force-window", "torque-window", "tool-velocity", "tool-angular-velocity",
                "command")
 DEFAULT_POOL = tuple(name for name in FEATURES if name not in DIRECTIONAL)
+RETRAIN = "retrain it with `repertoire learn recognizer` (BehaviorRecognizer.fit(...).save)"
 
 
 class ModelVersionWarning(UserWarning):
@@ -94,8 +118,7 @@ def vote(raw_labels: Sequence[str] | np.ndarray, window: int = 15, hits: int = 1
     """
     raw = np.asarray(raw_labels).astype(str)
     check_vote(window, hits, len(raw))
-    order = list(labels) if labels is not None else []
-    order += [v for v in dict.fromkeys(raw.tolist()) if v not in order]
+    order = first_appearance(raw, labels if labels is not None else ())
     values, inverse = np.unique(raw, return_inverse=True)
     codes = np.array([order.index(v) for v in values.tolist()], dtype=np.intp)[inverse]
     onehot = np.zeros((len(raw) + 1, len(order)), dtype=np.int32)
@@ -117,6 +140,33 @@ def vote(raw_labels: Sequence[str] | np.ndarray, window: int = 15, hits: int = 1
 #: long. The paper's task sequences have no stand-still between two segments of one behavior.
 MAX_PAUSE = 1.0
 
+
+def post_process(raw: Sequence[str] | np.ndarray, t: Sequence[float] | np.ndarray,
+                 window: int = 15, hits: int = 13, labels: Sequence[str] | None = None,
+                 compensate: bool = True, max_pause: float = MAX_PAUSE,
+                 task: str | None = None) -> tuple[np.ndarray, BehaviorDiagram]:
+    """Final labels and the diagram of per-sample raw labels: the paper's post-processing.
+
+    The vote (``vote``; ``compensate`` undoes its delay), then the diagram of the final labels,
+    each segment with its ``confidence`` (the fraction of its raw labels that agree), and a
+    stand-still shorter than ``max_pause`` [s] between two segments of one behavior joined with
+    them (``BehaviorDiagram.without_pauses``; 0 keeps every pause). Any per-sample classifier's
+    labels can be post-processed this way, not only the SVM's.
+    """
+    raw = np.asarray(raw).astype(str)
+    t = np.asarray(t, dtype=float)
+    final = vote(raw, window, hits, labels, compensate=compensate)
+    rough = BehaviorDiagram.from_labels(t, final, task=task)
+    change = np.concatenate([[0], np.flatnonzero(final[1:] != final[:-1]) + 1, [len(final)]])
+    segments = [DiagramSegment(s.label, s.start, s.end, {
+        "confidence": round(float(np.mean(raw[a:b] == s.label)), 4)})
+        for s, a, b in zip(rough.segments, change[:-1], change[1:], strict=True)]
+    diagram = BehaviorDiagram(segments, task).without_pauses(max_pause)
+    if len(diagram) < len(segments):
+        final = diagram.labels_at(t).astype(final.dtype)
+    return final, diagram
+
+
 @dataclass
 class Recognition:
     """What recognition found in one demonstration: per-sample labels and the diagram."""
@@ -128,13 +178,55 @@ class Recognition:
     missing_features: dict[str, list[str]] = field(default_factory=dict)
 
 
+# -- scores against the demonstrated labels ------------------------------------------------------
+def label_scores(truth: Sequence[str] | np.ndarray, raw: Sequence[str] | np.ndarray,
+                 final: Sequence[str] | np.ndarray,
+                 sequence: Sequence[str] | None = None) -> dict[str, Any]:
+    """Frame accuracies of raw and final labels, the true sequence, and the edit distance.
+
+    ``sequence`` is the recognised behavior sequence (a diagram's); by default the final
+    labels with repeats collapsed. Values are unrounded; ``recognition_scores`` rounds them.
+    """
+    from repertoire.demonstration.record_manip import label_sequence
+
+    truth, raw, final = (np.asarray(v).astype(str) for v in (truth, raw, final))
+    if not len(truth) == len(raw) == len(final):
+        raise ParameterError(f"{len(truth)} true labels but {len(raw)} raw and {len(final)} "
+                             "final ones; score labels of one demonstration")
+    true_sequence = label_sequence(truth)
+    found = label_sequence(final) if sequence is None else list(sequence)
+    return {"frame_accuracy_raw": float(np.mean(raw == truth)),
+            "frame_accuracy_final": float(np.mean(final == truth)),
+            "true_sequence": true_sequence,
+            "segment_edit_distance": int(segment_edit_distance(found, true_sequence))}
+
+
+def recognition_scores(result: Recognition, demo: Any) -> dict[str, Any]:
+    """How well ``result`` matches the labels of the demonstration it was recognised in.
+
+    ``frame_accuracy_raw`` and ``frame_accuracy_final`` (fraction of rows whose raw / final
+    label is the demonstrated one, rounded to 4 digits), ``true_sequence`` (the demonstrated
+    behaviors with repeats collapsed) and ``segment_edit_distance`` (Levenshtein distance of
+    the diagram's sequence to it): the figures ``repertoire recognize`` prints.
+    """
+    demo = as_demonstration(demo)
+    if not demo.has("label"):
+        raise DemonstrationError(f"{demo.name} has no 'label' column, so there is nothing to "
+                                 "score the recognition against; score a labelled recording")
+    truth = np.asarray(demo.column("label")).astype(str)
+    scores = label_scores(truth, result.raw, result.final, result.diagram.sequence)
+    for key in ("frame_accuracy_raw", "frame_accuracy_final"):
+        scores[key] = round(scores[key], 4)
+    return scores
+
+
 # -- input handling ------------------------------------------------------------------------------
 def as_demonstration(source: Any) -> Demonstration:
     """A Demonstration from a Demonstration, a Parquet path, a pyarrow Table or a DataFrame."""
     if isinstance(source, Demonstration):
         return source
-    if isinstance(source, str | Path):
-        return Demonstration.read(source)
+    if isinstance(source, str | os.PathLike):
+        return Demonstration.read(Path(source))
     import pyarrow as pa
 
     if not isinstance(source, pa.Table) and hasattr(source, "columns"):
@@ -144,6 +236,18 @@ def as_demonstration(source: Any) -> Demonstration:
         return Demonstration(source.replace_schema_metadata(None), {"format": DEMO_FORMAT})
     raise DemonstrationError(f"cannot recognise behaviors in a {type(source).__name__}; pass a "
                              "Demonstration, a Parquet path, a pyarrow Table or a DataFrame")
+
+
+def as_demonstrations(demos: Any) -> list[Demonstration]:
+    """One demonstration (any form ``as_demonstration`` takes) or a sequence of them, as a list."""
+    single = isinstance(demos, str | os.PathLike) or hasattr(demos, "columns") or \
+        hasattr(demos, "column_names")  # a Demonstration, an Arrow table or a DataFrame
+    if single:
+        return [as_demonstration(demos)]
+    if not isinstance(demos, Sequence):
+        raise DemonstrationError(f"cannot read demonstrations from a {type(demos).__name__}; "
+                                 "pass a Demonstration, a Parquet path, or a list of them")
+    return [as_demonstration(d) for d in demos]
 
 
 def sample_rate(demo: Demonstration) -> float:
@@ -190,9 +294,64 @@ def balanced_rows(y: np.ndarray, cap: int) -> np.ndarray:
     return np.sort(np.concatenate(keep))
 
 
+# -- the pipeline's selection step ---------------------------------------------------------------
+class TreeSelection(SelectorMixin, BaseEstimator):
+    """Feature selection by a decision tree: keep the columns the tree finds important.
+
+    The paper selects features with a C4.5 decision tree; this grows scikit-learn's CART with
+    entropy splits (C4.5's information gain) and keeps the columns whose importance exceeds
+    ``min_importance`` (0: every column the tree splits on). When none does, the most important
+    column is kept, so the SVM always has one. ``select=False`` keeps every column (the tree is
+    still grown, for its importances).
+    """
+
+    def __init__(self, min_importance: float = 0.0, min_samples_leaf: int = 5,
+                 select: bool = True, random_state: int | None = None) -> None:
+        self.min_importance = min_importance  # keep columns whose importance exceeds it
+        self.min_samples_leaf = min_samples_leaf  # tree leaves hold at least this many rows
+        self.select = select  # False: keep every column
+        self.random_state = random_state
+
+    def fit(self, X: np.ndarray, y: np.ndarray) -> TreeSelection:
+        """Grow the tree on (X, y) and choose the columns."""
+        from sklearn.tree import DecisionTreeClassifier
+
+        X, y = validate_data(self, X, y)
+        self.tree_ = DecisionTreeClassifier(criterion="entropy",
+                                            min_samples_leaf=self.min_samples_leaf,
+                                            random_state=self.random_state).fit(X, y)
+        importances = self.tree_.feature_importances_
+        if self.select:
+            support = importances > self.min_importance
+            if not support.any():
+                support[np.argmax(importances)] = True
+        else:
+            support = np.ones(len(importances), dtype=bool)
+        self.support_ = support
+        return self
+
+    @property
+    def feature_importances_(self) -> np.ndarray:
+        """The tree's (normalised, impurity-decrease) importance of every input column."""
+        check_is_fitted(self)
+        return self.tree_.feature_importances_
+
+    def _get_support_mask(self) -> np.ndarray:
+        check_is_fitted(self)
+        return self.support_
+
+
 # -- the recognizer ------------------------------------------------------------------------------
 class BehaviorRecognizer(BaseEstimator):
-    """Per-sample behavior classifier over the feature pool, with the paper's post-processing."""
+    """Per-sample behavior classifier over the feature pool, with the paper's post-processing.
+
+    Fitted attributes: ``labels_`` (behaviors, in order of first appearance), ``features_``
+    (the selected feature columns), ``importances_`` (tree importance of every pool column),
+    ``params_`` (the SVM's C and gamma), ``cv_score_`` (grouped cross-validation accuracy of
+    those, None without a search), ``rate_`` [Hz], ``missing_features_`` (features left out
+    for lack of channels), and ``pipeline_``: the fitted scikit-learn Pipeline of the last
+    ``fit`` (None for a model read from a file, which keeps the decision function as arrays).
+    """
 
     def __init__(self, svm: str = "rbf", window: int = 10, C: float | None = None,
                  gamma: float | None = None, cv: int = 3, select: bool = True,
@@ -209,19 +368,29 @@ class BehaviorRecognizer(BaseEstimator):
         self.min_importance = min_importance  # select columns whose tree importance exceeds it
         self.pool = pool  # features to select from; None: DEFAULT_POOL (the whole pool: FEATURES)
 
+    def __sklearn_tags__(self) -> Any:
+        """Inputs are demonstrations (their label columns are the targets), not arrays."""
+        tags = super().__sklearn_tags__()
+        tags.input_tags.two_d_array = False
+        return tags
+
     # -- training --------------------------------------------------------------------------------
-    def fit(self, demos: Sequence[Any]) -> BehaviorRecognizer:
-        """Learn from labelled demonstrations; the label set is what their label columns hold."""
+    def fit(self, demos: Any) -> BehaviorRecognizer:
+        """Learn from labelled demonstrations; the label set is what their label columns hold.
+
+        ``demos``: one demonstration or a sequence of them (Demonstration, Parquet path, Arrow
+        table or DataFrame). Each is one group of the cross-validation.
+        """
         self._check_params()
         X, y, groups, columns, missing, rates = self._tables(demos)
         self._train_X, self._train_y, self._train_groups = X, y, groups
         self._train_columns = columns
         self.missing_features_ = missing
         self.rate_ = float(np.median(rates))
-        self._fit_stored(first_appearance(y))
+        self._train(first_appearance(y))
         return self
 
-    def extend(self, demos: Sequence[Any]) -> BehaviorRecognizer:
+    def extend(self, demos: Any) -> BehaviorRecognizer:
         """Retrain on the stored training data merged with new demonstrations (new behaviors)."""
         self._check_fitted()
         X, y, groups, columns, missing, _rates = self._tables(demos)
@@ -243,7 +412,7 @@ class BehaviorRecognizer(BaseEstimator):
         for name, chans in missing.items():
             self.missing_features_[name] = sorted(set(self.missing_features_.get(name, []))
                                                   | set(chans))
-        self._fit_stored(first_appearance(y, self.labels_))
+        self._train(first_appearance(y, self.labels_))
         return self
 
     def _check_params(self) -> None:
@@ -260,22 +429,21 @@ class BehaviorRecognizer(BaseEstimator):
         if self.max_samples < 10:
             raise ParameterError(f"max_samples must be >= 10, got {self.max_samples}")
 
-    def _tables(self, demos: Sequence[Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray,
-                                                      list[str], dict[str, list[str]],
-                                                      list[float]]:
+    def _tables(self, demos: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str],
+                                           dict[str, list[str]], list[float]]:
         """Pool features of every demonstration on their shared columns, labels and groups."""
-        if isinstance(demos, Demonstration | str | Path) or not len(demos):
-            demos = [demos] if isinstance(demos, Demonstration | str | Path) else []
+        demos = as_demonstrations(demos)
         if not demos:
             raise DemonstrationError("no demonstrations to train on; pass at least one "
                                      "labelled demonstration")
-        demos = [as_demonstration(d) for d in demos]
         tables: list[FeatureTable] = []
-        labels, missing, rates = [], {}, []
+        labels: list[np.ndarray] = []
+        missing: dict[str, list[str]] = {}
+        rates: list[float] = []
+        pool = list(self.pool) if self.pool is not None else DEFAULT_POOL
         for demo in demos:
             labels.append(labels_of(demo))
-            table = extract(demo, window=int(self.window),
-                            features=list(self.pool) if self.pool is not None else DEFAULT_POOL)
+            table = extract(demo, window=int(self.window), features=pool)
             if not table.columns:
                 raise DemonstrationError(
                     f"{demo.name} has none of the channels any feature needs (e.g. ee.x/y/z, "
@@ -299,14 +467,38 @@ class BehaviorRecognizer(BaseEstimator):
         groups = np.concatenate([np.full(len(t.X), k) for k, t in enumerate(tables)])
         return X, y, groups, columns, missing, rates
 
-    def _fit_stored(self, labels: list[str]) -> None:
-        """Select features, standardize, cross-validate and fit the SVM on the stored data."""
+    def _svm(self) -> Any:
+        """The unfitted scikit-learn SVM for ``self.svm`` (C and gamma are set by the search)."""
+        from sklearn.multiclass import OneVsRestClassifier
+        from sklearn.svm import SVC, LinearSVC
+
+        if self.svm == "rbf":
+            return OneVsRestClassifier(SVC(kernel="rbf", class_weight="balanced", cache_size=500))
+        multi = "crammer_singer" if self.svm == "crammer-singer" else "ovr"
+        return LinearSVC(multi_class=multi, class_weight="balanced", max_iter=5000,
+                         dual="auto", random_state=self.random_state)
+
+    def _svm_key(self, name: str) -> str:
+        """The pipeline parameter of the SVM's ``C`` or ``gamma``."""
+        return f"svm__estimator__{name}" if self.svm == "rbf" else f"svm__{name}"
+
+    def _grid(self, width: int) -> list[dict[str, float]]:
+        """The (C, gamma) candidates: the C_GRID x GAMMA_GRID / width, or the values given."""
+        c_grid = (self.C,) if self.C is not None else C_GRID[self.svm]
+        g_grid = ((self.gamma,) if self.gamma is not None else
+                  tuple(g / width for g in GAMMA_GRID)) if self.svm == "rbf" else (None,)
+        return [{"C": float(c), **({"gamma": float(g)} if g is not None else {})}
+                for c in c_grid for g in g_grid]
+
+    def _train(self, labels: list[str]) -> None:
+        """Select, standardize, search the SVM's parameters and fit it, on the stored data."""
         if len(labels) < 2:
             raise DemonstrationError(
                 f"the training labels hold a single behavior ({labels[0]!r}); add "
                 "demonstrations of at least one other behavior")
+        from sklearn.frozen import FrozenEstimator
+        from sklearn.pipeline import Pipeline
         from sklearn.preprocessing import StandardScaler
-        from sklearn.tree import DecisionTreeClassifier
 
         code = {name: k for k, name in enumerate(labels)}
         y = np.array([code[v] for v in self._train_y])
@@ -314,68 +506,55 @@ class BehaviorRecognizer(BaseEstimator):
         X = self._train_X[rows].astype(float)
         y, groups = y[rows], self._train_groups[rows]
         columns = self._train_columns
-        tree = DecisionTreeClassifier(criterion="entropy", min_samples_leaf=5,
-                                      random_state=self.random_state).fit(X, y)
-        self.importances_ = {c: float(v) for c, v in zip(columns, tree.feature_importances_,
-                                                         strict=True)}
-        if self.select:
-            chosen = [k for k, c in enumerate(columns)
-                      if self.importances_[c] > self.min_importance]  # 0: those the tree uses
-            chosen = chosen or [int(np.argmax(tree.feature_importances_))]
-        else:
-            chosen = list(range(len(columns)))
-        self.features_ = [columns[k] for k in chosen]
+        selection = TreeSelection(self.min_importance, select=self.select,
+                                  random_state=self.random_state).fit(X, y)
+        self.importances_ = {c: float(v) for c, v in
+                             zip(columns, selection.feature_importances_, strict=True)}
+        self.features_ = [columns[k] for k in np.flatnonzero(selection.support_)]
         self.labels_ = labels
-        scaler = StandardScaler().fit(X[:, chosen])
+        scaler = StandardScaler().fit(selection.transform(X))
+        pipeline = Pipeline([("select", FrozenEstimator(selection)),
+                             ("scale", FrozenEstimator(scaler)), ("svm", self._svm())])
+        self.params_, self.cv_score_ = self._search(pipeline, X, y, groups)
+        pipeline.set_params(**{self._svm_key(k): v for k, v in self.params_.items()})
+        pipeline.fit(X, y)
+        self.pipeline_ = pipeline
         self._mean, self._scale = scaler.mean_, scaler.scale_
-        Z = (X[:, chosen] - self._mean) / self._scale
-        self.params_, self.cv_score_ = self._search(Z, y, groups)
-        estimator = self._estimator(**self.params_).fit(Z, y)
-        self._decision_from(estimator, Z, len(labels))
+        self._decision_from(pipeline.named_steps["svm"], pipeline[:-1].transform(X))
         log.info("trained %s SVM on %d rows, %d of %d feature columns, labels %s, params %s, "
-                 "cv %.3f", self.svm, len(y), len(chosen), len(columns), labels, self.params_,
-                 self.cv_score_ if self.cv_score_ is not None else float("nan"))
+                 "cv %.3f", self.svm, len(y), len(self.features_), len(columns), labels,
+                 self.params_, self.cv_score_ if self.cv_score_ is not None else float("nan"))
 
-    def _estimator(self, C: float, gamma: float | None = None) -> Any:
-        """The scikit-learn SVM for ``self.svm`` with these parameters."""
-        from sklearn.multiclass import OneVsRestClassifier
-        from sklearn.svm import SVC, LinearSVC
-
-        if self.svm == "rbf":
-            return OneVsRestClassifier(SVC(kernel="rbf", C=C, gamma=gamma,
-                                           class_weight="balanced", cache_size=500))
-        multi = "crammer_singer" if self.svm == "crammer-singer" else "ovr"
-        return LinearSVC(C=C, multi_class=multi, class_weight="balanced", max_iter=5000,
-                         dual="auto", random_state=self.random_state)
-
-    def _search(self, Z: np.ndarray, y: np.ndarray,
+    def _search(self, pipeline: Any, X: np.ndarray, y: np.ndarray,
                 groups: np.ndarray) -> tuple[dict[str, float], float | None]:
-        """Parameters by grouped cross-validation (or as given), and the best CV accuracy."""
-        width = Z.shape[1]
-        c_grid = (self.C,) if self.C is not None else C_GRID[self.svm]
-        g_grid = ((self.gamma,) if self.gamma is not None else
-                  tuple(g / width for g in GAMMA_GRID)) if self.svm == "rbf" else (None,)
-        grid = [{"C": float(c), **({"gamma": float(g)} if g is not None else {})}
-                for c in c_grid for g in g_grid]
+        """The SVM's parameters by cross-validation grouped by demonstration, and its accuracy.
+
+        A single candidate (C, and for RBF gamma, given) needs no search; fewer than two
+        demonstrations (or ``cv`` < 2) cannot be split, and C = 1, gamma = 1 / width are used.
+        """
+        width = len(self.features_)
+        grid = self._grid(width)
         folds = min(int(self.cv), len(np.unique(groups)))
-        if len(grid) == 1 or folds < 2:
-            if len(grid) == 1:
-                return grid[0], None
+        if len(grid) == 1:
+            return grid[0], None
+        if folds < 2:
             default = {"C": float(self.C or 1.0)}
             if self.svm == "rbf":
                 default["gamma"] = float(self.gamma or 1.0 / width)
             return default, None
-        from sklearn.model_selection import GroupKFold, cross_val_score
+        from sklearn.model_selection import GridSearchCV, GroupKFold
 
+        # one single-point grid per candidate, so they are tried (and ties broken) in order
+        candidates = [{self._svm_key(k): [v] for k, v in p.items()} for p in grid]
+        search = GridSearchCV(pipeline, candidates, cv=GroupKFold(n_splits=folds), refit=False,
+                              error_score="raise")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # convergence chatter of the weak grid corners
-            scores = [float(np.mean(cross_val_score(self._estimator(**p), Z, y, groups=groups,
-                                                    cv=GroupKFold(n_splits=folds))))
-                      for p in grid]
-        best = int(np.argmax(scores))
-        return grid[best], scores[best]
+            search.fit(X, y, groups=groups)
+        best = int(search.best_index_)
+        return grid[best], float(search.cv_results_["mean_test_score"][best])
 
-    def _decision_from(self, estimator: Any, Z: np.ndarray, n_labels: int) -> None:
+    def _decision_from(self, estimator: Any, Z: np.ndarray) -> None:
         """Keep the decision function as arrays: W, b, or support vectors and dual coefficients."""
         if self.svm == "rbf":
             support = np.unique(np.concatenate([e.support_ for e in estimator.estimators_]))
@@ -395,12 +574,19 @@ class BehaviorRecognizer(BaseEstimator):
 
     # -- inference -------------------------------------------------------------------------------
     def _check_fitted(self) -> None:
-        if not hasattr(self, "labels_"):
-            raise ModelError("this BehaviorRecognizer is not trained; call fit(demos) or "
-                             "BehaviorRecognizer.load(path)")
+        """NotFittedError (scikit-learn's, and a RepertoireError) unless trained or loaded."""
+        try:
+            check_is_fitted(self, "labels_")
+        except SklearnNotFittedError:
+            raise NotFittedError(f"this {type(self).__name__} is not trained; call fit(demos) "
+                                 "or BehaviorRecognizer.load(path)") from None
 
-    def transform(self, demo: Any) -> tuple[np.ndarray, dict[str, list[str]]]:
-        """Standardized selected features of a demonstration, and the features it lacked."""
+    def standardized_features(self, demo: Any) -> tuple[np.ndarray, dict[str, list[str]]]:
+        """Standardized selected features (T, len(features_)) of one demonstration.
+
+        Also returns the features whose channels the demonstration lacks; their columns sit at
+        the training mean (0), so recognition still runs on the others.
+        """
         self._check_fitted()
         demo = as_demonstration(demo)
         needed = list(dict.fromkeys(COLUMN_FEATURE[c] for c in self.features_))
@@ -426,8 +612,9 @@ class BehaviorRecognizer(BaseEstimator):
                         "window is in samples", demo.name, rate, self.rate_)
         return Z, table.missing
 
-    def decision_function(self, Z: np.ndarray) -> np.ndarray:
-        """SVM scores (T, n_labels) of standardized features (eq. 7's f_i(x))."""
+    def decision_from_features(self, Z: np.ndarray) -> np.ndarray:
+        """SVM scores (T, n_labels) of standardized features (eq. 7's f_i(x)), vectorized."""
+        self._check_fitted()
         if self._support is None:
             scores = Z @ self._dual + self._bias
         else:
@@ -443,40 +630,50 @@ class BehaviorRecognizer(BaseEstimator):
             scores = np.hstack([-scores, scores])
         return scores
 
-    def predict(self, demo: Any) -> np.ndarray:
-        """Raw per-sample labels (eq. 7: the class whose decision function is largest)."""
-        Z, _ = self.transform(demo)
-        return np.asarray(self.labels_)[np.argmax(self.decision_function(Z), axis=1)]
+    def _labels_from(self, scores: np.ndarray) -> np.ndarray:
+        """The label of the largest decision function per row (eq. 7)."""
+        return np.asarray(self.labels_)[np.argmax(scores, axis=1)]
+
+    def decision_function(self, demos: Any) -> np.ndarray:
+        """SVM scores (rows, n_labels) of every row of the demonstrations, concatenated."""
+        self._check_fitted()
+        return np.vstack([self.decision_from_features(self.standardized_features(d)[0])
+                          for d in as_demonstrations(demos)])
+
+    def predict(self, demos: Any) -> np.ndarray:
+        """Raw per-sample labels of one demonstration or several (concatenated in order)."""
+        return self._labels_from(self.decision_function(demos))
+
+    def score(self, demos: Any) -> float:
+        """Frame accuracy of the raw labels over every row of labelled demonstrations."""
+        self._check_fitted()
+        demos = as_demonstrations(demos)
+        truth = np.concatenate([labels_of(d) for d in demos])
+        return float(np.mean(self.predict(demos) == truth))
 
     def recognize(self, demo: Any, window: int = 15, hits: int = 13,
                   compensate: bool = True, max_pause: float = MAX_PAUSE) -> Recognition:
         """Raw labels, voted final labels and the behavior diagram of one demonstration.
 
-        ``compensate`` undoes the vote's delay (see ``vote``); a whole recorded demonstration is
-        recognised offline, so it is on by default; pass False for the online behaviour. After
-        the vote, a stand-still shorter than ``max_pause`` [s] between two segments of the same
-        behavior is a hesitation inside that behavior, not a step of the task, and is joined
-        with them (``BehaviorDiagram.without_pauses``); 0 keeps every pause, which is the
-        paper's post-processing alone.
+        The raw labels are post-processed by ``post_process``. ``compensate`` undoes the vote's
+        delay (see ``vote``); a whole recorded demonstration is recognised offline, so it is on
+        by default; pass False for the online behaviour. After the vote, a stand-still shorter
+        than ``max_pause`` [s] between two segments of the same behavior is a hesitation inside
+        that behavior, not a step of the task, and is joined with them; 0 keeps every pause,
+        which is the paper's post-processing alone.
         """
+        self._check_fitted()
         demo = as_demonstration(demo)
         check_vote(window, hits, len(demo))
-        Z, missing = self.transform(demo)
-        raw = np.asarray(self.labels_)[np.argmax(self.decision_function(Z), axis=1)]
-        final = vote(raw, window, hits, self.labels_, compensate=compensate)
+        Z, missing = self.standardized_features(demo)
+        raw = self._labels_from(self.decision_from_features(Z))
         t = times_of(demo)
-        rough = BehaviorDiagram.from_labels(t, final, task=demo.meta.get("task"))
-        change = np.concatenate([[0], np.flatnonzero(final[1:] != final[:-1]) + 1, [len(final)]])
-        segments = [DiagramSegment(s.label, s.start, s.end, {
-            "confidence": round(float(np.mean(raw[a:b] == s.label)), 4)})
-            for s, a, b in zip(rough.segments, change[:-1], change[1:], strict=True)]
-        meta = {"svm": self.svm, "vote_window": int(window), "hits": int(hits),
-                "compensated": bool(compensate),
-                "labels": list(self.labels_), "source": demo.name, **provenance()}
-        meta["max_pause"] = float(max_pause)
-        diagram = BehaviorDiagram(segments, rough.task, meta).without_pauses(max_pause)
-        if len(diagram) < len(segments):
-            final = diagram.labels_at(t).astype(final.dtype)
+        final, diagram = post_process(raw, t, window, hits, self.labels_, compensate, max_pause,
+                                      demo.meta.get("task"))
+        diagram.meta.update({"svm": self.svm, "vote_window": int(window), "hits": int(hits),
+                             "compensated": bool(compensate), "labels": list(self.labels_),
+                             "source": demo.name, **provenance(),
+                             "max_pause": float(max_pause)})
         return Recognition(raw=raw, final=final, t=t, diagram=diagram,
                            missing_features={**self.missing_features_, **missing})
 
@@ -504,7 +701,12 @@ class BehaviorRecognizer(BaseEstimator):
 
     @classmethod
     def load(cls, path: str | Path) -> BehaviorRecognizer:
-        """Read a model written by ``save``; ModelError if the file is not one of ours."""
+        """Read a model written by ``save``; ModelError (one line, saying what to do) if not.
+
+        The format has been ``repertoire.recognizer/1`` since the first release, so every model
+        file written so far loads; a file of another format, or one with parts missing, raises
+        ModelError asking to retrain.
+        """
         path = Path(path)
         if not path.is_file():
             raise ModelError(f"model file {path} does not exist; train one with "
@@ -522,7 +724,7 @@ class BehaviorRecognizer(BaseEstimator):
         if not isinstance(header, dict) or header.get("format") != MODEL_FORMAT:
             raise ModelError(f"{path} is not a {MODEL_FORMAT} model (format "
                              f"{header.get('format') if isinstance(header, dict) else '?'}); "
-                             f"{hint}")
+                             f"{hint}, or {RETRAIN}")
         software = header.get("software")
         if software != f"robot-repertoire {__version__}":
             warnings.warn(f"{path} was written by {software}, this is robot-repertoire "
@@ -537,6 +739,7 @@ class BehaviorRecognizer(BaseEstimator):
             model.cv_score_ = header["cv_score"]
             model.params_ = dict(header["svm_params"])
             model.rate_ = float(header["rate"])
+            model.pipeline_ = None
             model._gamma = float(header["gamma"])
             model._train_columns = list(header["train_columns"])
             model._mean, model._scale = arrays["mean"], arrays["scale"]
@@ -545,8 +748,8 @@ class BehaviorRecognizer(BaseEstimator):
             model._train_X, model._train_y = arrays["train_X"], arrays["train_y"]
             model._train_groups = arrays["train_groups"]
         except (KeyError, TypeError, ValueError):
-            raise ModelError(f"{path} is an incomplete {MODEL_FORMAT} model; {hint}") from None
+            raise ModelError(f"{path} is an incomplete {MODEL_FORMAT} model; {RETRAIN}") from None
         if len(model._mean) != len(model.features_) or \
                 model._dual.shape[1] not in (len(model.labels_), 1):
-            raise ModelError(f"{path} has inconsistent arrays; {hint}")
+            raise ModelError(f"{path} has inconsistent arrays; {RETRAIN}")
         return model

@@ -18,7 +18,7 @@ behavior            condition keys (the segment ends when ...)
 stand-still         ``duration``: the time seen has passed
 force-following     ``goal`` 1 (handle): ... the handle is grasped; the tool is driven to the
                     handle grasp pose plus ``grasp_offset.x/y/z`` (handle frame, what the
-                    demonstrator actually grasped) and closes within ``close_distance``.
+                    teacher actually grasped) and closes within ``close_distance``.
                     ``goal`` 2 (pane): ... the tool presses the pane with at least
                     ``contact_force`` for ``stall_time``
 turning             ``handle_angle``: ... the lever is down this far (90 % of the deepest seen)
@@ -46,6 +46,7 @@ import numpy as np
 
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.errors import DemonstrationError
+from repertoire.world.geometry import quaternion_matrix
 
 log = logging.getLogger(__name__)
 
@@ -70,40 +71,36 @@ def _rotations(demo: Demonstration) -> np.ndarray:
     """(T, 3, 3) world <- tool rotations from the quaternion columns (identity when missing)."""
     if not all(demo.has(f"ee.q{a}") for a in "wxyz"):
         return np.tile(np.eye(3), (len(demo), 1, 1))
-    w, x, y, z = (np.asarray(demo.column(f"ee.q{a}"), dtype=float) for a in "wxyz")
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], axis=1)
+    return quaternion_matrix(np.column_stack([np.asarray(demo.column(f"ee.q{a}"), dtype=float)
+                                              for a in "wxyz"]))
 
 
 def reference_fixtures(demo: Demonstration) -> dict[str, Any]:
-    """The demonstrated scene's fixtures (handle grasp pose, pane) rebuilt from task and seed.
+    """The demonstrated scene's fixtures at the start of the run (``MobileManipulator.fixtures``).
 
-    Only used to express where the demonstrator grasped relative to the handle; an empty dict
-    when the file does not say its task and seed or the simulator is not available.
+    Read from the metadata key ``"fixtures"``, which the recorder writes. A file recorded before
+    that key existed has its scene rebuilt from its ``task`` and ``seed`` (the layout is a
+    function of them); a file that says neither gets no fixtures, and grasp offsets default to
+    zero. Only used to express where the teacher grasped relative to the handle.
     """
+    fixtures = demo.meta.get("fixtures")
+    if isinstance(fixtures, dict):
+        return fixtures
     task, seed = demo.meta.get("task"), demo.meta.get("seed")
     if task is None or seed is None:
+        log.info("%s names no fixtures, task or seed; grasp offsets default to zero", demo.name)
         return {}
-    try:
-        from repertoire.world.manipulator.robot import MobileManipulator
+    from repertoire.world.manipulator.scene import TASKS
 
-        robot = MobileManipulator(task=str(task), seed=int(seed))
-    except Exception as err:  # noqa: BLE001 - any failure only loses the grasp offset
-        log.info("no reference scene for %s (%s); grasp offsets default to zero", demo.name, err)
-        return {}
-    out: dict[str, Any] = {}
-    try:
-        out["handle"] = robot.handle_grasp_pose()
-    except Exception:  # noqa: BLE001 - a scene without a door
-        pass
-    try:
-        out["pane"] = robot.window_region()
-    except Exception:  # noqa: BLE001 - a scene without a window
-        pass
-    return out
+    if str(task) not in TASKS:
+        raise DemonstrationError(f"{demo.name} has no 'fixtures' metadata and its task {task!r} "
+                                 f"is no manipulator scene ({', '.join(TASKS)}); re-record it "
+                                 "with this version of repertoire")
+    from repertoire.world.manipulator.robot import MobileManipulator
+
+    log.info("%s has no 'fixtures' metadata: rebuilding the %s scene of seed %s", demo.name,
+             task, seed)
+    return MobileManipulator(task=str(task), seed=int(seed)).fixtures()  # at its reset
 
 
 class _Channels:
@@ -168,8 +165,9 @@ def _force_following(ch: _Channels, rows: np.ndarray, following: str | None,
         held = np.flatnonzero(ch.grasped[rows[0]:])
         offset = np.zeros(3)
         if len(held) and "handle" in fixtures:
-            pos, rot = fixtures["handle"]
-            offset = np.asarray(rot).T @ (ch.ee[rows[0] + held[0]] - np.asarray(pos))
+            pos = np.asarray(fixtures["handle"]["grasp_pos"], dtype=float)
+            rot = np.asarray(fixtures["handle"]["grasp_rot"], dtype=float)
+            offset = rot.T @ (ch.ee[rows[0] + held[0]] - pos)
             if np.linalg.norm(offset) > 0.03:  # not where the grasp point is: do not trust it
                 offset = np.zeros(3)
         cond.update({f"grasp_offset.{a}": float(v) for a, v in zip("xyz", offset, strict=True)})
@@ -188,7 +186,11 @@ def _force_following(ch: _Channels, rows: np.ndarray, following: str | None,
 
 def learn_conditions(diagram: Any, demo: Demonstration,
                      fixtures: dict[str, Any] | None = None) -> Any:
-    """A copy of ``diagram`` whose segments carry the switching conditions ``demo`` showed."""
+    """A copy of ``diagram`` whose segments carry the switching conditions ``demo`` showed.
+
+    ``fixtures`` (``MobileManipulator.fixtures()`` of the demonstrated scene) default to
+    ``reference_fixtures(demo)``; pass ``{}`` to learn without them (no grasp offsets).
+    """
     ch = _Channels(demo)
     fixtures = reference_fixtures(demo) if fixtures is None else fixtures
     segments = list(diagram.segments)

@@ -26,12 +26,13 @@ from typing import Any
 
 import numpy as np
 
-from repertoire.behaviors.fusion import HEADING_GAIN
+from repertoire.behaviors.controller import HEADING_GAIN
 from repertoire.behaviors.primitive import names as primitive_names
 from repertoire.demonstration.dataset import Demonstration, vote_columns
 from repertoire.errors import ParameterError
 from repertoire.files import provenance
-from repertoire.learning.fusion_pf import FusionEstimator, unit_rows, weight_cosine
+from repertoire.learning.fusion_estimator import FusionEstimator, weight_cosine
+from repertoire.world.geometry import unit_rows
 
 logger = logging.getLogger(__name__)
 

@@ -1,13 +1,25 @@
 """The simulated Pioneer 3DX: differential drive, SICK-like laser, sonar rings, blob camera.
 
-    >>> robot = DiffDriveRobot(load_world("two-corridors"), sensor_noise=0.0)
-    >>> obs = robot.reset(seed=1)
-    >>> obs = robot.step(Command(0.4, 0.1))      # one 10 Hz control step
+    >>> robot = DiffDriveRobot(load_world("two-corridors"), sensor_noise=0.01)
+    >>> obs = robot.reset(seed=1)                    # at the world's start, noise from seed 1
+    >>> obs = robot.step(Command(0.4, 0.1))          # one 10 Hz control step
+    >>> obs = robot.reset(seed=3, start="random")    # a free pose drawn from seed 3
+    >>> obs = robot.reset(start=(4.0, 2.5, 0.0))     # here; noise goes on from the last reset
 
-Gymnasium-style contract: ``reset(seed)`` places the robot and returns the first
-``Observation``; ``step(command)`` applies a velocity command for one control period and returns
-the next one. A collision stops the robot at its last free pose; ``collisions`` counts contacts
-(a robot that keeps pushing against the same wall is one collision, however many steps).
+``DiffDriveRobot`` is a ``repertoire.world.base.Robot``: ``reset(seed)`` places the robot and
+returns the first ``Observation``; ``step(command)`` applies a velocity command for one control
+period and returns the next one. A collision stops the robot at its last free pose;
+``collisions`` counts contacts (a robot that keeps pushing against the same wall is one
+collision, however many steps).
+
+Where a run starts: at ``start`` when one is given, at a free pose drawn from the seed for
+``start="random"``, and otherwise at the world's own start (``World.start_pose``: the declared
+start of a built-in world, a deterministic default on a ROS map).
+
+Seeding (the rule of ``base.py``): an integer seed gives two generators,
+``np.random.SeedSequence(seed).spawn(2)``, one for the layout (the drawn start) and one for
+sensor noise; ``reset()`` without a seed goes on drawing from both, and before any seeded
+reset they are those of ``base.DEFAULT_SEED``, so no run depends on OS entropy.
 
 Every step casts all rays (laser beams, sonar cone rays, camera sight lines) in one vectorized
 call of ``OccupancyGrid.raycast``; motion over a step is integrated in substeps no longer than
@@ -19,11 +31,15 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Literal, TypeAlias
 
 import numpy as np
 
 from repertoire.errors import ParameterError, PoseError
+from repertoire.world.base import DEFAULT_SEED
+from repertoire.world.geometry import unicycle_arc, wrap_angle
 from repertoire.world.observation import Blob, Command, Observation
 from repertoire.world.worlds import World
 
@@ -35,6 +51,13 @@ _FRONT_SONAR_XY = ((0.069, 0.136), (0.114, 0.119), (0.148, 0.078), (0.166, 0.027
                    (0.166, -0.027), (0.148, -0.078), (0.114, -0.119), (0.069, -0.136))
 _REAR_SONAR_XY = ((-0.157, -0.136), (-0.203, -0.119), (-0.237, -0.078), (-0.255, -0.027),
                   (-0.255, 0.027), (-0.237, 0.078), (-0.203, 0.119), (-0.157, 0.136))
+
+#: a pose (x, y, theta) in the world frame [m, m, rad]
+Pose: TypeAlias = np.ndarray | Sequence[float]
+#: where ``DiffDriveRobot.reset`` starts a run: a pose, ``"random"`` (drawn from the seed), or
+#: None (the world's own start)
+Start: TypeAlias = Pose | Literal["random"] | None
+RANDOM_START = "random"
 
 
 @dataclass(frozen=True)
@@ -129,7 +152,11 @@ PIONEER_3DX = RobotSpec()
 
 
 class DiffDriveRobot:
-    """A differential-drive robot in a ``World``, stepped at a fixed control rate."""
+    """A differential-drive robot in a ``World``, stepped at a fixed control rate.
+
+    Satisfies ``repertoire.world.base.Robot[Observation, Command]``. ``start_clearance`` [m] is
+    the clearance a randomly drawn start needs (default: the swing radius plus 0.15 m).
+    """
 
     def __init__(self, world: World, spec: RobotSpec = PIONEER_3DX, *, rate: float = 10.0,
                  sensor_noise: float = 0.01, start_clearance: float | None = None) -> None:
@@ -152,7 +179,8 @@ class DiffDriveRobot:
         self.steps = 0
         self.collisions = 0
         self._in_contact = False
-        self._rng = np.random.default_rng()
+        self._layout_rng, self._rng = _generators(DEFAULT_SEED)   # layout and sensor noise
+        self._seeded = False    # whether any reset has run yet
 
     def _build_ray_rig(self) -> None:
         laser, sonar = self.spec.laser, self.spec.sonar
@@ -173,18 +201,28 @@ class DiffDriveRobot:
         self._max_range = max(laser.max_range, sonar.max_range, self.spec.camera.max_range)
 
     # -- episode -------------------------------------------------------------------------------
-    def reset(self, seed: int | None = None, start: np.ndarray | tuple[float, float, float]
-              | None = None) -> Observation:
-        """Place the robot at ``start`` (or a free pose drawn from ``seed``) and observe."""
-        start_rng, noise_rng = (np.random.default_rng(s)
-                                for s in np.random.SeedSequence(seed).spawn(2))
-        self._rng = noise_rng
-        if start is None:
-            pose = self.world.grid.sample_free_pose(start_rng, clearance=self.start_clearance)
+    def reset(self, seed: int | None = None, *, start: Start = None) -> Observation:
+        """Start a new run and return its first observation.
+
+        ``seed``: an integer reseeds the layout and noise generators (module docstring);
+        None goes on with the previous reset's (``DEFAULT_SEED`` at the first). ``start``: a
+        pose (x, y, theta), ``"random"`` for a free pose with ``start_clearance`` drawn from
+        the layout generator, or None for the world's start (``World.start_pose``).
+        """
+        if seed is not None or not self._seeded:
+            self._layout_rng, self._rng = _generators(DEFAULT_SEED if seed is None else seed)
+        self._seeded = True
+        if isinstance(start, str):
+            if start != RANDOM_START:
+                raise ParameterError(f"start must be a pose x,y,theta, {RANDOM_START!r} or None "
+                                     f"(the world's start), got {start!r}")
+            pose = self.world.grid.sample_free_pose(self._layout_rng,
+                                                    clearance=self.start_clearance)
         else:
-            pose = np.asarray(start, dtype=float)
+            pose = self.world.start_pose() if start is None else np.asarray(start, dtype=float)
             self.check_pose(pose)
-        self.pose = np.array([pose[0], pose[1], _wrap(pose[2])])
+        self.pose = np.array([pose[0], pose[1], pose[2]], dtype=float)
+        self.pose[2:] = wrap_angle(self.pose[2:])
         self.velocity = Command(0.0, 0.0)
         self.t, self.steps, self.collisions = 0.0, 0, 0
         self._in_contact = False
@@ -222,7 +260,7 @@ class DiffDriveRobot:
                                           spec.alpha_max * dt)
         reach = abs(v) * dt + abs(w) * dt * spec.radius
         n_sub = max(1, math.ceil(reach / (0.5 * self.world.grid.resolution)))
-        poses = _arc(self.pose, float(v), float(w), dt * np.arange(1, n_sub + 1) / n_sub)
+        poses = unicycle_arc(self.pose, float(v), float(w), dt * np.arange(1, n_sub + 1) / n_sub)
         hits = self._collides(poses)
         collision = bool(hits.any())
         if collision:
@@ -235,7 +273,7 @@ class DiffDriveRobot:
             self.pose = poses[-1]
             self.velocity = Command(float(v), float(w))
         self._in_contact = collision
-        self.pose[2] = _wrap(self.pose[2])
+        self.pose[2:] = wrap_angle(self.pose[2:])
         self.t += dt
         self.steps += 1
         return self.observe(collision=collision)
@@ -280,7 +318,7 @@ class DiffDriveRobot:
         sonar = np.clip(sonar, spec.sonar.min_range, spec.sonar.max_range)
 
         blobs = []
-        bearing = _wrap(tgt_world_angle - th)
+        bearing = wrap_angle(tgt_world_angle - th)
         for i, target in enumerate(targets):
             visible = (abs(bearing[i]) <= cam.fov / 2 and tgt_dist[i] <= cam.max_range
                        and sight[i] >= tgt_dist[i] - target.radius)
@@ -290,7 +328,9 @@ class DiffDriveRobot:
             if noise > 0:
                 b += float(self._rng.normal(0.0, noise * cam.noise))
                 r *= 1.0 + float(self._rng.normal(0.0, noise * cam.noise))
-            blobs.append(Blob(color=target.color, bearing=_wrap(b), range=max(r, 0.0)))
+            # wrapped as an array, as every recorded bearing was (floats may differ by an ulp)
+            wrapped = float(wrap_angle(np.asarray(b)))
+            blobs.append(Blob(color=target.color, bearing=wrapped, range=max(r, 0.0)))
 
         return Observation(
             t=self.t, laser=laser, laser_angles=self._laser_angles,
@@ -306,20 +346,7 @@ class DiffDriveRobot:
         return math.hypot(x - self.pose[0], y - self.pose[1])
 
 
-def _arc(pose: np.ndarray, v: float, w: float, times: np.ndarray) -> np.ndarray:
-    """Poses (len(times), 3) reached from ``pose`` at constant (v, w): exact unicycle arcs."""
-    x, y, th = pose
-    heading = th + w * times
-    if abs(w) < 1e-9:
-        xs = x + v * times * math.cos(th)
-        ys = y + v * times * math.sin(th)
-    else:
-        xs = x + v / w * (np.sin(heading) - math.sin(th))
-        ys = y - v / w * (np.cos(heading) - math.cos(th))
-    return np.column_stack((xs, ys, heading))
-
-
-def _wrap(angle: float | np.ndarray) -> float | np.ndarray:
-    """Wrap angles to (-pi, pi]."""
-    wrapped = np.pi - np.mod(np.pi - np.asarray(angle), 2 * np.pi)
-    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
+def _generators(seed: int) -> tuple[np.random.Generator, np.random.Generator]:
+    """The layout and sensor-noise generators of ``seed`` (the derivation recordings rely on)."""
+    layout, noise = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
+    return layout, noise

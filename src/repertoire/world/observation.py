@@ -1,4 +1,7 @@
-"""The robot's sensor snapshot, the only thing primitives and teachers ever see.
+"""The mobile robot's sensor snapshot and its action: what primitives and teachers see and send.
+
+``Observation`` and ``Command`` are the observation and action types of ``DiffDriveRobot``'s
+``repertoire.world.base.Robot`` contract: ``robot.step(Command(v, omega)) -> Observation``.
 
 Frames: the robot frame has x forward, y to the left, angles counter-clockwise from x, in
 radians wrapped to (-pi, pi]. Ranges are metres from each sensor's own origin.
@@ -17,10 +20,18 @@ import numpy as np
 
 
 class Command(NamedTuple):
-    """A velocity command: forward speed ``v`` [m/s] and turn rate ``omega`` [rad/s]."""
+    """A velocity command: forward speed ``v`` [m/s] and turn rate ``omega`` [rad/s].
+
+    The mobile robot's action; a NamedTuple, so ``v, omega = command`` and plain
+    ``(v, omega)`` tuples work alike.
+    """
 
     v: float
     omega: float
+
+
+#: the zero command: stand still
+STILL = Command(0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -48,7 +59,7 @@ class Observation:
     blobs: tuple[Blob, ...] = ()
     sonar_cone: float = math.radians(15.0)  # full sonar beam width [rad]
     pose: np.ndarray = field(default_factory=lambda: np.zeros(3))   # x, y, theta in the world
-    velocity: Command = Command(0.0, 0.0)                            # measured (v, omega)
+    velocity: Command = STILL                                        # measured (v, omega)
     collision: bool = False
 
     def laser_points(self) -> np.ndarray:

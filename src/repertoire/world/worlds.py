@@ -3,11 +3,20 @@
     >>> world = load_world("two-corridors")
     >>> world.start, world.targets                     # (x, y, theta) and the green goal marker
     >>> world.grid.raycast(world.start[:2], [0.0], 8.0)
-    >>> load_world("maps/office.yaml").with_goal(3.0, 4.5)
+    >>> office = load_world("maps/office.yaml").with_goal(3.0, 4.5)
+    >>> office.start is None, office.start_pose()      # no declared start: the default below
 
 Every built-in world is 0.05 m/cell with 0.2 m walls, sized for a Pioneer 3DX (0.455 x 0.381 m,
 swing radius about 0.26 m): corridors are 1.5-3 m wide and doors 1 m. Each is drawn by starting
 from solid rock and carving free space, so the rectangles below are the rooms and corridors.
+
+**Start poses.** A run starts at ``World.start_pose()`` unless told otherwise. Every built-in
+world declares its ``start``. A world without one (a ROS map YAML) starts at
+``default_start(grid)``: the centre of the free cell with the most clearance (the middle of
+the widest open space; ties go to the lowest row, then the lowest column), heading along the
+longest free ray from there (rays every degree, ties to the first counter-clockwise from
+-179 deg). It depends on the map alone, so every run on that map starts alike; it is computed
+once per world and grid contents, from the grid's vectorised clearance and raycast.
 """
 
 from __future__ import annotations
@@ -26,6 +35,8 @@ from repertoire.world.grid import OccupancyGrid
 
 _RESOLUTION = 0.05
 _DOOR = 1.0
+_START_RAYS = np.radians(np.arange(-179.0, 181.0, 1.0))   # headings tried by default_start
+_CELLS_PER_BLOCK = 1 << 20                                # cells default_start looks at at once
 
 
 @dataclass(frozen=True)
@@ -45,25 +56,44 @@ class World:
     name: str
     grid: OccupancyGrid
     targets: list[Target] = field(default_factory=list)
-    start: np.ndarray | None = None          # default start pose (x, y, theta), None if unknown
+    start: np.ndarray | None = None          # declared start pose (x, y, theta), None if none
     description: str = ""
     source: str = "built-in"                 # "built-in" or the map YAML path
+    # default_start(grid) and the blocked-cell array it was computed on (a new one after edits)
+    _default: tuple[np.ndarray, np.ndarray] | None = field(default=None, init=False, repr=False)
+
+    def start_pose(self) -> np.ndarray:
+        """Where a run starts unless told otherwise: ``start``, else ``default_start(grid)``.
+
+        The default is computed once and kept until the grid is drawn on.
+        """
+        if self.start is not None:
+            return np.array(self.start, dtype=float)
+        blocked = self.grid.blocked
+        if self._default is None or self._default[0] is not blocked:
+            self._default = (blocked, default_start(self.grid))
+        return self._default[1].copy()
 
     def with_goal(self, x: float, y: float, color: str = "green") -> World:
         """A copy of this world whose only target is a ``color`` marker at (x, y)."""
         xmin, ymin, xmax, ymax = self.grid.bounds
         if not (xmin <= x < xmax and ymin <= y < ymax):
             raise PoseError(f"goal ({x:g}, {y:g}) is outside world {self.name!r}, which spans x "
-                            f"{xmin:g}..{xmax:g} m and y {ymin:g}..{ymax:g} m; pick a point inside it")
+                            f"{xmin:g}..{xmax:g} m and y {ymin:g}..{ymax:g} m; "
+                            "pick a point inside it")
         if not self.grid.is_free([x, y]):
             raise PoseError(f"goal ({x:g}, {y:g}) lies inside an obstacle of world {self.name!r}; "
                             "pick a point in free space")
         return dataclasses.replace(self.copy(), targets=[Target(float(x), float(y), color)])
 
     def copy(self) -> World:
-        """An independent copy (the grid's derived caches are shared until one is drawn on)."""
+        """An independent copy (the grid's derived caches are shared until one is drawn on).
+
+        The copy computes its own default start (``start_pose``) when it needs one.
+        """
         start = None if self.start is None else np.array(self.start, dtype=float)
-        return dataclasses.replace(self, grid=self.grid.copy(), targets=list(self.targets), start=start)
+        return dataclasses.replace(self, grid=self.grid.copy(), targets=list(self.targets),
+                                   start=start)
 
     @property
     def size(self) -> str:
@@ -72,9 +102,35 @@ class World:
         return f"{xmax - xmin:.3g} x {ymax - ymin:.3g} m"
 
 
+def default_start(grid: OccupancyGrid) -> np.ndarray:
+    """The deterministic start pose (x, y, theta) of a map that declares none.
+
+    The centre of the free cell with the most clearance (ties: lowest row, then column), heading
+    along the longest free ray from there (one ray a degree; ties: the first from -179 deg).
+    """
+    rows, cols = grid.shape
+    ox, oy, _ = grid.origin
+    xs = ox + (np.arange(cols) + 0.5) * grid.resolution
+    ys = oy + (np.arange(rows) + 0.5) * grid.resolution
+    best, xy = 0.0, None
+    block = max(1, _CELLS_PER_BLOCK // cols)      # rows at a time: memory stays small on big maps
+    for r0 in range(0, rows, block):
+        clearance = grid.clearance(np.stack(np.meshgrid(xs, ys[r0:r0 + block]), axis=-1))
+        k = int(np.argmax(clearance))
+        if clearance.flat[k] > best:              # strictly: the earliest row keeps a tie
+            best, xy = float(clearance.flat[k]), np.array([xs[k % cols], ys[r0 + k // cols]])
+    if xy is None:
+        raise PoseError(f"map {grid.name or '(unnamed)'} has no free cell to start in; "
+                        "check its occupied_thresh and free_thresh, or pass a start pose")
+    xmin, ymin, xmax, ymax = grid.bounds
+    ranges = grid.raycast(xy, _START_RAYS, float(np.hypot(xmax - xmin, ymax - ymin)))
+    return np.array([xy[0], xy[1], _START_RAYS[int(np.argmax(ranges))]])
+
+
 def _rock(name: str, width: float, height: float) -> OccupancyGrid:
     """An all-occupied grid to carve rooms and corridors out of."""
-    return OccupancyGrid.blank(width, height, _RESOLUTION, name=name).fill_rect(0.0, 0.0, width, height)
+    grid = OccupancyGrid.blank(width, height, _RESOLUTION, name=name)
+    return grid.fill_rect(0.0, 0.0, width, height)
 
 
 def _carve(grid: OccupancyGrid, *rects: tuple[float, float, float, float]) -> None:
@@ -83,7 +139,7 @@ def _carve(grid: OccupancyGrid, *rects: tuple[float, float, float, float]) -> No
 
 
 def corridor_floor() -> World:
-    """A 40 x 25 m office floor in the manner of the SEM building (behavior-fusion paper, Fig. 1)."""
+    """A 40 x 25 m office floor like the SEM building (behavior-fusion paper, Fig. 1)."""
     grid = _rock("corridor-floor", 40.0, 25.0)
     # The 2 m corridor loop around the central block, and a cross corridor through the block
     # that meets the loop in a T-junction at (20, 6) and at (20, 19).
@@ -92,11 +148,11 @@ def corridor_floor() -> World:
     for i in range(6):
         x0 = 5.0 + 5.0 * i
         door = x0 + (1.0 if i % 2 == 0 else 3.0)
-        _carve(grid, (x0 + 0.1, 0.2, x0 + 4.9, 4.8), (door, 4.8, door + _DOOR, 5.0))          # south
-        _carve(grid, (x0 + 0.1, 20.2, x0 + 4.9, 24.8), (door, 20.0, door + _DOOR, 20.2))       # north
+        _carve(grid, (x0 + 0.1, 0.2, x0 + 4.9, 4.8), (door, 4.8, door + _DOOR, 5.0))      # south
+        _carve(grid, (x0 + 0.1, 20.2, x0 + 4.9, 24.8), (door, 20.0, door + _DOOR, 20.2))   # north
     for y0 in (5.0, 10.0, 15.0):
-        _carve(grid, (0.2, y0 + 0.1, 4.8, y0 + 4.9), (4.8, y0 + 2.0, 5.0, y0 + 2.0 + _DOOR))    # west
-    _carve(grid, (35.2, 5.1, 39.8, 19.9), (35.0, 7.0, 35.2, 8.0), (35.0, 16.0, 35.2, 17.0))   # east lab
+        _carve(grid, (0.2, y0 + 0.1, 4.8, y0 + 4.9), (4.8, y0 + 2.0, 5.0, y0 + 2.0 + _DOOR))  # west
+    _carve(grid, (35.2, 5.1, 39.8, 19.9), (35.0, 7.0, 35.2, 8.0), (35.0, 16.0, 35.2, 17.0))  # lab
     # Rooms inside the central block, opening onto the loop and the cross corridor.
     _carve(grid,
            (7.2, 7.2, 12.9, 12.4), (9.0, 7.0, 10.0, 7.2),
@@ -113,19 +169,20 @@ def corridor_floor() -> World:
 
 
 def two_corridors() -> World:
-    """The small environment of the behavior-fusion paper: a narrow and a wide corridor between two halls."""
+    """The behavior-fusion paper's small world: a narrow and a wide corridor between two halls."""
     grid = _rock("two-corridors", 20.0, 10.0)
     _carve(grid,
            (0.2, 0.2, 4.5, 9.8), (15.5, 0.2, 19.8, 9.8),       # west and east end halls
            (4.5, 7.0, 15.5, 8.5),                              # upper narrow corridor, 1.5 m
            (4.5, 1.0, 15.5, 4.0))                              # lower wide corridor, 3 m
     return World("two-corridors", grid, [Target(18.0, 5.0)], np.array([2.0, 5.0, 0.0]),
-                 "Two end halls joined by an upper 1.5 m and a lower 3 m corridor, so there are two "
-                 "ways across; start in the west hall heading east, green goal in the east hall.")
+                 "Two end halls joined by an upper 1.5 m and a lower 3 m corridor, so there are "
+                 "two ways across; start in the west hall heading east, green goal in the east "
+                 "hall.")
 
 
 def t_junction() -> World:
-    """A T-junction whose right branch is longer and opens into a room, so one side has more space."""
+    """A T-junction whose right branch is longer and opens into a room: one side has more space."""
     grid = _rock("t-junction", 24.0, 13.0)
     _carve(grid,
            (7.0, 0.2, 9.0, 8.2),                               # stem, 2 m wide, 8 m long
@@ -159,8 +216,8 @@ def goal_corridor() -> World:
     return World("goal-corridor", grid, [Target(15.0, 6.0)], np.array([1.5, 3.0, 0.0]),
                  "A straight 2 m corridor heading east past a room with a 3 m door on its left, "
                  "the green goal in the room coming into the camera's view through the door about "
-                 "9 m along: does a wall-keeping robot leave the wall for the goal, as in the paper, "
-                 "or drive on past.")
+                 "9 m along: does a wall-keeping robot leave the wall for the goal, as in the "
+                 "paper, or drive on past.")
 
 
 def open_room() -> World:
@@ -184,7 +241,7 @@ WORLDS: dict[str, Callable[[], World]] = {
 }
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _built(name: str) -> World:
     return WORLDS[name]()
 
@@ -209,10 +266,10 @@ def load_world(name_or_path: str | os.PathLike[str]) -> World:
         return World(path.stem, grid, [], None, f"ROS map_server map {path.name}", str(path))
     names = ", ".join(WORLDS)
     if path.suffix.lower() in (".yaml", ".yml"):
-        raise UnknownNameError(f"map file {name_or_path} does not exist and is not a built-in world "
-                               f"({names}); check the path")
+        raise UnknownNameError(f"map file {name_or_path} does not exist and is not a built-in "
+                               f"world ({names}); check the path")
     if path.is_file():
-        raise UnknownNameError(f"{name_or_path} is not a map YAML; pass the .yaml file that names the "
-                               f"image, or a built-in world ({names})")
-    raise UnknownNameError(f"unknown world {name_or_path!r}; use one of {names}, or the path of a ROS "
-                           "map_server YAML file")
+        raise UnknownNameError(f"{name_or_path} is not a map YAML; pass the .yaml file that "
+                               f"names the image, or a built-in world ({names})")
+    raise UnknownNameError(f"unknown world {name_or_path!r}; use one of {names}, or the path of "
+                           "a ROS map_server YAML file")

@@ -8,6 +8,7 @@ from repertoire.world.manipulator.control import (
     admittance_twist,
     dls_velocities,
     pose_twist,
+    radial_dead_band,
     rotation_error,
     shift_twist,
     shift_wrench,
@@ -65,6 +66,11 @@ def test_admittance_dead_band_and_direction():
     np.testing.assert_allclose(twist, [0, 0.1, 0, 0, 0, 0.1], atol=1e-12)
     with pytest.raises(ParameterError):
         admittance_twist(np.zeros(3), 1, 1, 1, 1)
+
+
+def test_radial_dead_band_keeps_the_direction():
+    np.testing.assert_allclose(radial_dead_band(np.array([3.0, 4.0]), 2.5), [1.5, 2.0])
+    assert np.all(radial_dead_band(np.array([0.3, -0.4]), 0.5) == 0.0)
 
 
 def test_frame_changes_round_trip_and_rotate():

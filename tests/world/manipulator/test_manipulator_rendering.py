@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from repertoire.errors import ParameterError, RenderingError, UnknownNameError
-from repertoire.world.manipulator import MobileManipulator
+from repertoire.world.manipulator import ManipAction, MobileManipulator
 
 
 @pytest.fixture(scope="module")
@@ -42,4 +42,4 @@ def test_missing_backend_names_the_debian_packages(monkeypatch):
     with pytest.raises(RenderingError, match="libegl1") as info:
         robot.render("head")
     assert "osmesa" in str(info.value).lower() and "\n" not in str(info.value)
-    assert np.all(np.isfinite(robot.step(np.zeros(6)).wrench))   # physics still works
+    assert np.all(np.isfinite(robot.step(ManipAction(np.zeros(6))).wrench))  # physics works

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from repertoire.world.manipulator import MobileManipulator
+from repertoire.world.manipulator import ManipAction, MobileManipulator
 from repertoire.world.manipulator.control import pose_twist, rotation_error
 from repertoire.world.manipulator.scene import SPONGE_REACH
 
@@ -18,7 +18,7 @@ def wipe(robot: MobileManipulator, rows: int = 6, press: float = 10.0, touch: bo
     start = centre + (-half[0] + 0.03) * tangents[0] + (-half[1] + 0.03) * tangents[1]
     for _ in range(400):
         goal = start + normal * stand_off
-        obs = robot.step(pose_twist(goal, rot, obs.ee_pos, obs.ee_rot, gain=3.0))
+        obs = robot.step(ManipAction(pose_twist(goal, rot, obs.ee_pos, obs.ee_rot, gain=3.0)))
         if np.linalg.norm(obs.ee_pos - goal) < 0.005:
             break
     max_force = 0.0
@@ -31,7 +31,7 @@ def wipe(robot: MobileManipulator, rows: int = 6, press: float = 10.0, touch: bo
                 vt = 1.5 * (goal_u - u) * tangents[0] + 1.5 * (v - w) * tangents[1]
                 vt *= min(1.0, 0.15 / max(np.linalg.norm(vt), 1e-9))
                 vn = -0.004 * (press - f_n) * normal if touch else np.zeros(3)
-                obs = robot.step(np.r_[vt + vn, 2.0 * rotation_error(rot, obs.ee_rot)])
+                obs = robot.step(ManipAction(np.r_[vt + vn, 2.0 * rotation_error(rot, obs.ee_rot)]))
                 max_force = max(max_force, float(np.linalg.norm(obs.wrench[:3])))
                 if abs(goal_u - u) < 0.01 and abs(v - w) < 0.01 and (f_n > press / 2 or not touch):
                     break

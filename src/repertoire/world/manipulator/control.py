@@ -5,8 +5,9 @@
     ...                          gain_lin=0.01, gain_ang=0.1)
 
 Conventions: a twist is ``(vx, vy, vz, wx, wy, wz)`` and a wrench ``(fx, fy, fz, tx, ty, tz)``,
-linear part first; ``rot`` is the rotation matrix ``world <- tool``. Pure NumPy, no MuJoCo, so
-behaviors and learners can use these without a simulator.
+linear part first; ``rot`` is the rotation matrix ``world <- tool`` (the frame changes are
+``world.geometry.to_frame`` / ``from_frame`` under the names a controller reads). Pure NumPy, no
+MuJoCo, so behaviors and learners can use these without a simulator.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from repertoire.errors import ParameterError
+from repertoire.world.geometry import from_frame, to_frame
 
 
 def dls_velocities(jacobian: np.ndarray, twist: np.ndarray, damping: float,
@@ -37,8 +39,12 @@ def dls_velocities(jacobian: np.ndarray, twist: np.ndarray, damping: float,
     return jw.T @ np.linalg.solve(gram, v)
 
 
-def dead_band(values: np.ndarray, width: float) -> np.ndarray:
-    """Shrink a vector's length by ``width`` (zero inside the band), keeping its direction."""
+def radial_dead_band(values: np.ndarray, width: float) -> np.ndarray:
+    """Shrink a vector's length by ``width`` (zero inside the band), keeping its direction.
+
+    Radial: the vector is treated as one quantity (a force, a posture error), so its direction
+    never changes; ``behaviors.constraints.axis_dead_band`` is the per-axis kind.
+    """
     values = np.asarray(values, dtype=float)
     norm = float(np.linalg.norm(values))
     if norm <= width or norm == 0.0:
@@ -57,32 +63,28 @@ def admittance_twist(wrench_world: np.ndarray, dead_band_force: float, dead_band
     wrench = np.asarray(wrench_world, dtype=float)
     if wrench.shape != (6,):
         raise ParameterError(f"a wrench has 6 values (fx, fy, fz, tx, ty, tz), got {wrench.shape}")
-    return np.concatenate((gain_lin * dead_band(wrench[:3], dead_band_force),
-                           gain_ang * dead_band(wrench[3:], dead_band_torque)))
+    return np.concatenate((gain_lin * radial_dead_band(wrench[:3], dead_band_force),
+                           gain_ang * radial_dead_band(wrench[3:], dead_band_torque)))
 
 
 def twist_tool_to_world(twist_tool: np.ndarray, rot: np.ndarray) -> np.ndarray:
     """Express a twist given in the tool frame in the world frame (same reference point)."""
-    t = np.asarray(twist_tool, dtype=float)
-    return np.concatenate((rot @ t[:3], rot @ t[3:]))
+    return from_frame(np.asarray(twist_tool, dtype=float), rot)
 
 
 def twist_world_to_tool(twist_world: np.ndarray, rot: np.ndarray) -> np.ndarray:
     """Express a world-frame twist in the tool frame (same reference point)."""
-    t = np.asarray(twist_world, dtype=float)
-    return np.concatenate((rot.T @ t[:3], rot.T @ t[3:]))
+    return to_frame(np.asarray(twist_world, dtype=float), rot)
 
 
 def wrench_tool_to_world(wrench_tool: np.ndarray, rot: np.ndarray) -> np.ndarray:
     """Express a wrench given in the tool frame in the world frame (same reference point)."""
-    w = np.asarray(wrench_tool, dtype=float)
-    return np.concatenate((rot @ w[:3], rot @ w[3:]))
+    return from_frame(np.asarray(wrench_tool, dtype=float), rot)
 
 
 def wrench_world_to_tool(wrench_world: np.ndarray, rot: np.ndarray) -> np.ndarray:
     """Express a world-frame wrench in the tool frame (same reference point)."""
-    w = np.asarray(wrench_world, dtype=float)
-    return np.concatenate((rot.T @ w[:3], rot.T @ w[3:]))
+    return to_frame(np.asarray(wrench_world, dtype=float), rot)
 
 
 def shift_wrench(wrench: np.ndarray, from_point: np.ndarray, to_point: np.ndarray) -> np.ndarray:

@@ -21,7 +21,8 @@ from repertoire.errors import ParameterError, RenderingError, UnknownNameError
 
 log = logging.getLogger(__name__)
 
-DEBIAN_GL_PACKAGES = "libegl1 libgl1 libgles2 libegl-mesa0 libgl1-mesa-dri (EGL) or libosmesa6 (OSMesa)"
+DEBIAN_GL_PACKAGES = ("libegl1 libgl1 libgles2 libegl-mesa0 libgl1-mesa-dri (EGL) or libosmesa6 "
+                      "(OSMesa)")
 
 
 class SceneCamera:
@@ -54,7 +55,7 @@ class SceneCamera:
         """A MuJoCo renderer, or RenderingError naming what to install."""
         try:
             return mujoco.Renderer(self._model, height=height, width=width)
-        except Exception as exc:  # noqa: BLE001 - every backend fails differently (ImportError, GLError, ...)
+        except Exception as exc:  # every backend fails differently (ImportError, GLError, ...)
             backend = os.environ.get("MUJOCO_GL", "unset")
             raise RenderingError(
                 f"no OpenGL backend for camera images (MUJOCO_GL={backend}: "

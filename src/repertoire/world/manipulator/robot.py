@@ -1,19 +1,28 @@
 """The force-controlled mobile manipulator: whole-body tool-twist control, grasping, door, window.
 
-    >>> robot = MobileManipulator("door", seed=2)          # physics 500 Hz, control 50 Hz
-    >>> obs = robot.reset()
-    >>> pos, rot = robot.handle_grasp_pose()
-    >>> obs = robot.step(pose_twist(pos, rot, obs.ee_pos, obs.ee_rot), gripper=1.0)
-    >>> robot.apply_hand_force(np.array([0, 0, 15.0]))      # a person lifts the gripper
-    >>> obs = robot.step(admittance_twist(obs.wrench_world(), 2.0, 0.2, 0.01, 0.1))
+    >>> robot = MobileManipulator("door")                 # physics 500 Hz, control 50 Hz
+    >>> obs = robot.reset(seed=2)                         # the layout of seed 2
+    >>> pos, rot = robot.handle_grasp_pose()              # or fixture(obs.fixtures, ...)
+    >>> obs = robot.step(ManipAction(pose_twist(pos, rot, obs.ee_pos, obs.ee_rot), gripper=1.0))
+    >>> lift = np.array([0, 0, 15.0, 0, 0, 0])            # a person lifts the gripper by hand
+    >>> obs = robot.step(ManipAction(admittance_twist(obs.wrench_world(), 2.0, 0.2, 0.01, 0.1),
+    ...                              hand_force=lift))
 
-Gymnasium-style contract: ``reset(seed)`` lays out the scene and returns the first
-``ManipObservation``; ``step(twist, gripper)`` tracks a tool twist (world frame) for one control
-period and returns the next one. Data flow of one ``step``::
+It satisfies ``repertoire.world.base.Robot``: ``reset(seed)`` lays out the scene and returns the
+first ``ManipObservation``; ``step(ManipAction)`` tracks a tool twist (world frame) for one
+control period, with the action's gripper command and hand wrench, and returns the next one.
 
-    twist (world) --DLS on the tool-site Jacobian (base x, y, yaw + 6 arm joints)--> qdot
-    qdot --limits--> integrated-velocity servos --MuJoCo, n substeps--> state
-    state --> grasp / latch / wipe bookkeeping --> ManipObservation (wrench at the tool site)
+Seeding (base.py's rule): an integer seed draws the layout (door, window, table and objects,
+``scene.draw_layout``) and the scene is rebuilt when the seed changes; ``reset()`` without a
+seed goes on with the layout of the previous reset. The constructor's ``seed`` is that previous
+reset: a fresh robot is at home in the layout of ``seed`` (0 by default), so ``reset()`` on it
+is ``reset(seed)``. The robot draws no noise. Data flow of one ``step``::
+
+    action.twist (world) --DLS on the tool-site Jacobian (base x, y, yaw + 6 arm joints)--> qdot
+    qdot --limits--> integrated-velocity servos      action.hand_force --> xfrc on the tool
+        --MuJoCo, n substeps--> state
+    state --> grasp / latch / wipe bookkeeping --> ManipObservation (wrench at the tool site,
+        fixtures: what a person sees of the room)
 
 The wrench is the external wrench on the tool subtree (everything behind the wrist F/T sensor:
 contacts, grasp constraints, a hand's push), summed from MuJoCo's ``cfrc_ext`` and moved to the
@@ -25,13 +34,15 @@ from __future__ import annotations
 
 import logging
 import math
+from typing import Any
 
 import mujoco
 import numpy as np
 
-from repertoire.errors import ParameterError
-from repertoire.world.manipulator.control import dead_band
-from repertoire.world.manipulator.observation import ManipObservation
+from repertoire.errors import ParameterError, UnknownNameError
+from repertoire.world.base import DEFAULT_SEED
+from repertoire.world.manipulator.control import radial_dead_band
+from repertoire.world.manipulator.observation import ManipAction, ManipObservation
 from repertoire.world.manipulator.rendering import SceneCamera
 from repertoire.world.manipulator.scene import (
     ARM_HOME,
@@ -63,9 +74,13 @@ LIMIT_MARGIN = 0.05            # [rad] joints stop this far from their limits
 class MobileManipulator:
     """A planar mobile base with a UR5-like arm, parallel gripper and wrist F/T sensor."""
 
-    def __init__(self, task: str = "door", seed: int = 0, physics_rate: float = 500.0,
+    def __init__(self, task: str = "door", seed: int = DEFAULT_SEED, physics_rate: float = 500.0,
                  control_rate: float = 50.0) -> None:
-        """Check the rates, build the seeded scene and reset to the home pose."""
+        """Check the rates, build the scene of ``seed`` and reset to the home pose.
+
+        ``seed`` is the layout a later ``reset()`` without a seed keeps (see the module
+        docstring); ``reset(seed)`` with another seed rebuilds the scene.
+        """
         if not math.isfinite(physics_rate) or physics_rate < MIN_PHYSICS_RATE:
             raise ParameterError(f"physics rate {physics_rate} Hz is too low to be stable; use "
                                  f"{MIN_PHYSICS_RATE:.0f} Hz or more (500 Hz is the default)")
@@ -80,7 +95,7 @@ class MobileManipulator:
         self._task = task
         self._seed = int(seed)
         self._physics_rate = float(physics_rate)
-        self._substeps = int(round(substeps))
+        self._substeps = round(substeps)
         self._dt = self._substeps / self._physics_rate
         self._build(build_scene(task, self._seed))
         self.reset()
@@ -107,6 +122,11 @@ class MobileManipulator:
         return self._dt
 
     @property
+    def rate(self) -> float:
+        """Control steps per second [Hz] (``world.base.Robot``)."""
+        return self._physics_rate / self._substeps
+
+    @property
     def task(self) -> str:
         """The scene's task name."""
         return self._task
@@ -118,7 +138,10 @@ class MobileManipulator:
 
     # -- episode --------------------------------------------------------------------------
     def reset(self, seed: int | None = None) -> ManipObservation:
-        """Back to the home pose; a new ``seed`` rebuilds the scene with a new random layout."""
+        """Back to the home pose in the layout of ``seed``; None keeps the previous layout.
+
+        A seed other than the current one rebuilds the scene (a new MuJoCo model).
+        """
         if seed is not None and int(seed) != self._seed:
             self._seed = int(seed)
             self._build(build_scene(self._task, self._seed))
@@ -143,22 +166,23 @@ class MobileManipulator:
         mujoco.mj_forward(m, d)
         return self.observation()
 
-    def step(self, twist: np.ndarray, gripper: float | None = None) -> ManipObservation:
-        """Track the world-frame tool ``twist`` for one control period; ``gripper`` 1 open, 0 closed."""
-        twist = np.asarray(twist, dtype=float)
-        if twist.shape != (6,) or not np.all(np.isfinite(twist)):
-            raise ParameterError(f"a twist is 6 finite numbers (vx, vy, vz, wx, wy, wz), got "
-                                 f"{twist.shape} {twist if twist.size <= 6 else ''}")
+    def step(self, action: ManipAction) -> ManipObservation:
+        """Apply ``action`` for one control period: track its world-frame tool twist, move the
+        fingers to its gripper command (1 open, 0 closed, None unchanged) and let its hand
+        wrench push the tool (None: no hand) until the next step."""
+        if not isinstance(action, ManipAction):
+            raise ParameterError(f"step() takes a ManipAction, got {type(action).__name__}; wrap "
+                                 "a tool twist as ManipAction(twist, gripper=..., hand_force=...)")
+        twist = action.twist
         m, d, s = self._model, self._data, self._scene
-        if gripper is not None:
-            g = float(gripper)
-            if not math.isfinite(g):
-                raise ParameterError("the gripper command must be a number in [0, 1]")
-            g = min(1.0, max(0.0, g))
+        self._hand = np.zeros(6) if action.hand_force is None else action.hand_force.copy()
+        if action.gripper is not None:
+            g = min(1.0, max(0.0, float(action.gripper)))
             if g < 0.5 <= self._gripper_cmd:
                 self._close_t = float(d.time)
             self._gripper_cmd = g
-        d.ctrl[[s.ids["finger_left_act"], s.ids["finger_right_act"]]] = self._gripper_cmd * FINGER_TRAVEL
+        fingers = [s.ids["finger_left_act"], s.ids["finger_right_act"]]
+        d.ctrl[fingers] = self._gripper_cmd * FINGER_TRAVEL
         qdot = self.body_velocities(twist)
         d.ctrl[self._pos_act] = qdot
         d.ctrl[self._vel_act] = qdot
@@ -183,15 +207,16 @@ class MobileManipulator:
 
         Weighted damped least squares (``control.dls_velocities``) with the arm 25-30 times more
         mobile than the base, plus a null-space pull of the arm toward its home posture (beyond a
-        dead band of POSTURE_BAND) in which the base takes the slack (so the base follows when the arm stretches). Joints about to
-        cross a limit are locked and the solve repeated; then all speeds scale down together
-        until every base and joint speed limit holds.
+        radial dead band of POSTURE_BAND) in which the base takes the slack (so the base follows
+        when the arm stretches). Joints about to cross a limit are locked and the solve
+        repeated; then all speeds scale down together until every base and joint speed limit
+        holds.
         """
         jac = self.tool_jacobian()
         weights = BODY_WEIGHTS.copy()
         q = self._data.qpos[self._scene.arm_qpos]
         posture = np.zeros(9)
-        posture[3:] = POSTURE_GAIN * dead_band(self._home - q, POSTURE_BAND)
+        posture[3:] = POSTURE_GAIN * radial_dead_band(self._home - q, POSTURE_BAND)
         for _ in range(3):
             qdot = _weighted_dls(jac, twist, DLS_DAMPING ** 2, weights)
             mobility = np.where(weights > 0, 1.0 / np.maximum(weights, 1e-9), 0.0)
@@ -207,23 +232,15 @@ class MobileManipulator:
                     float(np.max(np.abs(qdot[3:]))) / ARM_SPEED)
         return qdot / scale
 
-    def apply_hand_force(self, force_world: np.ndarray,
-                         torque_world: np.ndarray | None = None) -> None:
-        """A person's hand pushes the tool (at the tool site) until the next call changes it."""
-        f = np.asarray(force_world, dtype=float)
-        t = np.zeros(3) if torque_world is None else np.asarray(torque_world, dtype=float)
-        if f.shape != (3,) or t.shape != (3,) or not (np.all(np.isfinite(f)) and np.all(np.isfinite(t))):
-            raise ParameterError("a hand force and torque are 3 finite numbers each (world frame)")
-        self._hand = np.concatenate((f, t))
-        self._apply_hand()
-
     def _apply_hand(self) -> None:
-        """Write the hand wrench as xfrc_applied on the tool body (at its COM, so shift the torque)."""
+        """Write the hand wrench as xfrc_applied on the tool body (at its COM: shift the torque)."""
         d, tool = self._data, self._scene.ids["tool_body"]
         f, t = self._hand[:3], self._hand[3:]
         r = d.site_xpos[self._scene.ids["tool_site"]] - d.xipos[tool]
+        moment = np.empty(3)
+        mujoco.mju_cross(moment, r, f)
         d.xfrc_applied[tool, :3] = f
-        d.xfrc_applied[tool, 3:] = t + _cross(r, f)
+        d.xfrc_applied[tool, 3:] = t + moment
 
     # -- bookkeeping ----------------------------------------------------------------------
     def _update_grasp(self) -> None:
@@ -297,10 +314,11 @@ class MobileManipulator:
             (geoms[:, 0] == pane) & (geoms[:, 1] == sponge))
         if not touching.any():
             return
-        centre, _, half, tangents = self.window_region()
+        centre, _, _, tangents = self.window_region()
         rel = d.geom_xpos[sponge] - centre
         u, v = tangents @ rel
-        hit = ((self._wipe_u[:, None] - u) ** 2 + (self._wipe_v[None, :] - v) ** 2) <= SPONGE_HALF ** 2
+        hit = (((self._wipe_u[:, None] - u) ** 2 + (self._wipe_v[None, :] - v) ** 2)
+               <= SPONGE_HALF ** 2)
         self._wiped |= hit
 
     def _joint_angle(self, name: str) -> float:
@@ -327,15 +345,16 @@ class MobileManipulator:
         task = {
             "door.angle": self._joint_angle("door_hinge"),
             "handle.angle": self._joint_angle("handle_hinge"),
-            "door.latched": float(d.eq_active[s.ids["door_latch"]]) if "door_latch" in s.ids else 0.0,
+            "door.latched": (float(d.eq_active[s.ids["door_latch"]]) if "door_latch" in s.ids
+                             else 0.0),
             "window.wiped": wiped,
         }
         return ManipObservation(
-            t=float(d.time), ee_pos=pos, ee_quat=quat, ee_rot=rot,
+            t=float(d.time), dt=self._dt, ee_pos=pos, ee_quat=quat, ee_rot=rot,
             ee_twist=np.concatenate((vel[3:], vel[:3])),
             wrench=self.tool_wrench(), joints=d.qpos[s.arm_qpos].copy(),
             base=d.qpos[s.base_qpos].copy(), gripper=float(np.clip(fingers, 0.0, 1.0)),
-            grasped=self._held, task=task,
+            grasped=self._held, task=task, fixtures=self.fixtures(),
         )
 
     def tool_wrench(self) -> np.ndarray:
@@ -347,11 +366,13 @@ class MobileManipulator:
         p = d.site_xpos[site]
         rot = d.site_xmat[site].reshape(3, 3)
         force = ext[3:]
-        torque = ext[:3] + _cross(c - p, force)
+        moment = np.empty(3)
+        mujoco.mju_cross(moment, c - p, force)
+        torque = ext[:3] + moment
         return np.concatenate((rot.T @ force, rot.T @ torque))
 
     def raw_ft(self) -> np.ndarray:
-        """The MuJoCo wrist force/torque sensor as mounted (flange frame, gravity and inertia in)."""
+        """The MuJoCo wrist force/torque sensor as mounted (flange frame, gravity, inertia in)."""
         d, m, s = self._data, self._model, self._scene
         fa = m.sensor_adr[s.ids["ft_force"]]
         ta = m.sensor_adr[s.ids["ft_torque"]]
@@ -361,7 +382,41 @@ class MobileManipulator:
         """An (height, width, 3) uint8 image from the ``head`` or ``wrist`` camera."""
         return self._camera.render(self._data, camera, width, height)
 
-    # -- geometry for scripted demonstrators -------------------------------------------------
+    # -- fixtures: what a person (a teacher) sees of the room ---------------------------------
+    def fixtures(self) -> dict[str, Any]:
+        """The scene's fixtures where they are now, JSON-ready (lists of floats).
+
+        One entry per fixture the scene has (``observation`` module docstring): ``handle``
+        (grasp_pos, grasp_rot, pivot, axis), ``door`` (hinge, axis), ``window`` (centre,
+        normal, half, tangents), ``sponge`` (half) and ``objects`` (grasp point per name).
+        Every observation carries it; right after ``reset`` it is the layout a recorder
+        stores in the demonstration metadata (``"fixtures"``), which the switching conditions
+        read the demonstrated handle pose from.
+        """
+        s, d = self._scene, self._data
+        ids = s.ids
+        out: dict[str, Any] = {}
+        if "handle_grasp" in ids:
+            site, joint = ids["handle_grasp"], ids["handle_hinge"]
+            out["handle"] = {"grasp_pos": d.site_xpos[site].tolist(),
+                             "grasp_rot": d.site_xmat[site].reshape(3, 3).tolist(),
+                             "pivot": d.xanchor[joint].tolist(), "axis": d.xaxis[joint].tolist()}
+        if "door_hinge" in ids:
+            joint = ids["door_hinge"]
+            out["door"] = {"hinge": d.xanchor[joint].tolist(), "axis": d.xaxis[joint].tolist()}
+        if "window_centre" in ids:
+            rot = d.xmat[ids["window_body"]].reshape(3, 3)
+            out["window"] = {"centre": d.site_xpos[ids["window_centre"]].tolist(),
+                             "normal": (-rot[:, 0]).tolist(), "half": list(s.wipe_half),
+                             "tangents": rot[:, 1:].T.tolist()}
+        if "sponge" in ids:
+            out["sponge"] = {"half": SPONGE_HALF}
+        objects = [name for name in s.grasp_eq if name != "handle"]
+        if objects:
+            out["objects"] = {name: d.xpos[ids[f"{name}_body"]].tolist() for name in objects}
+        return out
+
+    # -- the same geometry as arrays, for scripts and tests ------------------------------------
     def handle_grasp_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """World pose (position, rotation world <- tool) the tool must take to grasp the lever."""
         s, d = self._scene, self._data
@@ -370,13 +425,13 @@ class MobileManipulator:
         return d.site_xpos[site].copy(), d.site_xmat[site].reshape(3, 3).copy()
 
     def handle_axis(self) -> tuple[np.ndarray, np.ndarray]:
-        """The lever's pivot point and axis (world); turning the handle down is positive about it."""
+        """The lever's pivot point and axis (world); turning the handle down is positive."""
         self._require("handle_hinge", "door")
         j = self._scene.ids["handle_hinge"]
         return self._data.xanchor[j].copy(), self._data.xaxis[j].copy()
 
     def door_hinge(self) -> tuple[np.ndarray, np.ndarray]:
-        """A point on the door hinge axis and its direction (world); opening is positive about it."""
+        """A point on the door hinge axis and its direction (world); opening is positive."""
         self._require("door_hinge", "door")
         j = self._scene.ids["door_hinge"]
         return self._data.xanchor[j].copy(), self._data.xaxis[j].copy()
@@ -396,7 +451,6 @@ class MobileManipulator:
     def grasp_point(self, name: str) -> np.ndarray:
         """Where the tool site must be to grasp ``name`` ("handle" or a table object)."""
         if name not in self._scene.grasp_eq:
-            from repertoire.errors import UnknownNameError
             raise UnknownNameError(f"nothing graspable is called {name!r}; choose one of "
                                    f"{', '.join(self._scene.grasp_eq) or '(none in this task)'}")
         return self._grasp_point(name).copy()
@@ -431,7 +485,7 @@ class MobileManipulator:
         self._arm_hi = m.jnt_range[arm_j, 1] - LIMIT_MARGIN
         if "pane" in scene.ids:
             hu, hv = scene.wipe_half
-            nu, nv = int(round(2 * hu / WIPE_CELL)), int(round(2 * hv / WIPE_CELL))
+            nu, nv = round(2 * hu / WIPE_CELL), round(2 * hv / WIPE_CELL)
             self._wipe_u = -hu + WIPE_CELL * (np.arange(nu) + 0.5)
             self._wipe_v = -hv + WIPE_CELL * (np.arange(nv) + 0.5)
             self._wipe_shape: tuple[int, int] | None = (nu, nv)
@@ -448,8 +502,3 @@ def _weighted_dls(jac: np.ndarray, v: np.ndarray, damping_sq: float,
     gram.flat[::7] += damping_sq
     return jw.T @ np.linalg.solve(gram, v)
 
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """3-vector cross product (np.cross is slow on single vectors)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])

@@ -139,7 +139,8 @@ def draw_layout(task: str, seed: int) -> Layout:
         kwargs["handle_height"] = float(rng.uniform(0.95, 1.08))
     if "window" in fixtures:
         y0 = 1.5 if "door" in fixtures else 0.0
-        kwargs["window"] = Placement(float(rng.uniform(0.86, 0.96)), y0 + float(rng.uniform(-0.08, 0.08)),
+        kwargs["window"] = Placement(float(rng.uniform(0.86, 0.96)),
+                                     y0 + float(rng.uniform(-0.08, 0.08)),
                                      float(rng.uniform(-0.12, 0.12)))
         kwargs["window_height"] = float(rng.uniform(1.0, 1.15))
     if "table" in fixtures:
@@ -160,8 +161,9 @@ def build_scene(task: str = "door", seed: int = 0) -> Scene:
     try:
         model = mujoco.MjModel.from_xml_string(xml)
     except ValueError as exc:  # MuJoCo reports compile errors as ValueError
-        raise SceneError(f"the {task!r} scene (seed {seed}) failed to compile: "
-                         f"{str(exc).splitlines()[0]}; check the MJCF written by scene_xml") from exc
+        first = str(exc).splitlines()[0]
+        raise SceneError(f"the {task!r} scene (seed {seed}) failed to compile: {first}; check "
+                         "the MJCF written by scene_xml") from exc
     return _index(task, layout, model, xml)
 
 
@@ -171,6 +173,14 @@ def _task_fixtures(task: str) -> tuple[str, ...]:
         raise UnknownNameError(f"unknown manipulator task {task!r}; choose one of "
                                f"{', '.join(TASKS)}")
     return TASKS[task]
+
+
+def _placed(placement: Placement | None, fixture: str) -> Placement:
+    """A fixture's placement, or SceneError when the layout was drawn for a task without it."""
+    if placement is None:
+        raise SceneError(f"the layout has no {fixture}; draw it for a task with one "
+                         "(draw_layout(task, seed))")
+    return placement
 
 
 def _f(*values: float) -> str:
@@ -189,7 +199,7 @@ def _arm_xml(sponge: bool) -> str:
         lines.append(f'<body name="{name}_link" gravcomp="1">')
         lines.append(f'<joint name="{name}" axis="0 0 1" range="{_f(lo, hi)}" '
                      f'armature="{UR5_ARMATURE[i]}" damping="{UR5_DAMPING[i]}"/>')
-        segs = []
+        segs: list[tuple[tuple[float, ...], tuple[float, ...]]] = []
         if abs(d) > 1e-9:
             segs.append(((0, 0, 0), (0, 0, d)))
         if abs(a) > 1e-9:
@@ -261,7 +271,7 @@ def _base_xml(sponge: bool) -> str:
 
 def _door_xml(layout: Layout) -> str:
     """A door in a wall: damped hinge with limits, spring-loaded lever handle, latch equality."""
-    p = layout.door
+    p = _placed(layout.door, "door")
     w = layout.door_width
     h = layout.handle_height
     hy = w - 0.08             # handle pivot along the door from the hinge [m]
@@ -293,7 +303,7 @@ def _door_xml(layout: Layout) -> str:
 
 def _window_xml(layout: Layout, half: tuple[float, float]) -> str:
     """A window in a wall: a static pane with the wipe region marked on it."""
-    p = layout.window
+    p = _placed(layout.window, "window")
     hz = layout.window_height
     return f"""
 <body name="window" pos="{_f(p.x, p.y, 0)}" euler="0 0 {p.yaw:.6f}">
@@ -311,7 +321,7 @@ def _window_xml(layout: Layout, half: tuple[float, float]) -> str:
 
 def _table_xml(layout: Layout) -> str:
     """A table with three small objects and two bins (for the graphical-programming issue)."""
-    p = layout.table
+    p = _placed(layout.table, "table")
     top = 0.72
     parts = [f"""
 <body name="table" pos="{_f(p.x, p.y, 0)}" euler="0 0 {p.yaw:.6f}">

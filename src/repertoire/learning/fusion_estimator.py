@@ -1,112 +1,22 @@
-"""Behavior fusion estimation: learn a ``FusionPolicy`` from demonstrations (paper section IV).
+"""Fusion estimation: learn a ``FusionPolicy`` from demonstrations (paper section IV).
 
-A teacher drives while every primitive votes; the learner finds, for each precondition context,
-the fusion weights whose weighted sum of votes points where the teacher steered. The default
-method is the paper's particle filter; least squares and non-negative least squares are the
-baselines it is compared with.
+A teacher drives while every primitive votes; ``FusionEstimator`` finds, for each precondition
+context, the fusion weights whose weighted sum of votes points where the teacher steered, with
+one particle filter per context (``particle_filter``) or a least-squares baseline
+(``least_squares``), and builds the policy with the vote coverage of each context
+(``coverage``). It is a scikit-learn estimator whose samples are demonstrations. The model, the
+rules (pooling, out-of-sample check, coverage) and the measured defaults are explained in
+``docs/fusion-estimation.md``.
 
     >>> from repertoire.demonstration.dataset import Demonstration
-    >>> from repertoire.learning.fusion_pf import FusionEstimator
+    >>> from repertoire.learning.fusion_estimator import FusionEstimator
     >>> demos = [Demonstration.read("keep-right.parquet")]
     >>> estimator = FusionEstimator(random_state=0).fit(demos)
     >>> estimator.policy_.save("keep-right.policy.json")
     >>> estimator.score(Demonstration.read("keep-right-2.parquet"))   # mean cosine, 1 is perfect
     0.98...
-
-The model (eq. 1): on every row t the demonstrated direction is V_r = unit(sum_k s_k v_k) over
-the primitives k active on that row, with one weight vector s per context (IV-A). Only the
-direction is observed, so s is identifiable up to a positive scale; this module works with
-
-* particles on the simplex: s_k >= 0, sum_k s_k = 1 (a particle is renormalised after every
-  diffusion step, and a negative coordinate is reflected, s_k -> |s_k|, so no mass piles up on
-  the boundary);
-* weights reported (``contexts_``, ``policy_``) on the "mean one" scale: sum_k |s_k| = N_c over
-  the N_c active primitives, so a weight above 1 pulls more than the context's average.
-
-The particle filter (IV-B), one per context, ``run_filter``; per row t::
-
-    resample        j_i ~ systematic(alpha^{t-1})                     (importance sampling)
-    diffuse         S_i = |S_{j_i} + N(0, diffusion^2 I)|, S_i /= sum S_i          (eq. 6)
-    fuse            V_hat_i = sum_k S_{i,k} v_k / |sum_k S_{i,k} v_k|              (eq. 8)
-    weigh           alpha_i = p(V_r | V_hat_i)                                    (eq. 7)
-    estimate        mean: sum_i alpha_i S_i;  max: S_argmax alpha;
-                    robust-mean: the alpha-weighted mean of the particles within one
-                    posterior standard deviation |spread_t| of the max particle
-
-Eq. 7 reads "2 - D(V_r, V_hat)/2" in the source text, with D the Euclidean distance of two unit
-vectors, so D in [0, 2]. We read it as alpha = (2 - D) / 2 = 1 - D / 2, a score in [0, 1] that is
-1 when the directions agree and 0 when they are opposite (``likelihood="paper"``; the other
-reading, 2 - D / 2 in [1, 2], only flattens it further). The sharper kernel
-``likelihood="von-mises"`` is alpha = exp(kappa (cos angle - 1)) = exp(-kappa D^2 / 2), a von
-Mises density of the heading error with concentration ``kappa`` (default 50, about 8 deg).
-
-The filter of a context runs over the concatenation, in demonstration and time order, of all the
-rows of that context (all its segments in all demonstrations), carrying the particles from one
-segment to the next: the paper assumes a context's weights are the same whenever it recurs, and a
-short segment (a few rows near a door) alone would leave the posterior near its prior. It passes
-over those rows ``sweeps`` times (default 2) and keeps the per-step estimates of the last pass,
-so the average below does not include the walk away from the prior. The weights of a context
-are the mean of its per-step estimates after dropping outliers: steps farther than ``outlier``
-robust deviations (1.4826 * median absolute deviation) from the median in any weight.
-
-Rows where the robot stands still (cmd.v = cmd.omega = 0) carry no direction and are dropped.
-Unseen contexts use the ``default`` weights: for each primitive, the sample-weighted mean of its
-(mean-one scale) weight over the confident contexts where it was active (all contexts if none
-is confident), and 1 for a primitive never active. A context seen with fewer than
-``min_samples`` usable rows is low-confidence: its own estimate stays in ``contexts_`` and
-``posterior_`` (and is flagged in the policy metadata), but the policy gives it the default
-weights too. A few rows leave the posterior near its prior, and such a context comes up where
-the demonstration only passed through, so the prior's equal weights are the wrong guess there:
-scenario 2's narrow-corridor keep-right policy, given a 6-row context's near-equal weights for
-the moment it leaves the T-junction's stem, turned left there in 5 of 10 runs, and 0 of 10 with
-the pooled weights.
-
-A confident context seen in two or more segments is also checked out of sample: its segments
-are dealt into up to 5 groups, each group is scored (mean cosine) with weights refitted on the
-others and with the default weights, and when the default scores better by more than
-``holdout_margin`` (0.01) the policy pools the context too. That catches weights that fit one
-stretch of rows but not the context's other occurrences: in scenario 3, keep-left's context of
-a wall ahead with no open space on the right scores 0.79 out of sample (0.88 in sample) against
-the default's 0.82, because its large weight on a nearly slack wall spring only fits the rows
-where the spring is slack. ``holdout_margin=None`` skips the check.
-
-Weights fitted on a context's rows know only the vote directions those rows showed, and a
-context (a set of active primitives) can come up where its votes point elsewhere. So every
-context that drives with its own weights carries, per active primitive, the cone of its
-demonstrated votes (``vote_cones``: the circular mean bearing and the largest bearing off it),
-and the policy drives a row with the default weights when a vote points more than
-``coverage_margin`` (``COVERAGE_MARGIN`` = 20 deg) outside its cone. In scenario 2 the context
-of both wall springs with avoid off is learned in the open start of the wide corridor, where
-both springs pull sideways; at a junction past the corner the right spring points ahead at the
-branch's far wall, and with the context's own weights lower keep-right went straight in 12 of
-110 runs over three demonstrations, in none of 90 with the rule. No out-of-sample check on the
-demonstration can see this: split into blocks, that context's own weights score 0.997 on its
-held-out rows. Contexts with a primitive of ``coverage_skip`` active (``attract``) get no
-cones: a teacher heading for a goal keeps it ahead and passes whatever wall stands where it
-first saw the goal, so those cones say where the goal happened to be seen, and a goal seen
-elsewhere would lose the weights that make the robot go to it (in scenario 1, with cones on
-those contexts, keep-right reached a goal seen through a door in 1 of 10 runs instead of 4, and
-pulled off its wall toward a goal ahead by 0.10 m instead of 0.23 m).
-``coverage_margin=None`` switches the rule off.
-
-Defaults, as measured (weight cosine = cosine between learned and true weight vectors):
-
-* likelihood: von Mises beats the paper's kernel. On synthetic data (300 rows, 5 trials per
-  size) the weight cosine at N = 9 primitives is 0.997 against 0.984 at ambiguity 0.8, 0.974
-  against 0.920 at ambiguity 0.95, and 0.998 against 0.994 at ambiguity 0.5 with 0.2 rad of
-  heading noise; on the recordings of a known policy in the tests both reach >= 0.99 in every
-  context with >= 20 rows.
-* diffusion 0.005: on those recordings a diffusion of 0.05 (with kappa 20) lets the posterior
-  wander along weakly identified directions, so the context where votes nearly cancel (avoid
-  against wall-attract-right) came out at weight cosine 0.87 and fresh-run agreement 0.93;
-  0.005 gives >= 0.99 in every context and 0.994. The price: a teacher whose weights change is
-  followed more slowly (about 0.05 of random-walk drift on the simplex per 100 rows).
-* least squares (``method="lsq"``/``"nnls"``) does as well on independent synthetic votes
-  (0.998 at N = 9, ambiguity 0.5; 0.982 at ambiguity 0.95, where the filter gets 0.974), so the
-  paper's "least squares degrades as primitives grow" does not show there. It suffers where
-  real votes stay collinear for long stretches: on the recordings its worst context with >= 20
-  rows reaches 0.80 where the filter gets 0.997, and its fresh-run agreement is 0.988-0.990
-  against 0.994.
+    >>> FusionEstimator().get_params()["n_particles"]                  # the defaults, for CLIs
+    1000
 """
 
 from __future__ import annotations
@@ -120,141 +30,43 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import scipy.linalg
-import scipy.optimize
+from sklearn.base import BaseEstimator
+from sklearn.exceptions import NotFittedError as SklearnNotFittedError
+from sklearn.utils.validation import check_is_fitted
 
-from repertoire.behaviors.fusion import HEADING_GAIN, Controller, FusionPolicy
+from repertoire.behaviors.controller import HEADING_GAIN, Controller
+from repertoire.behaviors.policy import FusionPolicy
 from repertoire.behaviors.primitive import Primitive, make
 from repertoire.demonstration.dataset import Demonstration, vote_columns
-from repertoire.errors import DemonstrationError, ParameterError, RepertoireError
+from repertoire.errors import DemonstrationError, NotFittedError, ParameterError, RepertoireError
 from repertoire.files import provenance
-from repertoire.learning import fast_normal, fusion_kernel
+from repertoire.learning.coverage import COVERAGE_MARGIN, COVERAGE_SKIP, vote_cones
+from repertoire.learning.least_squares import least_squares
+from repertoire.learning.particle_filter import (
+    ESTIMATORS,
+    KAPPA,
+    LIKELIHOODS,
+    FilterResult,
+    inlier_steps,
+    run_filter,
+)
 from repertoire.learning.segments import segments_of
+from repertoire.world.geometry import unit_rows
 
 logger = logging.getLogger(__name__)
 
+#: fewer usable rows than this many times ``min_samples`` is too short a demonstration to learn
+SHORT_DEMONSTRATION = 5
+
 METHODS = ("pf", "lsq", "nnls")
-LIKELIHOODS = ("paper", "von-mises")
-ESTIMATORS = ("mean", "max", "robust-mean")
-KAPPA = 50.0  # von Mises concentration of the sharper kernel (about 8 deg of heading noise)
-_MAD_TO_STD = 1.4826  # median absolute deviation -> standard deviation of a normal
 _NO_DIRECTION = 1e-12  # vectors shorter than this have no direction
 _HOLDOUT_FOLDS = 5  # groups of a context's segments in the out-of-sample check
-COVERAGE_MARGIN = math.radians(20.0)  # the default coverage_margin, as measured (module docstring)
-COVERAGE_SKIP = ("attract",)  # contexts with these active are not checked (module docstring)
+
+#: What ``fit``, ``predict`` and ``score`` take: demonstrations, or one demonstration.
+Demonstrations = Demonstration | Sequence[Demonstration]
 
 
-# -- the particle filter -----------------------------------------------------------------------
-@dataclass(frozen=True)
-class FilterResult:
-    """Per-step posterior summaries of one filter run, on the simplex."""
-
-    estimates: np.ndarray  # (T, N) the posterior estimate after weighing row t
-    spread: np.ndarray  # (T, N) the posterior standard deviation of each weight at row t
-
-
-def unit_rows(vectors: np.ndarray) -> np.ndarray:
-    """Each row of (..., 2) ``vectors`` scaled to length 1; rows with no direction become 0."""
-    vectors = np.asarray(vectors, dtype=float)
-    norm = np.hypot(vectors[..., 0], vectors[..., 1])[..., None]
-    return np.divide(vectors, norm, out=np.zeros_like(vectors), where=norm > _NO_DIRECTION)
-
-
-def likelihood_of(cosines: np.ndarray, kind: str, kappa: float = KAPPA) -> np.ndarray:
-    """p(V_r | V_hat) from cos(angle between them): paper 1 - D/2, or von Mises.
-
-    With unit vectors D = |V_r - V_hat| = sqrt(2 - 2 cos); "paper": 1 - D / 2 (eq. 7);
-    "von-mises": exp(kappa (cos - 1)).
-    """
-    if kind == "paper":
-        return 1.0 - 0.5 * np.sqrt(np.maximum(2.0 - 2.0 * cosines, 0.0))
-    if kind == "von-mises":
-        return np.exp(kappa * (cosines - 1.0))
-    raise ParameterError(f"likelihood must be one of {', '.join(LIKELIHOODS)}, got {kind!r}")
-
-
-def run_filter(
-    votes: np.ndarray,
-    targets: np.ndarray,
-    *,
-    n_particles: int = 1000,
-    diffusion: float = 0.005,
-    likelihood: str = "von-mises",
-    estimator: str = "mean",
-    rng: np.random.Generator | int | None = None,
-    kappa: float = KAPPA,
-    sweeps: int = 1,
-) -> FilterResult:
-    """The particle filter of eqs. 5-8 over T rows of N votes (T, N, 2) and directions (T, 2).
-
-    Particles start uniform on the simplex (Dirichlet(1)); see the module docstring for the
-    step. With ``sweeps`` > 1 the filter passes over the rows again, carrying its particles,
-    and returns the estimates of the last pass. The rows' geometry is precomputed for all steps
-    at once in NumPy; the loop over rows (sequential by nature) is compiled and vectorised,
-    ``fusion_kernel``, on float32 particles. With 5 primitives and 2,000 particles it runs about
-    8.5e7 particle-steps per second on one core with AVX-512, 6e7 with AVX2
-    (``benchmarks/bench_fusion.py``).
-    """
-    votes = np.asarray(votes, dtype=float)
-    targets = unit_rows(targets)
-    if votes.ndim != 3 or votes.shape[2] != 2 or targets.shape != (votes.shape[0], 2):
-        raise ValueError(f"votes must be (T, N, 2) and targets (T, 2), got {votes.shape} and "
-                         f"{targets.shape}")
-    if estimator not in ESTIMATORS:
-        raise ParameterError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")
-    likelihood_of(np.ones(1), likelihood, kappa)
-    if sweeps < 1:
-        raise ParameterError(f"sweeps must be an integer >= 1, got {sweeps!r}")
-    rng = np.random.default_rng(rng)
-    steps, n, _ = votes.shape
-    # each vote in the frame of its row's target, x along V_r and y across it: the fused vote of a
-    # particle S is frames[t] @ S, and cos angle = x / |(x, y)|
-    frames = np.einsum("tnd,tde->ten", votes,
-                       np.stack((targets, targets @ np.array([[0.0, 1.0], [-1.0, 0.0]])), axis=2))
-    total_steps = steps * int(sweeps)
-    start = rng.dirichlet(np.ones(n), size=int(n_particles)).T
-    shifts = 1.0 - rng.random(total_steps)  # systematic resampling offsets 1 - u, u in [0, 1)
-    estimates, spread = fusion_kernel.filter_rows(
-        frames, start, shifts, fast_normal.seed_streams(rng, n_particles), diffusion=diffusion,
-        paper=likelihood == "paper", kappa=kappa, estimator=ESTIMATORS.index(estimator),
-        total_steps=total_steps)
-    return FilterResult(estimates, spread)
-
-
-def inlier_steps(estimates: np.ndarray, outlier: float) -> np.ndarray:
-    """Rows of (T, N) ``estimates`` within ``outlier`` robust deviations of the median in every
-    weight; the robust deviation is 1.4826 * median(|x - median|), and a weight whose deviation is
-    0 never marks an outlier."""
-    median = np.median(estimates, axis=0)
-    deviation = _MAD_TO_STD * np.median(np.abs(estimates - median), axis=0)
-    far = np.abs(estimates - median) > outlier * deviation
-    far &= deviation > 0.0
-    keep = ~far.any(axis=1)
-    return keep if keep.any() else np.ones(len(estimates), dtype=bool)
-
-
-# -- the least-squares baselines ---------------------------------------------------------------
-def least_squares(votes: np.ndarray, targets: np.ndarray, *,
-                  nonnegative: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Weights s (N,) minimising sum_t |V_r^t - sum_k s_k v_k^t|^2, and their standard errors.
-
-    The x and y rows of every step are stacked into A (2T, N), b (2T,); ``nonnegative`` solves
-    with scipy.optimize.nnls, else scipy.linalg.lstsq. Standard errors: sqrt(diag(sigma^2
-    pinv(A^T A))) with sigma^2 the residual variance.
-    """
-    votes = np.asarray(votes, dtype=float)
-    a = votes.transpose(0, 2, 1).reshape(-1, votes.shape[1])
-    b = unit_rows(targets).reshape(-1)
-    if nonnegative:
-        weights, _ = scipy.optimize.nnls(a, b)
-    else:
-        weights = scipy.linalg.lstsq(a, b)[0]
-    residual = a @ weights - b
-    sigma2 = float(residual @ residual) / max(len(b) - len(weights), 1)
-    spread = np.sqrt(np.maximum(np.diag(sigma2 * np.linalg.pinv(a.T @ a)), 0.0))
-    return weights, spread
-
-
+# -- the model and its measure ---------------------------------------------------------------
 def fused_directions(weights: np.ndarray, votes: np.ndarray) -> np.ndarray:
     """unit(sum_k w_k v_k) per row for weights (N,) or (T, N) and votes (T, N, 2)."""
     weights = np.broadcast_to(np.asarray(weights, dtype=float), np.shape(votes)[:2])
@@ -318,32 +130,15 @@ class _Table:
     offsets: np.ndarray  # (D + 1,) start of each demonstration in the stacked rows
 
 
-def vote_cones(table: _Table, rows: np.ndarray, context: frozenset[str],
-               names: Sequence[str]) -> dict[str, tuple[float, float]]:
-    """Per active primitive of ``context``, the cone (centre bearing, half width) [rad] of its
-    votes over ``rows``: the circular mean of the bearings, and the largest bearing off it.
-    Votes without a direction (a slack spring) are left out; so is a primitive with none."""
-    cones = {}
-    for k, name in enumerate(names):
-        if name not in context:
-            continue
-        vote = table.votes[rows, k]
-        vote = vote[np.hypot(vote[:, 0], vote[:, 1]) > _NO_DIRECTION]
-        if not len(vote):
-            continue
-        bearing = np.arctan2(vote[:, 1], vote[:, 0])
-        centre = math.atan2(float(np.sin(bearing).sum()), float(np.cos(bearing).sum()))
-        off = np.abs(np.angle(np.exp(1j * (bearing - centre))))
-        cones[name] = (centre, float(off.max()))
-    return cones
+class FusionEstimator(BaseEstimator):
+    """Learns per-context fusion weights from demonstrations (a scikit-learn estimator).
 
-
-class FusionEstimator:
-    """Learns per-context fusion weights from demonstrations (scikit-learn style estimator).
-
-    Parameters are stored by ``__init__`` and checked by ``fit``; fitted attributes end in
-    ``_``: ``policy_`` (a FusionPolicy), ``contexts_`` (context -> ContextFit), ``posterior_``
-    (context -> Posterior, particle filter only), ``primitives_`` (names learned over).
+    A sample is a demonstration: ``fit``, ``predict`` and ``score`` take a sequence of
+    ``Demonstration``s, or one. Parameters are stored by ``__init__`` and checked by ``fit``
+    (``get_params``, ``set_params``, ``clone`` and the repr come from ``BaseEstimator``);
+    fitted attributes end in ``_``: ``policy_`` (a FusionPolicy), ``contexts_`` (context ->
+    ContextFit), ``posterior_`` (context -> Posterior, particle filter only), ``primitives_``
+    (names learned over). Before ``fit``, ``predict`` and ``score`` raise ``NotFittedError``.
     """
 
     def __init__(
@@ -379,31 +174,9 @@ class FusionEstimator:
         self.random_state = random_state  # seed or Generator of the particle filter
 
     # -- scikit-learn protocol ----------------------------------------------------------------
-    @classmethod
-    def _param_names(cls) -> list[str]:
-        """The constructor's parameter names, which are the estimator's parameters."""
-        return [p for p in inspect.signature(cls.__init__).parameters if p != "self"]
-
-    def get_params(self, deep: bool = True) -> dict[str, Any]:
-        """The constructor parameters and their current values."""
-        return {name: getattr(self, name) for name in self._param_names()}
-
-    def set_params(self, **params: Any) -> FusionEstimator:
-        """Change parameters (checked at the next ``fit``) and return self."""
-        known = self._param_names()
-        for name, value in params.items():
-            if name not in known:
-                raise ParameterError(
-                    f"FusionEstimator has no parameter {name!r}; its parameters are: "
-                    f"{', '.join(known)}")
-            setattr(self, name, value)
-        return self
-
-    def __repr__(self) -> str:
-        defaults = {p.name: p.default for p in
-                    inspect.signature(type(self).__init__).parameters.values()}
-        changed = [f"{k}={v!r}" for k, v in self.get_params().items() if v != defaults[k]]
-        return f"FusionEstimator({', '.join(changed)})"
+    def __sklearn_is_fitted__(self) -> bool:
+        """Fitted once ``fit`` has built the policy (``check_is_fitted`` asks this)."""
+        return hasattr(self, "policy_")
 
     def _check_params(self) -> None:
         """Raise ParameterError naming the first parameter out of its range."""
@@ -438,17 +211,39 @@ class FusionEstimator:
                 raise ParameterError(f"{name} must be {rule}, got {value!r}")
 
     # -- fitting ------------------------------------------------------------------------------
-    def fit(self, demos: Sequence[Demonstration],
+    def _warn_if_short(self, demos: list[Demonstration]) -> None:
+        """One warning when the demonstrations are too short to teach the teacher's style.
+
+        A context with fewer than ``min_samples`` usable rows drives with the default weights.
+        When most usable rows lie in such contexts, or there are fewer than
+        ``SHORT_DEMONSTRATION * min_samples`` usable rows in all, the policy has learned little
+        of the style; the warning says what to record instead.
+        """
+        fits = list(self.contexts_.values())
+        rows = sum(f.n_samples for f in fits)
+        thin = sum(f.n_samples for f in fits if f.low_confidence)
+        if rows >= SHORT_DEMONSTRATION * self.min_samples and thin * 2 <= rows:
+            return
+        logger.warning(
+            "%s gave only %d usable rows, %d of them in contexts with fewer than min_samples=%d "
+            "rows, which drive with the default weights; record a longer demonstration (a whole "
+            "tour to the goal, %d rows or more, through each kind of place several times)",
+            ", ".join(d.name for d in demos), rows, thin, self.min_samples,
+            SHORT_DEMONSTRATION * self.min_samples)
+
+    def fit(self, demos: Demonstrations, y: None = None,
             progress: Callable[[int, int], None] | None = None) -> FusionEstimator:
         """Learn weights for every context seen in ``demos`` and build ``policy_``.
 
-        Checks the demonstrations, segments them where a precondition changes, fits each
-        context on its usable rows (all its segments in all demonstrations) and builds the
-        policy over the primitives with the parameters the demonstrations recorded.
-        ``progress(done, total)`` is called after each context, for progress bars.
+        Checks the demonstrations (a sequence, or one), segments them where a precondition
+        changes, fits each context on its usable rows (all its segments in all demonstrations)
+        and builds the policy over the primitives with the parameters the demonstrations
+        recorded. ``y`` is ignored: the demonstrated commands are columns of the
+        demonstrations; it is there for scikit-learn's ``fit(X, y)``. ``progress(done, total)``
+        is called after each context, for progress bars.
         """
         self._check_params()
-        demos = list(demos)
+        demos = _as_demonstrations(demos)
         if not demos:
             raise DemonstrationError("no demonstrations given; pass at least one recorded "
                                      "demonstration (repertoire record)")
@@ -479,6 +274,7 @@ class FusionEstimator:
                 "no usable rows: in every row either no primitive was active or the robot stood "
                 f"still (cmd.v = cmd.omega = 0) in {', '.join(d.name for d in demos)}; record "
                 "a demonstration in which the robot moves with the repertoire's primitives active")
+        self._warn_if_short(demos)
         never = [n for n in names if not any(n in c for c in self.contexts_)]
         for name in never:
             logger.warning("primitive %r was never active in a usable row, so no context teaches "
@@ -498,7 +294,8 @@ class FusionEstimator:
                 fit = self.contexts_.get(context)
                 if (fit is not None and not fit.uses_default
                         and not context & frozenset(self.coverage_skip)):
-                    coverage[context] = vote_cones(table, np.concatenate(parts), context, names)
+                    coverage[context] = vote_cones(table.votes[np.concatenate(parts)], context,
+                                                   names)
         self.policy_ = FusionPolicy(
             primitives,
             contexts={c: self._policy_weights(fit, default) for c, fit in self.contexts_.items()},
@@ -627,7 +424,9 @@ class FusionEstimator:
 
     def _metadata(self, demos: Sequence[Demonstration], names: list[str]) -> dict[str, Any]:
         """How the policy was learned, from what, and how well it fits, as JSON-ready data."""
-        params = {k: v for k, v in self.get_params().items() if k != "primitives"}
+        given = self.get_params(deep=False)  # in the constructor's order, as files always had
+        params = {k: given[k] for k in inspect.signature(type(self)).parameters
+                  if k != "primitives"}
         seed = params["random_state"]
         if isinstance(seed, np.integer):
             params["random_state"] = int(seed)
@@ -638,7 +437,7 @@ class FusionEstimator:
                         "sweeps"):
                 params.pop(key)
         return {
-            "learned_by": "repertoire.learning.fusion_pf.FusionEstimator",
+            "learned_by": f"{type(self).__module__}.{type(self).__qualname__}",
             "method": self.method,
             "params": params,
             "weight_scale": "mean one: the weights of a context sum (in absolute value) to the "
@@ -666,37 +465,69 @@ class FusionEstimator:
         }
 
     # -- using the fit ------------------------------------------------------------------------
-    def predict(self, demo: Demonstration) -> np.ndarray:
-        """The learned policy's unit fused direction (T, 2) for every row of ``demo``.
+    def predict(self, demos: Demonstrations) -> np.ndarray:
+        """The learned policy's unit fused direction (T, 2) for every row of ``demos``.
 
+        Takes what ``fit`` takes; the rows of several demonstrations are concatenated in order.
         Uses the recorded votes and preconditions; a row where the fused vote has no direction
         (nothing active) gets (0, 0).
         """
         policy = self._fitted()
+        return np.concatenate([self._predict_one(policy, demo)
+                               for demo in _as_demonstrations(demos)])
+
+    def score(self, demos: Demonstrations, y: None = None) -> float:
+        """Command agreement: mean cosine between ``predict`` and the demonstrated direction
+        over all the rows of ``demos`` that show one (the robot moving); 1 means every heading
+        matches. Takes what ``fit`` takes; ``y`` is ignored, as in ``fit``."""
+        policy = self._fitted()
+        demos = _as_demonstrations(demos)
+        predicted = np.concatenate([self._predict_one(policy, demo) for demo in demos])
+        shown = [_directions(demo) for demo in demos]
+        targets = np.concatenate([t for t, _ in shown])
+        usable = np.concatenate([u for _, u in shown])
+        if not usable.any():
+            which = (f"{demos[0].name} has" if len(demos) == 1
+                     else f"none of {', '.join(d.name for d in demos)} has")
+            raise DemonstrationError(f"{which} a row in which the robot moves, so there is no "
+                                     "direction to compare with; record a longer run")
+        return float(np.mean(np.sum(predicted[usable] * targets[usable], axis=1)))
+
+    def _predict_one(self, policy: FusionPolicy, demo: Demonstration) -> np.ndarray:
+        """``predict`` of one demonstration."""
         names = self.primitives_
         _require_columns(demo, names)
         votes = np.stack([demo.votes(n) for n in names], axis=1)
         active = np.column_stack([demo.active(n) for n in names])
         return fused_directions(policy.weights_table(active, votes), votes)
 
-    def score(self, demo: Demonstration) -> float:
-        """Command agreement: mean cosine between ``predict`` and the demonstrated direction
-        over the rows that show one (the robot moving); 1 means every heading matches."""
-        predicted = self.predict(demo)
-        targets, usable = _directions(demo)
-        if not usable.any():
-            raise DemonstrationError(f"{demo.name} has no row in which the robot moves, so there "
-                                     "is no direction to compare with; record a longer run")
-        return float(np.mean(np.sum(predicted[usable] * targets[usable], axis=1)))
-
     def _fitted(self) -> FusionPolicy:
-        """The fitted policy, or an error saying to call fit first."""
-        if not hasattr(self, "policy_"):
-            raise RuntimeError("this FusionEstimator is not fitted yet; call fit(demos) first")
+        """The fitted policy, or NotFittedError (a RepertoireError) saying to call fit first."""
+        try:
+            check_is_fitted(self)
+        except SklearnNotFittedError:
+            raise NotFittedError(f"this {type(self).__name__} is not fitted yet; call "
+                                 "fit(demos) first") from None
         return self.policy_
 
 
 # -- reading demonstrations --------------------------------------------------------------------
+def _as_demonstrations(demos: Demonstrations) -> list[Demonstration]:
+    """``demos`` as a list: one Demonstration becomes a list of one; anything else is an error."""
+    if isinstance(demos, Demonstration):
+        return [demos]
+    try:
+        listed = list(demos)
+    except TypeError:  # not a collection: one thing, checked below
+        listed = [demos]
+    for item in listed:
+        if not isinstance(item, Demonstration):
+            raise DemonstrationError(
+                f"expected demonstrations, got a {type(item).__name__}; pass recorded "
+                "demonstrations, e.g. [Demonstration.read(path)]")
+    return listed
+
+
 def _rounded(value: float | None) -> float | None:
     """``value`` to 6 decimals for the metadata; None stays None."""
     return None if value is None else round(value, 6)

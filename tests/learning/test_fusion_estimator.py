@@ -6,25 +6,32 @@ import dataclasses
 import itertools
 import json
 import logging
+import pickle
 
 import numpy as np
 import pytest
+import sklearn.exceptions
+from sklearn.base import clone
+from sklearn.utils.estimator_checks import (
+    check_do_not_raise_errors_in_init_or_set_params,
+    check_estimator_cloneable,
+    check_estimator_repr,
+    check_estimators_unfitted,
+    check_get_params_invariance,
+    check_no_attributes_set_in_init,
+    check_parameters_default_constructible,
+    check_set_params,
+)
+from sklearn.utils.validation import check_is_fitted
 
-from repertoire.behaviors.fusion import HAND_TUNED_PARAMS, FusionPolicy
+from repertoire.behaviors.policy import HAND_TUNED_PARAMS, FusionPolicy
 from repertoire.behaviors.primitive import make
 from repertoire.demonstration.dataset import Demonstration
-from repertoire.demonstration.record import Recorder
+from repertoire.demonstration.record import NavLog, Recorder
 from repertoire.demonstration.teachers import make_teacher
-from repertoire.errors import DemonstrationError, ParameterError
-from repertoire.learning.fusion_pf import (
-    COVERAGE_MARGIN,
-    ESTIMATORS,
-    FilterResult,
-    FusionEstimator,
-    least_squares,
-    run_filter,
-    weight_cosine,
-)
+from repertoire.errors import DemonstrationError, NotFittedError, ParameterError, RepertoireError
+from repertoire.learning.coverage import COVERAGE_MARGIN
+from repertoire.learning.fusion_estimator import FusionEstimator, weight_cosine
 from repertoire.learning.synthetic import (
     demonstration_from_votes,
     synthetic_demonstration,
@@ -55,91 +62,6 @@ def synthetic() -> tuple[Demonstration, Demonstration]:
                  for _ in range(2))
 
 
-# -- the filter kernel ---------------------------------------------------------------------------
-@pytest.mark.parametrize("likelihood", ["paper", "von-mises"])
-def test_run_filter_recovers_known_weights(synthetic, likelihood):
-    votes, targets = arrays(synthetic[0])
-    result = run_filter(votes, targets, n_particles=1000, diffusion=0.05, likelihood=likelihood,
-                        estimator="mean", rng=1)
-    assert isinstance(result, FilterResult)
-    assert result.estimates.shape == result.spread.shape == (300, 3)
-    np.testing.assert_allclose(result.estimates.sum(axis=1), 1.0, atol=1e-9)  # on the simplex
-    assert (result.estimates >= 0).all() and (result.spread >= 0).all()
-    late = result.estimates[100:].mean(axis=0)
-    assert weight_cosine(dict(zip(WEIGHTS, late, strict=True)), WEIGHTS) >= 0.95
-
-
-def test_the_posterior_narrows_as_rows_accumulate(synthetic):
-    votes, targets = arrays(synthetic[0])
-    result = run_filter(votes, targets, n_particles=1000, diffusion=0.01,
-                        likelihood="von-mises", estimator="mean", rng=2)
-    assert result.spread[-50:].mean() < 0.5 * result.spread[:3].mean()
-
-
-def test_all_estimators_recover_and_max_differs_from_mean_on_a_ridge(synthetic):
-    votes, targets = arrays(synthetic[0])
-    for estimator in ESTIMATORS:
-        result = run_filter(votes, targets, n_particles=1000, diffusion=0.05,
-                            likelihood="von-mises", estimator=estimator, rng=3)
-        late = result.estimates[100:].mean(axis=0)
-        assert weight_cosine(dict(zip(WEIGHTS, late, strict=True)), WEIGHTS) >= 0.95, estimator
-    # votes east, west and north, demonstrated north: every s with s_east = s_west fits, so the
-    # posterior is a ridge across the simplex; its mean sits mid-ridge whatever the seed, its
-    # maximum lands anywhere on it
-    votes = np.tile([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]], (5, 1, 1))
-    targets = np.tile([0.0, 1.0], (5, 1))
-    found = {estimator: np.array([run_filter(votes, targets, n_particles=2000, diffusion=0.02,
-                                             likelihood="von-mises", estimator=estimator,
-                                             rng=seed).estimates[-1] for seed in range(8)])
-             for estimator in ESTIMATORS}
-    north = {estimator: estimates[:, 2] for estimator, estimates in found.items()}
-    assert np.std(north["max"]) > 3 * np.std(north["mean"])
-    assert np.mean(np.abs(north["max"] - north["mean"])) > 0.05
-    assert np.mean(np.abs(north["robust-mean"] - north["mean"])) > 0.03
-    for estimates in found.values():  # all of them on the ridge s_east = s_west
-        assert np.all(np.abs(estimates[:, 0] - estimates[:, 1]) < 0.15)
-
-
-def test_run_filter_is_deterministic_for_a_seed_and_rejects_unknown_names(synthetic):
-    votes, targets = arrays(synthetic[0])
-    first, again = (run_filter(votes[:50], targets[:50], rng=7).estimates for _ in range(2))
-    np.testing.assert_array_equal(first, again)
-    assert not np.array_equal(first, run_filter(votes[:50], targets[:50], rng=8).estimates)
-    with pytest.raises(ParameterError, match="likelihood must be one of"):
-        run_filter(votes, targets, likelihood="gaussian")
-    with pytest.raises(ParameterError, match="estimator must be one of"):
-        run_filter(votes, targets, estimator="median")
-
-
-# -- least-squares baselines ---------------------------------------------------------------------
-def test_lsq_and_nnls_are_exact_on_noise_free_data():
-    # orthogonal unit votes keep |sum_k s_k v_k| constant, so V_r = sum_k s_k v_k / |s| exactly
-    angle = np.random.default_rng(5).uniform(-np.pi, np.pi, 200)
-    first = np.column_stack((np.cos(angle), np.sin(angle)))
-    votes = np.stack((first, first @ np.array([[0.0, 1.0], [-1.0, 0.0]])), axis=1)
-    truth = np.array([0.8, 0.3])
-    targets = votes.transpose(0, 2, 1) @ truth / np.linalg.norm(truth)
-    for nonnegative in (False, True):
-        weights, spread = least_squares(votes, targets, nonnegative=nonnegative)
-        np.testing.assert_allclose(weights, truth / np.linalg.norm(truth), atol=1e-9)
-        np.testing.assert_allclose(spread, 0.0, atol=1e-6)
-    demo = demonstration_from_votes(votes, targets, ["avoid", "wander"])
-    for method in ("lsq", "nnls"):
-        fit = only_context(FusionEstimator(method=method).fit([demo]))
-        assert weight_cosine(fit, {"avoid": 0.8, "wander": 0.3}) == pytest.approx(1.0, abs=1e-12)
-
-
-def test_nnls_stays_non_negative_where_lsq_goes_negative():
-    # the teacher steers away from what the second primitive votes for
-    rng = np.random.default_rng(6)
-    angle = rng.uniform(-np.pi, np.pi, (100, 2))
-    votes = np.stack((np.cos(angle), np.sin(angle)), axis=-1)
-    targets = votes[:, 0] - 0.5 * votes[:, 1]
-    demo = demonstration_from_votes(votes, targets, ["avoid", "wander"])
-    assert only_context(FusionEstimator(method="lsq").fit([demo]))["wander"] < 0
-    assert only_context(FusionEstimator(method="nnls").fit([demo]))["wander"] >= 0
-
-
 # -- the estimator on synthetic data -------------------------------------------------------------
 @pytest.mark.parametrize("likelihood", ["paper", "von-mises"])
 def test_fit_recovers_weights_and_predicts_held_out_headings(synthetic, likelihood):
@@ -163,21 +85,66 @@ def test_random_state_makes_fit_deterministic(synthetic):
     assert fits[0] != fits[2]
 
 
+# -- the scikit-learn contract -------------------------------------------------------------------
+@pytest.mark.parametrize("check", [
+    check_no_attributes_set_in_init, check_get_params_invariance, check_set_params,
+    check_parameters_default_constructible, check_estimators_unfitted, check_estimator_repr,
+    check_estimator_cloneable, check_do_not_raise_errors_in_init_or_set_params,
+], ids=lambda check: check.__name__)
+def test_scikit_learn_checks_that_need_no_array_data_pass(check):
+    check("FusionEstimator", FusionEstimator())
+
+
 def test_params_follow_scikit_learn_conventions(synthetic):
     estimator = FusionEstimator(n_particles=200, method="nnls")
     assert estimator.get_params()["n_particles"] == 200
     assert estimator.set_params(method="pf", diffusion=0.05) is estimator
     assert estimator.get_params()["diffusion"] == 0.05
-    assert repr(estimator) == "FusionEstimator(n_particles=200, diffusion=0.05)"
+    assert repr(estimator) == "FusionEstimator(diffusion=0.05, n_particles=200)"
     assert not hasattr(estimator, "policy_")  # nothing learned before fit
-    with pytest.raises(ParameterError, match="no parameter 'particles'"):
+    with pytest.raises(ValueError, match="Invalid parameter 'particles'"):
         estimator.set_params(particles=10)
-    with pytest.raises(RuntimeError, match="call fit"):
-        estimator.predict(synthetic[1])
     for bad in ({"method": "ransac"}, {"n_particles": 0}, {"diffusion": -1.0},
                 {"min_samples": 2.5}, {"outlier": float("nan")}, {"sweeps": 0}):
         with pytest.raises(ParameterError, match=next(iter(bad))):
             FusionEstimator(**bad).fit([synthetic[0]])
+
+
+def test_an_unfitted_estimator_raises_not_fitted_error_in_one_line(synthetic):
+    for use in (FusionEstimator().predict, FusionEstimator().score):
+        with pytest.raises(sklearn.exceptions.NotFittedError, match="call fit") as error:
+            use(synthetic[1])
+        assert isinstance(error.value, NotFittedError)
+        assert isinstance(error.value, RepertoireError) and "\n" not in str(error.value)  # CLI
+
+
+def test_fit_leaves_its_parameters_alone_and_clones_and_pickles(synthetic):
+    estimator = FusionEstimator(n_particles=200, random_state=0)
+    before = estimator.get_params()
+    estimator.fit(synthetic[0])
+    assert estimator.get_params() == before
+    check_is_fitted(estimator)
+    fresh = clone(estimator)
+    assert fresh.get_params() == before and not hasattr(fresh, "policy_")
+    back = pickle.loads(pickle.dumps(estimator))
+    np.testing.assert_array_equal(back.predict(synthetic[1]), estimator.predict(synthetic[1]))
+
+
+def test_fit_predict_and_score_take_one_demonstration_or_a_sequence(synthetic):
+    train, held_out = synthetic
+    one = FusionEstimator(n_particles=200, random_state=0).fit(train)
+    listed = FusionEstimator(n_particles=200, random_state=0).fit([train])
+    assert one.policy_.contexts == listed.policy_.contexts
+    both = one.predict((train, held_out))
+    np.testing.assert_array_equal(both, np.concatenate([one.predict(train),
+                                                        one.predict([held_out])]))
+    assert one.score(held_out) == one.score([held_out])
+    # one score over all the rows: a row-weighted mean of the per-demonstration scores
+    short = Demonstration(held_out.table.slice(0, 100), dict(held_out.meta))
+    expected = (300 * one.score(train) + 100 * one.score(short)) / 400
+    assert one.score([train, short]) == pytest.approx(expected, rel=1e-12)
+    with pytest.raises(DemonstrationError, match="expected demonstrations, got a ndarray"):
+        one.predict(np.zeros((3, 2)))
 
 
 # -- contexts, confidence and the policy's metadata ----------------------------------------------
@@ -291,7 +258,7 @@ def test_stopped_rows_are_dropped_and_logged(synthetic, caplog):
     targets[:40] = 0.0  # a zero direction is written as a stopped row, cmd.v = cmd.omega = 0
     demo = demonstration_from_votes(votes, targets, list(WEIGHTS))
     assert (demo.column("cmd.v")[:40] == 0).all() and (demo.column("cmd.omega")[:40] == 0).all()
-    with caplog.at_level(logging.INFO, logger="repertoire.learning.fusion_pf"):
+    with caplog.at_level(logging.INFO, logger="repertoire.learning.fusion_estimator"):
         estimator = FusionEstimator(random_state=0).fit([demo])
     assert "dropping 40 of 300 rows where the robot stood still" in caplog.text
     (fit,) = estimator.contexts_.values()
@@ -381,7 +348,7 @@ def record(policy_path, world: str, seed: int, steps: int = 1500) -> Demonstrati
     rng = np.random.default_rng(seed)
     start = built.start + rng.uniform(-1.0, 1.0, 3) * (0.3, 0.3, 0.2)
     robot = DiffDriveRobot(built, sensor_noise=0.0)
-    run = Recorder(robot, policy.primitives).record(make_teacher(f"fusion:{policy_path}"),
+    run = Recorder(robot, NavLog(policy.primitives)).record(make_teacher(f"fusion:{policy_path}"),
                                                     steps=steps, seed=seed, start=start)
     return run.demonstration
 
@@ -429,9 +396,9 @@ def test_the_learned_policy_keeps_the_recorded_primitives_and_drives(recorded, l
     assert back.contexts == policy.contexts and back.default == policy.default
     assert back.metadata["demonstrations"][0]["world"] == "corridor-floor"
     robot = DiffDriveRobot(load_world("two-corridors"), sensor_noise=0.0)
-    command = back(robot.reset(seed=2))
+    command = back(robot.reset(seed=2, start="random"))
     assert np.isfinite(command).all() and command.v > 0
-    run = Recorder(robot, back.primitives).record(back, steps=600, seed=2)
+    run = Recorder(robot, NavLog(back.primitives)).record(back, steps=600, seed=2, start="random")
     assert run.collisions == 0 and run.reached_goal
 
 
@@ -497,3 +464,26 @@ def test_coverage_leaves_contexts_that_see_the_goal_unchecked_by_default():
     assert set(checked.coverage[context]) == {"attract", "wall-attract"}
     with pytest.raises(ParameterError, match="coverage_skip"):
         FusionEstimator(coverage_skip="attract").fit([demo])
+
+
+def test_a_demonstration_too_short_for_its_contexts_warns_once(caplog):
+    """54 rows (the old random start of seed 3, 1 m from the goal) teach almost no context."""
+    import repertoire as rp
+
+    short = rp.record_nav("two-corridors", "keep-left", start="random", seed=3).demonstration
+    assert len(short) == 54
+    with caplog.at_level(logging.WARNING, logger="repertoire.learning.fusion_estimator"):
+        FusionEstimator(n_particles=100, random_state=0).fit(short)
+    warnings = [r for r in caplog.records if "min_samples" in r.getMessage()]
+    assert len(warnings) == 1
+    assert "record a longer demonstration" in warnings[0].getMessage()
+
+
+def test_a_full_tour_does_not_warn(caplog):
+    import repertoire as rp
+
+    tour = rp.record_nav("two-corridors", "keep-left", goal=(18.0, 5.0), steps=2500,
+                         seed=1).demonstration
+    with caplog.at_level(logging.WARNING, logger="repertoire.learning.fusion_estimator"):
+        FusionEstimator(n_particles=100, random_state=0).fit(tour)
+    assert not [r for r in caplog.records if "min_samples" in r.getMessage()]

@@ -1,0 +1,237 @@
+"""The ``repertoire`` commands: each calls one API function and prints its result.
+
+Every output path is checked before any work, so a refused command leaves no file behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import math
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+from repertoire import api
+from repertoire.errors import ParameterError, PoseError
+
+
+def _output(path: Path | None, suffix: str, flag: str) -> None:
+    """Refuse an output path of the wrong kind before any work is done."""
+    if path is not None and path.suffix != suffix:
+        raise ParameterError(f"{flag} must be a {suffix} file, got {path}")
+
+
+@contextlib.contextmanager
+def _progress(label: str) -> Iterator[Callable[[int, int], None]]:
+    """A rich progress bar on an interactive terminal (a no-op elsewhere): yields progress."""
+    from rich.console import Console
+    from rich.progress import Progress
+
+    console = Console(stderr=True)
+    with Progress(console=console, transient=True, disable=not console.is_terminal) as bar:
+        task = bar.add_task(label, total=1)
+
+        def advance(done: int, total: int) -> None:
+            bar.update(task, completed=done, total=max(total, 1))
+
+        yield advance
+
+
+def _given(args: argparse.Namespace, *names: str) -> dict[str, Any]:
+    """The options among ``names`` the user gave (the rest keep the API's defaults)."""
+    return {n: getattr(args, n) for n in names if hasattr(args, n)}
+
+
+def cmd_worlds(args: argparse.Namespace) -> int:
+    """Print the built-in worlds as a table."""
+    rows = api.describe_worlds()
+    width = max(len(r[0]) for r in rows)
+    for name, description, size in rows:
+        print(f"{name:<{width}}  {size:<12}  {description}")
+    print("\nAny ROS map_server YAML (e.g. ../shared/data/maps/willow_garage/"
+          "willow-full-0.05.yaml) is accepted as --world too.")
+    return 0
+
+
+def _numbers(text: str | None, count: int, flag: str, example: str) -> list[float] | None:
+    """``count`` comma-separated finite numbers of an option, or a PoseError naming it."""
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != count or not all(math.isfinite(v) for v in values):
+        raise PoseError(f"{flag} must be {count} comma-separated numbers like {example}, "
+                        f"got {text!r}")
+    return values
+
+
+def _drive_args(args: argparse.Namespace) -> dict[str, Any]:
+    start = _numbers(args.start, 3, "--start", "2.0,1.5,0.0")
+    return {"start": "random" if args.random_start else start, "steps": args.steps,
+            "seed": args.seed, "goal": _numbers(args.goal, 2, "--goal", "12.5,3.0"),
+            "sensor_noise": args.sensor_noise}
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    """Record a demonstration and print its summary as one JSON line."""
+    _output(args.out, ".parquet", "--out")
+    if args.kind == "manip":
+        with _progress(f"{args.task} demonstration, seed {args.seed}") as progress:
+            manip = api.record_manip(args.task, seed=args.seed, rate=args.rate,
+                                     physics_rate=args.physics_rate,
+                                     max_seconds=args.max_seconds, progress=progress)
+        manip.demonstration.write(args.out)
+        print(json.dumps({**manip.summary(), "out": str(args.out)}))
+        return 0
+    with _progress(f"{args.teacher} in {args.world}") as progress:
+        run = api.record_nav(args.world, args.teacher, progress=progress, **_drive_args(args))
+    run.demonstration.write(args.out)
+    print(json.dumps(run.summary()))
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Drive a fusion policy, or execute a behavior diagram; print one JSON line of figures."""
+    if args.kind == "diagram":
+        _output(args.out, ".parquet", "--out")
+        with _progress(f"executing {args.diagram.name} on {args.task} seed {args.seed}") as bar:
+            executed = api.execute_diagram(args.diagram, args.task, seed=args.seed,
+                                           timeout_factor=args.timeout_factor, progress=bar)
+        summary = executed.summary()
+        if args.out is not None:
+            executed.demonstration.write(args.out)
+            summary["out"] = str(args.out)
+        print(json.dumps(summary))
+        return 0
+    _output(args.out, ".parquet", "--out")
+    with _progress(f"policy {args.policy.name} in {args.world}") as progress:
+        run = api.run_policy(args.world, args.policy, progress=progress, **_drive_args(args))
+    run.demonstration.write(args.out)
+    print(json.dumps(run.summary()))
+    return 0
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
+    """Learn a fusion policy or a recognizer, save it, and print one JSON line."""
+    if args.kind == "recognizer":
+        return _learn_recognizer(args)
+    _output(args.out, ".json", "--out")
+    params = _given(args, "method", "n_particles", "likelihood", "random_state",
+                    "coverage_margin")
+    if hasattr(args, "primitives"):
+        params["primitives"] = [n.strip() for n in args.primitives.split(",") if n.strip()]
+    with _progress("learning fusion weights per context") as progress:
+        learned = api.learn_fusion(args.demos, progress=progress, **params)
+    policy = learned.save(args.out)
+    report = learned.write_report(args.report) if args.report else None
+    print(json.dumps({"policy": str(policy), **learned.summary(),
+                      "report": str(report) if report else None}))
+    return 0
+
+
+def _learn_recognizer(args: argparse.Namespace) -> int:
+    _output(args.out, ".model", "--out")
+    if bool(args.add) != (args.base is not None):
+        raise ParameterError("--add and --base go together: --base MODEL --add NEW.parquet "
+                             "retrains MODEL on its data merged with the new demonstrations")
+    demos = [*args.demos, *args.add]
+    if not demos:
+        raise ParameterError("pass at least one labelled demonstration (or --base and --add)")
+    with _progress("training the behavior recognizer") as progress:
+        learned = api.learn_recognizer(demos, base=args.base,
+                                       **_given(args, "svm", "window", "random_state"))
+        progress(1, 1)
+    path = learned.save(args.out)
+    print(json.dumps({"model": str(path), **learned.summary()}))
+    return 0
+
+
+def cmd_recognize(args: argparse.Namespace) -> int:
+    """Recognise the behaviors of a demonstration: sequence, segments, scores when labelled."""
+    _output(args.plot, ".png", "--plot")
+    _output(args.diagram, ".xml", "--diagram")
+    found = api.recognize(args.model, args.demo, window=args.window, hits=args.hits,
+                          max_pause=args.max_pause)
+    summary = found.summary()
+    if args.plot is not None:
+        summary["plot"] = str(found.plot(args.plot))
+    if args.diagram is not None:
+        summary["diagram"] = str(found.write_diagram(args.diagram))
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    print(" -> ".join(summary["sequence"]))
+    for seg in summary["segments"]:
+        print(f"  {seg['label']:<16} {seg['start']:8.2f} s .. {seg['end']:8.2f} s")
+    if "true_sequence" in summary:
+        print(f"frame accuracy raw {summary['frame_accuracy_raw']:.3f}, final "
+              f"{summary['frame_accuracy_final']:.3f}; segment edit distance "
+              f"{summary['segment_edit_distance']} to {' -> '.join(summary['true_sequence'])}")
+    for key in ("plot", "diagram"):
+        if key in summary:
+            print(f"{key}: {summary[key]}")
+    return 0
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    """Draw a recorded run over its map, or a manipulator run's channels with label bands."""
+    out = args.out or args.file.with_suffix(".png")
+    _output(out, ".png", "--out")
+    print(api.plot_demonstration(args.file, out, map=args.map))
+    return 0
+
+
+def cmd_experiment(args: argparse.Namespace) -> int:
+    """Run one of the papers' experiments and print its tables."""
+    import datetime as dt
+
+    from repertoire.evaluation.report import text_table
+
+    if args.name not in api.EXPERIMENTS:
+        raise ParameterError(f"unknown experiment {args.name!r}; choose one of: "
+                             f"{', '.join(api.EXPERIMENTS)}")
+    out = args.out or Path("runs") / f"{args.name}-{dt.datetime.now():%Y%m%d-%H%M%S}"
+    seeds = args.seed
+    label = f"{args.name}, seed{'s' if len(seeds) > 1 else ''} {','.join(map(str, seeds))}"
+    with _progress(label) as progress:
+        result = api.run_experiment(args.name, out, seeds=seeds, runs=args.runs,
+                                    progress=progress,
+                                    **_given(args, "method", "n_particles", "coverage_margin"))
+    if args.name == "recognition":
+        print(text_table(result.rows, title="recognition on held-out seeds and styles"))
+        print()
+        print(text_table(result.importances, title="per-behavior feature importances"))
+        print()
+        print(text_table(result.execution, title="executing recognised diagrams on new seeds"))
+    elif len(seeds) == 1:
+        print(text_table(result.training, title=f"{result.scenario.title}: learning"))
+        print()
+        print(text_table(result.rows, title="tests of the learned policies"))
+    else:
+        for seed, one in zip(seeds, result.per_seed, strict=True):
+            print(text_table(one.training,
+                             title=f"{result.scenario.title}: learning, seed {seed}"))
+            print()
+        print(text_table(result.rows, title=f"tests of the learned policies, runs of seeds "
+                                            f"{', '.join(map(str, seeds))} pooled"))
+    print(f"\nreport: {result.report}")
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """Run the end-to-end demonstration and write its report."""
+    with _progress("demo") as progress:
+        summary = api.run_demo(args.out, seed=args.seed, steps=args.steps, runs=args.runs,
+                               real_map=args.map, progress=progress)
+    print(json.dumps(summary))
+    return 0
+
+
+COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
+    "worlds": cmd_worlds, "record": cmd_record, "run": cmd_run, "learn": cmd_learn,
+    "show": cmd_show, "experiment": cmd_experiment, "demo": cmd_demo,
+    "recognize": cmd_recognize}
