@@ -7,8 +7,8 @@ Prints one JSON line. Both filters run the same model (paper section IV-B) on th
 demonstration of 5 always-active primitives with known weights:
 
     synthetic_demonstration(TRUE_WEIGHTS) --votes (T, N, 2), directions (T, 2)--+--> run_filter
-                                                                                 |
-                                          FusionSSM (StateSpaceModel) --> Bootstrap --> particles.SMC
+                                                                                |
+                                         FusionSSM (StateSpaceModel) --> Bootstrap --> particles.SMC
 
 A particle is a weight vector on the simplex (s_k >= 0, sum s_k = 1), starting Dirichlet(1). Every
 step after the first resamples systematically (the `particles` filter with ESSrmin=1, so every
@@ -37,13 +37,13 @@ from repertoire.learning.synthetic import synthetic_demonstration
 from repertoire.world.geometry import unit_rows
 
 TRUE_WEIGHTS = (1.0, 0.6, 0.3, 0.8, 0.2)  # the teacher's fusion weights of the 5 primitives
-AMBIGUITY = 0.5      # synthetic_demonstration defaults: how alike the votes of one row are
-NOISE = 0.05         # heading noise of the demonstration [rad]
-DIFFUSION = 0.05     # std of the eq. 6 random walk (both filters; FusionEstimator defaults to 0.005)
-BURN_IN = 0.1        # fraction of the steps left out of the time-averaged posterior mean
-WARMUP_STEPS = 50    # untimed steps of each filter first (numba compiles particles' resampler)
-DATA_SEED = 0        # the demonstration
-FILTER_SEED = 1      # the first timed run of each filter; accuracy seeds follow it
+AMBIGUITY = 0.5  # synthetic_demonstration defaults: how alike the votes of one row are
+NOISE = 0.05  # heading noise of the demonstration [rad]
+DIFFUSION = 0.05  # std of the eq. 6 random walk (both filters; FusionEstimator defaults to 0.005)
+BURN_IN = 0.1  # fraction of the steps left out of the time-averaged posterior mean
+WARMUP_STEPS = 50  # untimed steps of each filter first (numba compiles particles' resampler)
+DATA_SEED = 0  # the demonstration
+FILTER_SEED = 1  # the first timed run of each filter; accuracy seeds follow it
 
 
 def import_particles():
@@ -52,8 +52,11 @@ def import_particles():
         import particles
         from particles import collectors, distributions, state_space_models
     except ImportError:
-        print("error: the particles library is not installed; install it with "
-              "pip install --no-deps 'particles>=0.4'", file=sys.stderr)
+        print(
+            "error: the particles library is not installed; install it with "
+            "pip install --no-deps 'particles>=0.4'",
+            file=sys.stderr,
+        )
         raise SystemExit(2) from None
     return particles, collectors, distributions, state_space_models
 
@@ -116,9 +119,13 @@ def particles_model(distributions, state_space_models, collectors):
     class FusionSSM(state_space_models.StateSpaceModel):
         """Fusion weights (hidden, on the simplex) behind demonstrated directions (observed)."""
 
-        default_params: ClassVar[dict] = {"votes": None, "diffusion": DIFFUSION,
-                                          "likelihood": "von-mises", "kappa": KAPPA,
-                                          "generator": None}
+        default_params: ClassVar[dict] = {
+            "votes": None,
+            "diffusion": DIFFUSION,
+            "likelihood": "von-mises",
+            "kappa": KAPPA,
+            "generator": None,
+        }
 
         def PX0(self):
             return UniformSimplex(self.votes.shape[1])
@@ -149,15 +156,23 @@ def cosine(a: np.ndarray, b: np.ndarray) -> float:
 def run_ours(votes, targets, n_particles, likelihood, seed) -> tuple[float, np.ndarray]:
     """Seconds of one ``run_filter`` run and its per-step posterior means (T, N)."""
     t0 = time.perf_counter()
-    result = run_filter(votes, targets, n_particles=n_particles, diffusion=DIFFUSION,
-                        likelihood=likelihood, estimator="mean", rng=np.random.default_rng(seed),
-                        kappa=KAPPA)
+    result = run_filter(
+        votes,
+        targets,
+        n_particles=n_particles,
+        diffusion=DIFFUSION,
+        likelihood=likelihood,
+        estimator="mean",
+        rng=np.random.default_rng(seed),
+        kappa=KAPPA,
+    )
     elapsed = time.perf_counter() - t0
     return elapsed, np.asarray(getattr(result, "estimates", result))
 
 
-def run_particles(lib, model, votes, targets, n_particles, likelihood, seed,
-                  global_rng: bool = False) -> tuple[float, np.ndarray, int]:
+def run_particles(
+    lib, model, votes, targets, n_particles, likelihood, seed, global_rng: bool = False
+) -> tuple[float, np.ndarray, int]:
     """Seconds of one bootstrap filter run in `particles`, its per-step posterior means (T, N)
     and on how many steps after the first it resampled.
 
@@ -167,12 +182,18 @@ def run_particles(lib, model, votes, targets, n_particles, likelihood, seed,
     particles, state_space_models = lib
     fusion_ssm, posterior_mean = model
     generator = None if global_rng else np.random.default_rng(seed)
-    ssm = fusion_ssm(votes=votes, diffusion=DIFFUSION, likelihood=likelihood, kappa=KAPPA,
-                     generator=generator)
+    ssm = fusion_ssm(
+        votes=votes, diffusion=DIFFUSION, likelihood=likelihood, kappa=KAPPA, generator=generator
+    )
     np.random.seed(seed)
     t0 = time.perf_counter()
-    pf = particles.SMC(fk=state_space_models.Bootstrap(ssm=ssm, data=targets), N=n_particles,
-                       resampling="systematic", ESSrmin=1.0, collect=[posterior_mean()])
+    pf = particles.SMC(
+        fk=state_space_models.Bootstrap(ssm=ssm, data=targets),
+        N=n_particles,
+        resampling="systematic",
+        ESSrmin=1.0,
+        collect=[posterior_mean()],
+    )
     pf.run()
     elapsed = time.perf_counter() - t0
     resampled = int(np.sum(pf.summaries.rs_flags[1:]))
@@ -183,11 +204,19 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="demonstration rows T")
     parser.add_argument("--particles", type=int, default=2000, help="particles M of both filters")
-    parser.add_argument("--likelihood", choices=LIKELIHOODS, default="von-mises",
-                        help="eq. 7 kernel of both filters (default: FusionEstimator's)")
-    parser.add_argument("--repeats", type=int, default=5,
-                        help="timed runs of each filter, one seed each; rates are from the "
-                             "fastest run, cosines the mean over the runs")
+    parser.add_argument(
+        "--likelihood",
+        choices=LIKELIHOODS,
+        default="von-mises",
+        help="eq. 7 kernel of both filters (default: FusionEstimator's)",
+    )
+    parser.add_argument(
+        "--repeats",
+        type=int,
+        default=5,
+        help="timed runs of each filter, one seed each; rates are from the "
+        "fastest run, cosines the mean over the runs",
+    )
     args = parser.parse_args(argv)
     if args.steps < 20 or args.particles < 2 or args.repeats < 1:
         parser.error("--steps must be at least 20, --particles at least 2, --repeats at least 1")
@@ -196,8 +225,9 @@ def main(argv: list[str] | None = None) -> int:
     model = particles_model(distributions, state_space_models, collectors)
 
     weights = np.array(TRUE_WEIGHTS)
-    demo = synthetic_demonstration(weights, args.steps, ambiguity=AMBIGUITY, noise=NOISE,
-                                   rng=np.random.default_rng(DATA_SEED))
+    demo = synthetic_demonstration(
+        weights, args.steps, ambiguity=AMBIGUITY, noise=NOISE, rng=np.random.default_rng(DATA_SEED)
+    )
     votes = np.stack([demo.votes(name) for name in demo.primitives], axis=1)
     targets = unit_rows(np.column_stack((demo.column("cmd.x"), demo.column("cmd.y"))))
     steps, n_primitives, _ = votes.shape
@@ -209,13 +239,21 @@ def main(argv: list[str] | None = None) -> int:
 
     runs: dict[str, list[tuple[float, float]]] = {"ours": [], "particles": [], "global": []}
     resampled = []
-    for r in range(args.repeats):           # interleaved, so drifting machine load hits all
+    for r in range(args.repeats):  # interleaved, so drifting machine load hits all
         seed = FILTER_SEED + r
         seconds, means = run_ours(votes, targets, args.particles, args.likelihood, seed)
         runs["ours"].append((seconds, cosine(weights, means[burn:].mean(axis=0))))
         for key in ("particles", "global"):
-            seconds, means, k = run_particles(lib, model, votes, targets, args.particles,
-                                              args.likelihood, seed, global_rng=key == "global")
+            seconds, means, k = run_particles(
+                lib,
+                model,
+                votes,
+                targets,
+                args.particles,
+                args.likelihood,
+                seed,
+                global_rng=key == "global",
+            )
             runs[key].append((seconds, cosine(weights, means[burn:].mean(axis=0))))
             resampled.append(k)
     best = {key: min(s for s, _ in values) for key, values in runs.items()}

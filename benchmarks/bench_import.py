@@ -35,13 +35,18 @@ def main(argv: list[str] | None = None) -> dict[str, float]:
     args = parser.parse_args(argv)
     bare = _median_seconds("pass", args.repeats)
     package = _median_seconds("import repertoire", args.repeats)
-    first_call = _median_seconds("import repertoire; repertoire.load_world('t-junction')",
-                                 max(3, args.repeats // 3))
-    figures = {"python_s": round(bare, 4), "import_repertoire_s": round(package, 4),
-               "import_cost_s": round(package - bare, 4),
-               "ratio_to_bare_python": round(package / bare, 2),
-               "first_load_world_s": round(first_call, 4), "target_s": 0.3,
-               "python": platform.python_version()}
+    first_call = _median_seconds(
+        "import repertoire; repertoire.load_world('t-junction')", max(3, args.repeats // 3)
+    )
+    figures = {
+        "python_s": round(bare, 4),
+        "import_repertoire_s": round(package, 4),
+        "import_cost_s": round(package - bare, 4),
+        "ratio_to_bare_python": round(package / bare, 2),
+        "first_load_world_s": round(first_call, 4),
+        "target_s": 0.3,
+        "python": platform.python_version(),
+    }
     print(json.dumps(figures))
     return figures
 

@@ -57,8 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         check_rates(args.rate, args.physics_rate)
         make_teacher(args.task, seed=args.seed)
-        robot = MobileManipulator(args.task, physics_rate=args.physics_rate,
-                                  control_rate=args.rate)
+        robot = MobileManipulator(args.task, physics_rate=args.physics_rate, control_rate=args.rate)
     except RepertoireError as err:
         print(f"bench_manipulator: error: {err}", file=sys.stderr)
         return 2
@@ -66,8 +65,9 @@ def main(argv: list[str] | None = None) -> int:
     record_s, sim_s, steps, run = [], 0.0, 0, None
     for _ in range(args.repeats):
         start = time.perf_counter()
-        run = recorder.record(make_teacher(args.task, seed=args.seed), seed=args.seed,
-                              steps=steps_for(robot, 240.0))
+        run = recorder.record(
+            make_teacher(args.task, seed=args.seed), seed=args.seed, steps=steps_for(robot, 240.0)
+        )
         record_s.append(time.perf_counter() - start)
         sim_s, steps = run.seconds, run.steps
     substeps = round(args.physics_rate / args.rate)
@@ -92,23 +92,42 @@ def main(argv: list[str] | None = None) -> int:
         robot_s.append(time.perf_counter() - start)
 
     rec, bare, rob = min(record_s), min(bare_s), min(robot_s)
-    print(json.dumps({
-        "task": args.task, "seed": args.seed, "control_rate_hz": args.rate,
-        "physics_rate_hz": args.physics_rate, "control_steps": steps,
-        "physics_steps": physics_steps, "simulated_s": round(sim_s, 3),
-        "record_s": round(rec, 4), "real_time_factor": round(sim_s / rec, 1),
-        "bare_mj_step_s": round(bare, 4), "bare_real_time_factor": round(sim_s / bare, 1),
-        "robot_step_s": round(rob, 4), "robot_real_time_factor": round(sim_s / rob, 1),
-        "ratio_vs_bare": round(rec / bare, 2), "ratio_vs_robot": round(rec / rob, 2),
-        "us_per_control_step": round(1e6 * rec / steps, 1),
-        "our_us_per_control_step": round(1e6 * (rec - rob) / steps, 1),
-        "target_real_time_factor": 20.0, "meets_target": sim_s / rec >= 20.0,
-        "door_angle": round(run.door_angle, 3), "wiped": round(run.wiped, 3),
-        "max_force_N": round(run.max_force, 1), "labels": run.labels,
-        "record_s_runs": [round(v, 4) for v in record_s],
-        "versions": {"repertoire": repertoire.__version__, "mujoco": mujoco.__version__,
-                     "numpy": np.__version__, "python": platform.python_version()},
-    }))
+    print(
+        json.dumps(
+            {
+                "task": args.task,
+                "seed": args.seed,
+                "control_rate_hz": args.rate,
+                "physics_rate_hz": args.physics_rate,
+                "control_steps": steps,
+                "physics_steps": physics_steps,
+                "simulated_s": round(sim_s, 3),
+                "record_s": round(rec, 4),
+                "real_time_factor": round(sim_s / rec, 1),
+                "bare_mj_step_s": round(bare, 4),
+                "bare_real_time_factor": round(sim_s / bare, 1),
+                "robot_step_s": round(rob, 4),
+                "robot_real_time_factor": round(sim_s / rob, 1),
+                "ratio_vs_bare": round(rec / bare, 2),
+                "ratio_vs_robot": round(rec / rob, 2),
+                "us_per_control_step": round(1e6 * rec / steps, 1),
+                "our_us_per_control_step": round(1e6 * (rec - rob) / steps, 1),
+                "target_real_time_factor": 20.0,
+                "meets_target": sim_s / rec >= 20.0,
+                "door_angle": round(run.door_angle, 3),
+                "wiped": round(run.wiped, 3),
+                "max_force_N": round(run.max_force, 1),
+                "labels": run.labels,
+                "record_s_runs": [round(v, 4) for v in record_s],
+                "versions": {
+                    "repertoire": repertoire.__version__,
+                    "mujoco": mujoco.__version__,
+                    "numpy": np.__version__,
+                    "python": platform.python_version(),
+                },
+            }
+        )
+    )
     return 0
 
 

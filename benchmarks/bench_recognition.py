@@ -43,8 +43,11 @@ def record(task: str, seed: int) -> Demonstration:
     from repertoire.world.manipulator.robot import MobileManipulator
 
     robot = MobileManipulator(task=task, seed=seed, physics_rate=500.0, control_rate=50.0)
-    return Recorder(robot, ManipLog()).record(make_teacher(task, seed=seed), seed=seed,
-                                              steps=steps_for(robot, 240.0)).demonstration
+    return (
+        Recorder(robot, ManipLog())
+        .record(make_teacher(task, seed=seed), seed=seed, steps=steps_for(robot, 240.0))
+        .demonstration
+    )
 
 
 def tiled(demo: Demonstration, rows: int) -> Demonstration:
@@ -61,7 +64,7 @@ def naive_plane(positions: np.ndarray, window: int) -> np.ndarray:
     out = np.ones(len(positions))
     previous = None
     for i in range(len(positions)):
-        points = positions[max(0, i - window + 1):i + 1]
+        points = positions[max(0, i - window + 1) : i + 1]
         _, _, vt = np.linalg.svd(points - points.mean(axis=0))
         normal = vt[-1]
         if previous is not None:
@@ -109,28 +112,41 @@ def main() -> None:
     reference = model.pipeline_.named_steps["svm"]  # the same fitted SVM, scikit-learn's predict
     sk_rows = min(len(Z), 50_000)
     sklearn_svm = best_of(lambda: reference.predict(Z[:sk_rows]), 1) * len(Z) / sk_rows
-    agree = float(np.mean(reference.predict(Z[:sk_rows]) ==
-                          model.decision_from_features(Z[:sk_rows]).argmax(axis=1)))
-    positions = np.column_stack([channels_of(demo)[c] for c in POSITION])[:args.naive_samples]
+    agree = float(
+        np.mean(
+            reference.predict(Z[:sk_rows])
+            == model.decision_from_features(Z[:sk_rows]).argmax(axis=1)
+        )
+    )
+    positions = np.column_stack([channels_of(demo)[c] for c in POSITION])[: args.naive_samples]
     naive = best_of(lambda: naive_plane(positions, model.window), 1) * len(demo) / len(positions)
     plane = best_of(lambda: extract(demo, model.window, ["plane"]), args.repeat)
     n = len(demo)
-    print(json.dumps({
-        "svm": args.svm, "samples": n, "features_selected": len(model.features_),
-        "labels": len(model.labels_),
-        "support_vectors": 0 if model._support is None else len(model._support),
-        "samples_per_s": round(n / total), "features_samples_per_s": round(n / features),
-        "svm_samples_per_s": round(n / svm), "vote_samples_per_s": round(n / voting),
-        "sklearn_predict_samples_per_s": round(n / sklearn_svm),
-        "svm_speedup_vs_sklearn_predict": round(sklearn_svm / svm, 1),
-        "sklearn_agreement": round(agree, 4),
-        "plane_samples_per_s": round(n / plane),
-        "naive_plane_loop_samples_per_s": round(n / naive),
-        "plane_speedup_vs_naive_loop": round(naive / plane, 1),
-        "pipeline_vs_naive_plane_loop": round(naive / total, 1),
-        "python": platform.python_version(), "numpy": np.__version__,
-        "repertoire": repertoire.__version__,
-    }))
+    print(
+        json.dumps(
+            {
+                "svm": args.svm,
+                "samples": n,
+                "features_selected": len(model.features_),
+                "labels": len(model.labels_),
+                "support_vectors": 0 if model._support is None else len(model._support),
+                "samples_per_s": round(n / total),
+                "features_samples_per_s": round(n / features),
+                "svm_samples_per_s": round(n / svm),
+                "vote_samples_per_s": round(n / voting),
+                "sklearn_predict_samples_per_s": round(n / sklearn_svm),
+                "svm_speedup_vs_sklearn_predict": round(sklearn_svm / svm, 1),
+                "sklearn_agreement": round(agree, 4),
+                "plane_samples_per_s": round(n / plane),
+                "naive_plane_loop_samples_per_s": round(n / naive),
+                "plane_speedup_vs_naive_loop": round(naive / plane, 1),
+                "pipeline_vs_naive_plane_loop": round(naive / total, 1),
+                "python": platform.python_version(),
+                "numpy": np.__version__,
+                "repertoire": repertoire.__version__,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

@@ -39,12 +39,18 @@ from repertoire.world.mobile import PIONEER_3DX, DiffDriveRobot, RobotSpec
 from repertoire.world.observation import Command
 from repertoire.world.worlds import World, load_world
 
-DEFAULT_MAP = (Path(__file__).resolve().parents[1].parent / "shared" / "data" / "maps"
-               / "willow_garage" / "willow-full-0.05.yaml")
-SPEED = 0.3            # forward speed of the command sequence [m/s]
-WOBBLE = 0.2           # relative swing of the turn rate around its mean
-WOBBLE_PERIOD = 150    # steps per swing of the turn rate
-WARMUP_STEPS = 20      # untimed steps before each timed run (then the robot is reset)
+DEFAULT_MAP = (
+    Path(__file__).resolve().parents[1].parent
+    / "shared"
+    / "data"
+    / "maps"
+    / "willow_garage"
+    / "willow-full-0.05.yaml"
+)
+SPEED = 0.3  # forward speed of the command sequence [m/s]
+WOBBLE = 0.2  # relative swing of the turn rate around its mean
+WOBBLE_PERIOD = 150  # steps per swing of the turn rate
+WARMUP_STEPS = 20  # untimed steps before each timed run (then the robot is reset)
 
 
 # -- the shared drive ----------------------------------------------------------------------------
@@ -63,8 +69,10 @@ def open_circle(grid: OccupancyGrid, spec: RobotSpec) -> tuple[np.ndarray, float
     r, c = np.unravel_index(int(np.argmax(clearance)), clearance.shape)
     radius = min(1.0, 0.6 * (float(clearance[r, c]) - spec.radius))
     if radius <= 0.1:
-        raise PoseError(f"map {grid.name} has no spot with {spec.radius + 0.2:.2f} m of clearance "
-                        "to drive a circle in; pass a map with an open room")
+        raise PoseError(
+            f"map {grid.name} has no spot with {spec.radius + 0.2:.2f} m of clearance "
+            "to drive a circle in; pass a map with an open room"
+        )
     return np.array([xs[c], ys[r] - radius, 0.0]), radius
 
 
@@ -94,15 +102,20 @@ def ray_rig(spec: RobotSpec) -> tuple[np.ndarray, np.ndarray, float]:
     """Robot-frame origins and angles of the laser beams and sonar cone rays, and the reach."""
     laser, sonar = spec.laser, spec.sonar
     offsets = np.linspace(-sonar.cone / 2, sonar.cone / 2, sonar.rays_per_cone)
-    origins = np.vstack((np.tile(laser.origin, (laser.n_beams, 1)),
-                         np.repeat(np.asarray(sonar.origins), sonar.rays_per_cone, axis=0)))
+    origins = np.vstack(
+        (
+            np.tile(laser.origin, (laser.n_beams, 1)),
+            np.repeat(np.asarray(sonar.origins), sonar.rays_per_cone, axis=0),
+        )
+    )
     angles = np.concatenate((laser.angles, (sonar.angles[:, None] + offsets).ravel()))
     reach = max(laser.max_range, sonar.max_range, spec.camera.max_range)
     return origins, angles, reach
 
 
-def bench_raycast(grid: OccupancyGrid, spec: RobotSpec, pose: np.ndarray,
-                  repeats: int = 1000) -> tuple[int, float]:
+def bench_raycast(
+    grid: OccupancyGrid, spec: RobotSpec, pose: np.ndarray, repeats: int = 1000
+) -> tuple[int, float]:
     """Microseconds per ``raycast`` of the laser + sonar rays (the bulk of a step) at ``pose``."""
     origins, angles, reach = ray_rig(spec)
     c, s = math.cos(pose[2]), math.sin(pose[2])
@@ -115,8 +128,11 @@ def bench_raycast(grid: OccupancyGrid, spec: RobotSpec, pose: np.ndarray,
     return len(angles), (time.perf_counter() - t0) / repeats * 1e6
 
 
-def exact_run(world: World, start: np.ndarray, commands: list[Command]) -> tuple[np.ndarray, np.ndarray]:
-    """Our noise-free laser scan at ``start`` and pose after ``commands``, to compare with ir-sim."""
+def exact_run(
+    world: World, start: np.ndarray, commands: list[Command]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Our noise-free laser scan at ``start`` and pose after ``commands``, to compare with
+    ir-sim."""
     robot = DiffDriveRobot(world, sensor_noise=0.0)
     scan = robot.reset(start=start).laser
     for command in commands:
@@ -132,14 +148,16 @@ def import_irsim():
             import irsim
         from loguru import logger
     except ImportError:
-        raise SystemExit("error: ir-sim is not installed; install the bench extra with "
-                         "pip install -e '.[bench]'") from None
+        raise SystemExit(
+            "error: ir-sim is not installed; install the bench extra with pip install -e '.[bench]'"
+        ) from None
     logger.disable("irsim")
     return irsim
 
 
-def irsim_world_yaml(grid: OccupancyGrid, blocked: np.ndarray, spec: RobotSpec, start: np.ndarray,
-                     folder: Path) -> Path:
+def irsim_world_yaml(
+    grid: OccupancyGrid, blocked: np.ndarray, spec: RobotSpec, start: np.ndarray, folder: Path
+) -> Path:
     """Write ir-sim's world YAML and its obstacle image for ``blocked`` cells into ``folder``.
 
     ir-sim reads the image with matplotlib, calls a pixel an obstacle when 100 * (1 - gray) > 50
@@ -153,34 +171,53 @@ def irsim_world_yaml(grid: OccupancyGrid, blocked: np.ndarray, spec: RobotSpec, 
     laser = spec.laser
     config = {
         "world": {
-            "width": xmax - xmin, "height": ymax - ymin, "offset": [xmin, ymin],
-            "step_time": 1.0 / 10.0, "collision_mode": "stop", "control_mode": "auto",
+            "width": xmax - xmin,
+            "height": ymax - ymin,
+            "offset": [xmin, ymin],
+            "step_time": 1.0 / 10.0,
+            "collision_mode": "stop",
+            "control_mode": "auto",
             "obstacle_map": str(image),
         },
-        "robot": [{
-            "kinematics": {"name": "diff"},
-            "shape": {"name": "rectangle", "length": spec.length, "width": spec.width},
-            "state": [float(v) for v in start],
-            "vel_max": [spec.v_max, spec.omega_max],
-            "vel_min": [-spec.v_max, -spec.omega_max],
-            "acce": [spec.accel_max, spec.alpha_max],
-            "sensors": [{
-                "name": "lidar2d", "range_min": 0.0, "range_max": laser.max_range,
-                "angle_range": laser.fov, "number": laser.n_beams,
-                "offset": [laser.origin[0], laser.origin[1], 0.0],
-            }],
-        }],
+        "robot": [
+            {
+                "kinematics": {"name": "diff"},
+                "shape": {"name": "rectangle", "length": spec.length, "width": spec.width},
+                "state": [float(v) for v in start],
+                "vel_max": [spec.v_max, spec.omega_max],
+                "vel_min": [-spec.v_max, -spec.omega_max],
+                "acce": [spec.accel_max, spec.alpha_max],
+                "sensors": [
+                    {
+                        "name": "lidar2d",
+                        "range_min": 0.0,
+                        "range_max": laser.max_range,
+                        "angle_range": laser.fov,
+                        "number": laser.n_beams,
+                        "offset": [laser.origin[0], laser.origin[1], 0.0],
+                    }
+                ],
+            }
+        ],
     }
     path = folder / "world.yaml"
-    path.write_text(json.dumps(config))          # JSON is YAML; no float formatting surprises
+    path.write_text(json.dumps(config))  # JSON is YAML; no float formatting surprises
     return path
 
 
-def bench_irsim(irsim, grid: OccupancyGrid, blocked: np.ndarray, spec: RobotSpec,
-                start: np.ndarray, commands: list[Command]) -> dict[str, object]:
+def bench_irsim(
+    irsim,
+    grid: OccupancyGrid,
+    blocked: np.ndarray,
+    spec: RobotSpec,
+    start: np.ndarray,
+    commands: list[Command],
+) -> dict[str, object]:
     """Setup time, first scan and steps per second of ir-sim on ``blocked``, headless."""
-    with tempfile.TemporaryDirectory(prefix="bench_irsim_") as tmp, \
-            contextlib.redirect_stdout(io.StringIO()):
+    with (
+        tempfile.TemporaryDirectory(prefix="bench_irsim_") as tmp,
+        contextlib.redirect_stdout(io.StringIO()),
+    ):
         world_yaml = irsim_world_yaml(grid, blocked, spec, start, Path(tmp))
         t0 = time.perf_counter()
         env = irsim.make(str(world_yaml), headless=True, log_level="ERROR", log_file=None, seed=0)
@@ -196,9 +233,14 @@ def bench_irsim(irsim, grid: OccupancyGrid, blocked: np.ndarray, spec: RobotSpec
             env.step([command.v, command.omega])
         elapsed = time.perf_counter() - t0
     robot = env.robot_list[0]
-    result = {"steps_per_s": len(commands) / elapsed, "setup_s": setup, "first_scan": first_scan,
-              "map_linestrings": segments, "collided": bool(robot.collision),
-              "end_pose": robot.state[:3, 0].tolist()}
+    result = {
+        "steps_per_s": len(commands) / elapsed,
+        "setup_s": setup,
+        "first_scan": first_scan,
+        "map_linestrings": segments,
+        "collided": bool(robot.collision),
+        "end_pose": robot.state[:3, 0].tolist(),
+    }
     with contextlib.redirect_stdout(io.StringIO()):
         env.end(0)
     return result
@@ -208,15 +250,22 @@ def bench_irsim(irsim, grid: OccupancyGrid, blocked: np.ndarray, spec: RobotSpec
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="timed control steps of our robot")
-    parser.add_argument("--irsim-steps", type=int, default=100,
-                        help="timed steps of ir-sim: the first N of the same sequence (it is slow)")
+    parser.add_argument(
+        "--irsim-steps",
+        type=int,
+        default=100,
+        help="timed steps of ir-sim: the first N of the same sequence (it is slow)",
+    )
     parser.add_argument("--map", type=Path, default=DEFAULT_MAP, help="ROS map_server YAML")
     args = parser.parse_args(argv)
     if args.steps < 1 or args.irsim_steps < 1:
         parser.error("--steps and --irsim-steps must be at least 1")
     if not args.map.is_file():
-        print(f"error: map {args.map} not found; pass --map PATH to a ROS map_server YAML "
-              "(the default is the shared Willow Garage map)", file=sys.stderr)
+        print(
+            f"error: map {args.map} not found; pass --map PATH to a ROS map_server YAML "
+            "(the default is the shared Willow Garage map)",
+            file=sys.stderr,
+        )
         return 2
     irsim = import_irsim()
 
@@ -225,31 +274,36 @@ def main(argv: list[str] | None = None) -> int:
     try:
         world = load_world(str(args.map))
         start, radius = open_circle(world.grid, spec)
-        DiffDriveRobot(world).reset(start=start)     # builds the grid's caches, checks the start
+        DiffDriveRobot(world).reset(start=start)  # builds the grid's caches, checks the start
     except RepertoireError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     setup_ours = time.perf_counter() - t0
     commands = command_sequence(max(args.steps, args.irsim_steps), radius)
 
-    ours = bench_ours(world, start, commands[:args.steps])
+    ours = bench_ours(world, start, commands[: args.steps])
     rays, raycast_us = bench_raycast(world.grid, spec, start)
-    irsim_same = bench_irsim(irsim, world.grid, world.grid.blocked, spec, start,
-                             commands[:args.irsim_steps])
+    irsim_same = bench_irsim(
+        irsim, world.grid, world.grid.blocked, spec, start, commands[: args.irsim_steps]
+    )
     # ir-sim's best case: only the occupied cells become obstacles, unknown ones are free.
-    irsim_light = bench_irsim(irsim, world.grid, world.grid.occupied, spec, start,
-                              commands[:args.irsim_steps])
-    scan, pose = exact_run(world, start, commands[:args.irsim_steps])
-    scan_gap = np.abs(scan - irsim_same["first_scan"])    # same pose, same cells: should be ~0
+    irsim_light = bench_irsim(
+        irsim, world.grid, world.grid.occupied, spec, start, commands[: args.irsim_steps]
+    )
+    scan, pose = exact_run(world, start, commands[: args.irsim_steps])
+    scan_gap = np.abs(scan - irsim_same["first_scan"])  # same pose, same cells: should be ~0
     pose_gap = math.hypot(*(pose[:2] - np.asarray(irsim_same["end_pose"][:2])))
 
     import shapely
+
     report = {
         "control_steps_per_s": round(ours["steps_per_s"], 1),
         "irsim_steps_per_s": round(irsim_same["steps_per_s"], 2),
         "speedup_vs_irsim": round(ours["steps_per_s"] / irsim_same["steps_per_s"], 1),
         "irsim_occupied_only_steps_per_s": round(irsim_light["steps_per_s"], 2),
-        "speedup_vs_irsim_occupied_only": round(ours["steps_per_s"] / irsim_light["steps_per_s"], 1),
+        "speedup_vs_irsim_occupied_only": round(
+            ours["steps_per_s"] / irsim_light["steps_per_s"], 1
+        ),
         "n_steps": args.steps,
         "irsim_n_steps": args.irsim_steps,
         "warmup_steps": WARMUP_STEPS,

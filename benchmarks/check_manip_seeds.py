@@ -49,8 +49,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     summary: dict[str, dict[str, float]] = {}
     broken = 0
-    print(f"{'task':10s} {'seed':>4s} {'door_rad':>8s} {'wiped':>6s} {'max_F_N':>8s} "
-          f"{'max_T_Nm':>8s} {'sim_s':>6s}  status")
+    print(
+        f"{'task':10s} {'seed':>4s} {'door_rad':>8s} {'wiped':>6s} {'max_F_N':>8s} "
+        f"{'max_T_Nm':>8s} {'sim_s':>6s}  status"
+    )
     for task in args.tasks.split(","):
         robot = MobileManipulator(task, seed=args.first)
         recorder, steps = Recorder(robot, ManipLog()), steps_for(robot, 240.0)
@@ -61,9 +63,12 @@ def main(argv: list[str] | None = None) -> int:
             bad = failures(task, run)
             broken += bool(bad)
             rows.append(run)
-            print(f"{task:10s} {seed:4d} {run.door_angle:8.3f} {run.wiped:6.3f} "
-                  f"{run.max_force:8.1f} {run.max_torque:8.2f} {run.seconds:6.1f}  "
-                  f"{'; '.join(bad) or 'ok'}", flush=True)
+            print(
+                f"{task:10s} {seed:4d} {run.door_angle:8.3f} {run.wiped:6.3f} "
+                f"{run.max_force:8.1f} {run.max_torque:8.2f} {run.seconds:6.1f}  "
+                f"{'; '.join(bad) or 'ok'}",
+                flush=True,
+            )
         wall = time.perf_counter() - start
         summary[task] = {
             "runs": len(rows),

@@ -27,17 +27,22 @@ def main(argv: list[str] | None = None) -> dict:
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
 
-    demo = rp.record_nav("two-corridors", "keep-left", goal=(18.0, 5.0), steps=args.steps,
-                         seed=args.seed)
+    demo = rp.record_nav(
+        "two-corridors", "keep-left", goal=(18.0, 5.0), steps=args.steps, seed=args.seed
+    )
     demo.demonstration.write(args.out / "keep-left.parquet")
     learned = rp.learn_fusion([demo.demonstration], random_state=args.seed)
     learned.save(args.out / "keep-left.json")
-    drive = rp.run_policy("t-junction", learned.policy, start=(8.0, 1.5, 1.5708), steps=450,
-                          seed=args.seed + 1)
+    drive = rp.run_policy(
+        "t-junction", learned.policy, start=(8.0, 1.5, 1.5708), steps=450, seed=args.seed + 1
+    )
     drive.demonstration.write(args.out / "t-junction.parquet")
     rp.plot_demonstration(drive.demonstration, args.out / "t-junction.png")
-    summary = {"demonstration": demo.summary(), "learning": learned.summary(),
-               "drive": drive.summary()}
+    summary = {
+        "demonstration": demo.summary(),
+        "learning": learned.summary(),
+        "drive": drive.summary(),
+    }
     print(json.dumps(summary))
     return summary
 

@@ -29,8 +29,11 @@ def main(argv: list[str] | None = None) -> dict:
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
 
-    train = [rp.record_manip(task, seed=args.seed + k).demonstration
-             for task in ("door", "window") for k in range(args.train)]
+    train = [
+        rp.record_manip(task, seed=args.seed + k).demonstration
+        for task in ("door", "window")
+        for k in range(args.train)
+    ]
     learned = rp.learn_recognizer(train, random_state=args.seed)
     learned.save(args.out / "household.model")
     household = rp.record_manip("household", seed=args.seed + 100).demonstration

@@ -63,16 +63,19 @@ def test_learn_fusion_refuses_an_unknown_parameter(keep_left):
         rp.learn_fusion(keep_left.demonstration, primitives=["avoidd"])
 
 
-@pytest.mark.parametrize(("kwargs", "error", "match"), [
-    ({"steps": 0}, ParameterError, "steps must be an integer from 1"),
-    ({"steps": 10**12}, ParameterError, "steps must be an integer from 1"),
-    ({"seed": -1}, ParameterError, "a seed is an integer from 0"),
-    ({"seed": 2**32}, ParameterError, "a seed is an integer from 0"),
-    ({"start": (1.0, 2.0)}, PoseError, "start must be 3 numbers"),
-    ({"start": "middle"}, ParameterError, "start must be a pose"),
-    ({"goal": (1.0, float("nan"))}, PoseError, "goal must be 2 numbers"),
-    ({"sensor_noise": -0.1}, ParameterError, "sensor noise must be a number >= 0"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"steps": 0}, ParameterError, "steps must be an integer from 1"),
+        ({"steps": 10**12}, ParameterError, "steps must be an integer from 1"),
+        ({"seed": -1}, ParameterError, "a seed is an integer from 0"),
+        ({"seed": 2**32}, ParameterError, "a seed is an integer from 0"),
+        ({"start": (1.0, 2.0)}, PoseError, "start must be 3 numbers"),
+        ({"start": "middle"}, ParameterError, "start must be a pose"),
+        ({"goal": (1.0, float("nan"))}, PoseError, "goal must be 2 numbers"),
+        ({"sensor_noise": -0.1}, ParameterError, "sensor noise must be a number >= 0"),
+    ],
+)
 def test_record_nav_refuses_bad_parameters(kwargs, error, match):
     with pytest.raises(error, match=match):
         rp.record_nav("two-corridors", "keep-left", **{"steps": 5, **kwargs})

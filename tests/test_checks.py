@@ -122,10 +122,10 @@ def test_recordings_pass(tmp_path):
 
 
 def test_demonstration_with_time_going_back_fails():
+    import pyarrow as pa
+
     import repertoire as rp
     from repertoire.demonstration.dataset import Demonstration
-
-    import pyarrow as pa
 
     demo = rp.record_nav("t-junction", "keep-right", steps=20, seed=0).demonstration
     where = demo.table.schema.get_field_index("t")

@@ -20,16 +20,27 @@ def test_unknown_name_is_an_attribute_error():
 
 def test_import_is_lazy():
     """``import repertoire`` must not pull in NumPy, scikit-learn, MuJoCo or numba."""
-    code = ("import sys, repertoire; heavy = [m for m in ('numpy', 'sklearn', 'mujoco', "
-            "'numba', 'pyarrow', 'matplotlib') if m in sys.modules]; print(','.join(heavy))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True).stdout.strip()
+    code = (
+        "import sys, repertoire; heavy = [m for m in ('numpy', 'sklearn', 'mujoco', "
+        "'numba', 'pyarrow', 'matplotlib') if m in sys.modules]; print(','.join(heavy))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.strip()
     assert out == ""
 
 
 def test_api_functions_document_a_runnable_example():
     from repertoire import api
 
-    for name in ("load_world", "record_nav", "run_policy", "learn_fusion", "record_manip",
-                 "learn_recognizer", "recognize", "execute_diagram"):
+    for name in (
+        "load_world",
+        "record_nav",
+        "run_policy",
+        "learn_fusion",
+        "record_manip",
+        "learn_recognizer",
+        "recognize",
+        "execute_diagram",
+    ):
         assert ">>> " in (getattr(api, name).__doc__ or ""), name

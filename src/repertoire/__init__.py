@@ -19,21 +19,32 @@ repertoire and its fusion), ``demonstration`` (teachers, recording, the Parquet 
 from __future__ import annotations
 
 import importlib
-from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
-try:
-    __version__ = version("robot-repertoire")
-except PackageNotFoundError:  # running from a source tree that was never installed
-    __version__ = "0.0.0+unknown"
+from repertoire.version import __version__
 
 #: public name -> the module that defines it
 _EXPORTS: dict[str, str] = {
-    **{name: "repertoire.api" for name in (
-        "load_world", "describe_worlds", "record_nav", "run_policy", "learn_fusion",
-        "record_manip", "learn_recognizer", "recognize", "execute_diagram", "run_experiment",
-        "run_demo", "plot_demonstration", "LearnedPolicy", "LearnedRecognizer",
-        "RecognitionRun")},
+    **dict.fromkeys(
+        (
+            "load_world",
+            "describe_worlds",
+            "record_nav",
+            "run_policy",
+            "learn_fusion",
+            "record_manip",
+            "learn_recognizer",
+            "recognize",
+            "execute_diagram",
+            "run_experiment",
+            "run_demo",
+            "plot_demonstration",
+            "LearnedPolicy",
+            "LearnedRecognizer",
+            "RecognitionRun",
+        ),
+        "repertoire.api",
+    ),
     "Demonstration": "repertoire.demonstration.dataset",
     "Run": "repertoire.demonstration.record",
     "ManipRun": "repertoire.demonstration.record_manip",
@@ -78,9 +89,9 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports
         learn_recognizer,
         load_world,
         plot_demonstration,
+        recognize,
         record_manip,
         record_nav,
-        recognize,
         run_demo,
         run_experiment,
         run_policy,

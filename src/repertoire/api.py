@@ -45,24 +45,21 @@ if TYPE_CHECKING:
 
 PathLike = str | os.PathLike[str]
 Progress = Callable[[int, int], None]
-DemoLike = "Demonstration | PathLike"
 
 #: the seed of the learners when none is given: the same call learns the same model
 DEFAULT_SEED = 0
 #: the upper limits of a run's parameters; beyond them a run is a mistake, not an experiment
 MAX_STEPS = 1_000_000
-SCENARIOS = ("scenario1", "scenario2", "scenario3")
-EXPERIMENTS = (*SCENARIOS, "recognition")
 
 
 # -- worlds -------------------------------------------------------------------------------------
 def load_world(world: World | PathLike, *, goal: Sequence[float] | None = None) -> World:
     """A built-in world by name, or a ROS map_server YAML by path; ``goal`` adds a green target.
 
-        >>> load_world("t-junction").name
-        't-junction'
-        >>> load_world("two-corridors", goal=(12.5, 3.0)).targets[-1].x
-        12.5
+    >>> load_world("t-junction").name
+    't-junction'
+    >>> load_world("two-corridors", goal=(12.5, 3.0)).targets[-1].x
+    12.5
     """
     from repertoire.world.worlds import World as _World
     from repertoire.world.worlds import load_world as _load
@@ -77,8 +74,8 @@ def load_world(world: World | PathLike, *, goal: Sequence[float] | None = None) 
 def describe_worlds() -> list[tuple[str, str, str]]:
     """(name, description, size) of each built-in world, for listing.
 
-        >>> [row[0] for row in describe_worlds()][:2]
-        ['corridor-floor', 'two-corridors']
+    >>> [row[0] for row in describe_worlds()][:2]
+    ['corridor-floor', 'two-corridors']
     """
     from repertoire.world.worlds import describe_worlds as _describe
 
@@ -86,10 +83,17 @@ def describe_worlds() -> list[tuple[str, str, str]]:
 
 
 # -- navigation ---------------------------------------------------------------------------------
-def record_nav(world: World | PathLike, teacher: Any, *,
-               start: Sequence[float] | Literal["random"] | None = None, steps: int = 3000,
-               seed: int = 0, goal: Sequence[float] | None = None, sensor_noise: float = 0.01,
-               progress: Progress | None = None) -> Run:
+def record_nav(
+    world: World | PathLike,
+    teacher: Any,
+    *,
+    start: Sequence[float] | Literal["random"] | None = None,
+    steps: int = 3000,
+    seed: int = 0,
+    goal: Sequence[float] | None = None,
+    sensor_noise: float = 0.01,
+    progress: Progress | None = None,
+) -> Run:
     """A teacher drives the mobile robot; every primitive's precondition and vote is logged.
 
     ``teacher`` is a name (``keep-left``, ``keep-right``, ``center``, ``slalom``,
@@ -105,14 +109,30 @@ def record_nav(world: World | PathLike, teacher: Any, *,
 
     source = make_teacher(teacher) if isinstance(teacher, str) else teacher
     label = teacher if isinstance(teacher, str) else _source_name(source)
-    return _drive(world, source, label, start=start, steps=steps, seed=seed, goal=goal,
-                  sensor_noise=sensor_noise, progress=progress)
+    return _drive(
+        world,
+        source,
+        label,
+        start=start,
+        steps=steps,
+        seed=seed,
+        goal=goal,
+        sensor_noise=sensor_noise,
+        progress=progress,
+    )
 
 
-def run_policy(world: World | PathLike, policy: FusionPolicy | PathLike, *,
-               start: Sequence[float] | Literal["random"] | None = None, steps: int = 3000,
-               seed: int = 0, goal: Sequence[float] | None = None, sensor_noise: float = 0.01,
-               progress: Progress | None = None) -> Run:
+def run_policy(
+    world: World | PathLike,
+    policy: FusionPolicy | PathLike,
+    *,
+    start: Sequence[float] | Literal["random"] | None = None,
+    steps: int = 3000,
+    seed: int = 0,
+    goal: Sequence[float] | None = None,
+    sensor_noise: float = 0.01,
+    progress: Progress | None = None,
+) -> Run:
     """A fusion policy (an object or a policy JSON file) drives the robot by itself.
 
     The run is logged exactly as ``record_nav`` logs a teacher (the policy's primitives with
@@ -128,36 +148,58 @@ def run_policy(world: World | PathLike, policy: FusionPolicy | PathLike, *,
         source, label = policy, "policy"
     else:
         source, label = _Policy.load(policy), f"policy:{Path(policy).name}"
-    return _drive(world, source, label, start=start, steps=steps, seed=seed, goal=goal,
-                  sensor_noise=sensor_noise, progress=progress)
+    return _drive(
+        world,
+        source,
+        label,
+        start=start,
+        steps=steps,
+        seed=seed,
+        goal=goal,
+        sensor_noise=sensor_noise,
+        progress=progress,
+    )
 
 
-def _drive(world: World | PathLike, source: Any, label: str, *,
-           start: Sequence[float] | Literal["random"] | None, steps: int, seed: int,
-           goal: Sequence[float] | None, sensor_noise: float,
-           progress: Progress | None) -> Run:
+def _drive(
+    world: World | PathLike,
+    source: Any,
+    label: str,
+    *,
+    start: Sequence[float] | Literal["random"] | None,
+    steps: int,
+    seed: int,
+    goal: Sequence[float] | None,
+    sensor_noise: float,
+    progress: Progress | None,
+) -> Run:
     """Record ``source`` driving in ``world``: the one recording rule of both functions above."""
     from repertoire.demonstration.record import NavLog, Recorder, repertoire_for
     from repertoire.world.mobile import DiffDriveRobot
 
     check_steps(steps)
     check_seed(seed)
-    if not (isinstance(sensor_noise, int | float) and math.isfinite(sensor_noise)
-            and sensor_noise >= 0):
-        raise ParameterError(f"sensor noise must be a number >= 0 (0 = exact readings), got "
-                             f"{sensor_noise!r}", param="sensor_noise")
+    if not (
+        isinstance(sensor_noise, int | float) and math.isfinite(sensor_noise) and sensor_noise >= 0
+    ):
+        raise ParameterError(
+            f"sensor noise must be a number >= 0 (0 = exact readings), got {sensor_noise!r}",
+            param="sensor_noise",
+        )
     where = load_world(world, goal=goal)
     pose: Any = start
     if start is not None and not isinstance(start, str):
         pose = _finite(start, 3, "start", "2.0,1.5,0.0", param="start")
     elif isinstance(start, str) and start != "random":
-        raise ParameterError(f"start must be a pose (x, y, theta) or 'random', got {start!r}",
-                             param="start")
+        raise ParameterError(
+            f"start must be a pose (x, y, theta) or 'random', got {start!r}", param="start"
+        )
     robot = DiffDriveRobot(where, sensor_noise=float(sensor_noise))
     recorder = Recorder(robot, NavLog(repertoire_for(source)))
     on_step = progress
-    return recorder.record(source, steps=steps, seed=seed, start=pose,
-                           meta={"teacher": label}, on_step=on_step)
+    return recorder.record(
+        source, steps=steps, seed=seed, start=pose, meta={"teacher": label}, on_step=on_step
+    )
 
 
 @dataclass
@@ -183,12 +225,21 @@ class LearnedPolicy:
     def summary(self) -> dict[str, Any]:
         """The figures a user checks first, JSON-ready."""
         est = self.estimator
-        return {"method": est.method, "primitives": list(est.primitives_),
-                "contexts": len(est.contexts_), "agreement": self.agreement, **self.extra}
+        return {
+            "method": est.method,
+            "primitives": list(est.primitives_),
+            "contexts": len(est.contexts_),
+            "agreement": self.agreement,
+            **self.extra,
+        }
 
 
-def learn_fusion(demos: Sequence[Demonstration | PathLike] | Demonstration | PathLike, *,
-                 progress: Progress | None = None, **estimator_params: Any) -> LearnedPolicy:
+def learn_fusion(
+    demos: Sequence[Demonstration | PathLike] | Demonstration | PathLike,
+    *,
+    progress: Progress | None = None,
+    **estimator_params: Any,
+) -> LearnedPolicy:
     """Fusion weights per precondition context from demonstrations (the particle filter).
 
     ``estimator_params`` are ``FusionEstimator``'s (``primitives``, ``method``,
@@ -206,9 +257,11 @@ def learn_fusion(demos: Sequence[Demonstration | PathLike] | Demonstration | Pat
     table = _demonstrations(demos)
     unknown = sorted(set(estimator_params) - set(_Estimator().get_params()))
     if unknown:
-        raise ParameterError(f"learn_fusion has no parameter {unknown[0]!r}; the estimator's "
-                             f"parameters are: {', '.join(sorted(_Estimator().get_params()))}",
-                             param=unknown[0])
+        raise ParameterError(
+            f"learn_fusion has no parameter {unknown[0]!r}; the estimator's "
+            f"parameters are: {', '.join(sorted(_Estimator().get_params()))}",
+            param=unknown[0],
+        )
     primitives = estimator_params.get("primitives")
     if primitives is not None:
         _check_primitives(primitives)
@@ -225,13 +278,21 @@ def _check_primitives(primitives: Sequence[str]) -> None:
     known = names()
     unknown = [n for n in primitives if n not in known]
     if unknown:
-        raise UnknownNameError(f"unknown primitive {unknown[0]!r}; choose from: "
-                               f"{', '.join(known)}", param="primitives")
+        raise UnknownNameError(
+            f"unknown primitive {unknown[0]!r}; choose from: {', '.join(known)}", param="primitives"
+        )
 
 
 # -- manipulation -------------------------------------------------------------------------------
-def record_manip(task: str, *, seed: int = 0, rate: float = 50.0, physics_rate: float = 500.0,
-                 max_seconds: float = 240.0, progress: Progress | None = None) -> ManipRun:
+def record_manip(
+    task: str,
+    *,
+    seed: int = 0,
+    rate: float = 50.0,
+    physics_rate: float = 500.0,
+    max_seconds: float = 240.0,
+    progress: Progress | None = None,
+) -> ManipRun:
     """A scripted person teleoperates the mobile manipulator through ``task`` (door, window,
     household); every channel and the demonstrated behavior label are logged.
 
@@ -246,16 +307,21 @@ def record_manip(task: str, *, seed: int = 0, rate: float = 50.0, physics_rate: 
     check_seed(seed)
     teacher = make_teacher(task, seed=seed)  # an unknown task fails before any work
     check_rates(rate, physics_rate)
-    if not (isinstance(max_seconds, int | float) and math.isfinite(max_seconds)
-            and 0 < max_seconds * rate <= MAX_STEPS):
-        raise ParameterError(f"max seconds must be > 0 and at most {MAX_STEPS:,} control steps "
-                             f"at {rate:g} Hz, got {max_seconds!r}", param="max_seconds")
+    if not (
+        isinstance(max_seconds, int | float)
+        and math.isfinite(max_seconds)
+        and 0 < max_seconds * rate <= MAX_STEPS
+    ):
+        raise ParameterError(
+            f"max seconds must be > 0 and at most {MAX_STEPS:,} control steps "
+            f"at {rate:g} Hz, got {max_seconds!r}",
+            param="max_seconds",
+        )
     robot = MobileManipulator(task=task, physics_rate=physics_rate, control_rate=rate)
     recorder = Recorder(robot, ManipLog())
     on_step = progress
     began = time.perf_counter()
-    run = recorder.record(teacher, steps=steps_for(robot, max_seconds), seed=seed,
-                          on_step=on_step)
+    run = recorder.record(teacher, steps=steps_for(robot, max_seconds), seed=seed, on_step=on_step)
     wall = time.perf_counter() - began
     run.extra["real_time_factor"] = round(run.seconds / wall, 1) if wall > 0 else None
     return run
@@ -276,16 +342,24 @@ class LearnedRecognizer:
     def summary(self) -> dict[str, Any]:
         """The figures a user checks first, JSON-ready."""
         m = self.model
-        return {"svm": m.svm, "window": int(m.window), "labels": list(m.labels_),
-                "features": list(m.features_),
-                "cv_score": None if m.cv_score_ is None else round(float(m.cv_score_), 4),
-                "missing_features": m.missing_features_, "demonstrations": self.demonstrations,
-                "extended": self.extended}
+        return {
+            "svm": m.svm,
+            "window": int(m.window),
+            "labels": list(m.labels_),
+            "features": list(m.features_),
+            "cv_score": None if m.cv_score_ is None else round(float(m.cv_score_), 4),
+            "missing_features": m.missing_features_,
+            "demonstrations": self.demonstrations,
+            "extended": self.extended,
+        }
 
 
-def learn_recognizer(demos: Sequence[Demonstration | PathLike] | Demonstration | PathLike, *,
-                     base: BehaviorRecognizer | PathLike | None = None,
-                     **params: Any) -> LearnedRecognizer:
+def learn_recognizer(
+    demos: Sequence[Demonstration | PathLike] | Demonstration | PathLike,
+    *,
+    base: BehaviorRecognizer | PathLike | None = None,
+    **params: Any,
+) -> LearnedRecognizer:
     """Train a behavior recognizer on labelled manipulator demonstrations.
 
     With ``base`` (a recognizer or a ``.model`` file), the new demonstrations are added to the
@@ -303,23 +377,28 @@ def learn_recognizer(demos: Sequence[Demonstration | PathLike] | Demonstration |
     table = _demonstrations(demos)
     if base is not None:
         if params:
-            raise ParameterError(f"an extended model keeps its base's parameters; leave out "
-                                 f"{', '.join(sorted(params))} or train a new model",
-                                 param=sorted(params)[0])
+            raise ParameterError(
+                f"an extended model keeps its base's parameters; leave out "
+                f"{', '.join(sorted(params))} or train a new model",
+                param=sorted(params)[0],
+            )
         model = base if isinstance(base, _Recognizer) else _Recognizer.load(base)
         _check_window(table, int(model.window))
         model.extend(table)
         return LearnedRecognizer(model, [d.name for d in table], extended=True)
     unknown = sorted(set(params) - set(_Recognizer().get_params()))
     if unknown:
-        raise ParameterError(f"learn_recognizer has no parameter {unknown[0]!r}; the "
-                             f"recognizer's parameters are: "
-                             f"{', '.join(sorted(_Recognizer().get_params()))}",
-                             param=unknown[0])
+        raise ParameterError(
+            f"learn_recognizer has no parameter {unknown[0]!r}; the "
+            f"recognizer's parameters are: "
+            f"{', '.join(sorted(_Recognizer().get_params()))}",
+            param=unknown[0],
+        )
     model = _Recognizer(**{"random_state": DEFAULT_SEED, **params})
     if int(model.window) < 2:
-        raise ParameterError(f"the feature window must be at least 2 samples, got "
-                             f"{model.window}", param="window")
+        raise ParameterError(
+            f"the feature window must be at least 2 samples, got {model.window}", param="window"
+        )
     _check_window(table, int(model.window))
     return LearnedRecognizer(model.fit(table), [d.name for d in table])
 
@@ -327,9 +406,12 @@ def learn_recognizer(demos: Sequence[Demonstration | PathLike] | Demonstration |
 def _check_window(demos: Sequence[Demonstration], window: int) -> None:
     for demo in demos:
         if window > len(demo):
-            raise ParameterError(f"the feature window of {window} samples is longer than "
-                                 f"{demo.name} ({len(demo)} samples); use a window of at most "
-                                 f"{len(demo)} or a longer demonstration", param="window")
+            raise ParameterError(
+                f"the feature window of {window} samples is longer than "
+                f"{demo.name} ({len(demo)} samples); use a window of at most "
+                f"{len(demo)} or a longer demonstration",
+                param="window",
+            )
 
 
 @dataclass
@@ -349,8 +431,9 @@ class RecognitionRun:
         """Draw the demonstrated, raw and final labels over time (PNG, atomically)."""
         demo, rec = self.demonstration, self.recognition
         labels = demo.column("label") if demo.has("label") else None
-        return Path(rec.diagram.plot(path, rec.t, demonstrated=labels, raw=rec.raw,
-                                     final=rec.final))
+        return Path(
+            rec.diagram.plot(path, rec.t, demonstrated=labels, raw=rec.raw, final=rec.final)
+        )
 
     def write_diagram(self, path: PathLike) -> Path:
         """Write the diagram with its learned switching conditions as XML, ready to execute."""
@@ -363,8 +446,10 @@ class RecognitionRun:
         diagram = self.diagram
         out: dict[str, Any] = {
             "sequence": diagram.sequence,
-            "segments": [{"label": s.label, "start": round(s.start, 3), "end": round(s.end, 3)}
-                         for s in diagram.segments],
+            "segments": [
+                {"label": s.label, "start": round(s.start, 3), "end": round(s.end, 3)}
+                for s in diagram.segments
+            ],
         }
         if self.scores is not None:
             out.update(self.scores)
@@ -373,8 +458,14 @@ class RecognitionRun:
         return out
 
 
-def recognize(model: BehaviorRecognizer | PathLike, demo: Demonstration | PathLike, *,
-              window: int = 15, hits: int = 13, max_pause: float = 1.0) -> RecognitionRun:
+def recognize(
+    model: BehaviorRecognizer | PathLike,
+    demo: Demonstration | PathLike,
+    *,
+    window: int = 15,
+    hits: int = 13,
+    max_pause: float = 1.0,
+) -> RecognitionRun:
     """Recognise the behaviors of one demonstration: raw labels, the vote, the diagram.
 
     ``window``/``hits``: a behavior takes over when it has ``hits`` of the last ``window``
@@ -396,8 +487,9 @@ def recognize(model: BehaviorRecognizer | PathLike, demo: Demonstration | PathLi
 
     check_vote(window, hits)  # hits > window fails before any reading
     if not (isinstance(max_pause, int | float) and max_pause >= 0 and math.isfinite(max_pause)):
-        raise ParameterError(f"max pause must be >= 0 s, got {max_pause!r}; 0 keeps every pause",
-                             param="max_pause")
+        raise ParameterError(
+            f"max pause must be >= 0 s, got {max_pause!r}; 0 keeps every pause", param="max_pause"
+        )
     recognizer = model if isinstance(model, _Recognizer) else _Recognizer.load(model)
     (table,) = _demonstrations(demo)
     check_vote(window, hits, len(table))
@@ -406,9 +498,14 @@ def recognize(model: BehaviorRecognizer | PathLike, demo: Demonstration | PathLi
     return RecognitionRun(table, result, scores)
 
 
-def execute_diagram(diagram: BehaviorDiagram | PathLike, task: str, *, seed: int = 0,
-                    timeout_factor: float = 3.0,
-                    progress: Progress | None = None) -> ExecutionRun:
+def execute_diagram(
+    diagram: BehaviorDiagram | PathLike,
+    task: str,
+    *,
+    seed: int = 0,
+    timeout_factor: float = 3.0,
+    progress: Progress | None = None,
+) -> ExecutionRun:
     """The mobile manipulator executes a recognised behavior diagram by itself.
 
     ``task`` picks the scene (door, window, household) and ``seed`` its layout; a segment
@@ -427,15 +524,22 @@ def execute_diagram(diagram: BehaviorDiagram | PathLike, task: str, *, seed: int
     check_seed(seed)
     loaded = diagram if isinstance(diagram, _Diagram) else _Diagram.from_xml(diagram)
     check_scene(loaded, task)  # an unknown task, or a fixture the scene lacks, fails first
-    executor = DiagramExecutor(loaded, MobileManipulator(task=task, seed=seed),
-                               timeout_factor=timeout_factor)
+    executor = DiagramExecutor(
+        loaded, MobileManipulator(task=task, seed=seed), timeout_factor=timeout_factor
+    )
     return executor.run(on_step=progress, seed=seed)
 
 
 # -- experiments, the demo, pictures ------------------------------------------------------------
-def run_experiment(name: str, out: PathLike, *, seeds: Sequence[int] = (0,),
-                   runs: int | None = None, progress: Progress | None = None,
-                   **learning: Any) -> Any:
+def run_experiment(
+    name: str,
+    out: PathLike,
+    *,
+    seeds: Sequence[int] = (0,),
+    runs: int | None = None,
+    progress: Progress | None = None,
+    **learning: Any,
+) -> Any:
     """Reproduce one of the papers' experiments into ``out`` (report.html, results.json).
 
     ``name`` is ``scenario1``..``scenario3`` (the fusion paper; several ``seeds`` pool their
@@ -453,30 +557,46 @@ def run_experiment(name: str, out: PathLike, *, seeds: Sequence[int] = (0,),
         from repertoire.evaluation.recognition_report import run_recognition
 
         if len(seeds) != 1:
-            raise ParameterError(f"the recognition experiment takes one seed, got "
-                                 f"{','.join(map(str, seeds))}; run it once per seed",
-                                 param="seeds")
+            raise ParameterError(
+                f"the recognition experiment takes one seed, got "
+                f"{','.join(map(str, seeds))}; run it once per seed",
+                param="seeds",
+            )
         if learning:
-            raise ParameterError(f"the recognition experiment has no parameter "
-                                 f"{sorted(learning)[0]!r}; it learns no fusion policy",
-                                 param=sorted(learning)[0])
+            raise ParameterError(
+                f"the recognition experiment has no parameter "
+                f"{sorted(learning)[0]!r}; it learns no fusion policy",
+                param=sorted(learning)[0],
+            )
         return run_recognition(Path(out), seed=seeds[0], runs=runs or 5, progress=progress)
-    from repertoire.evaluation.scenarios import run_scenario, run_scenario_seeds, scenario
+    from repertoire.evaluation.scenarios import SCENARIOS, run_scenario, run_scenario_seeds
 
-    scenario(name)  # an unknown name fails before any work
+    if name not in SCENARIOS:  # an unknown name fails before any work
+        raise UnknownNameError(
+            f"unknown experiment {name!r}; choose one of: {', '.join([*SCENARIOS, 'recognition'])}"
+        )
     allowed = {"method", "n_particles", "coverage_margin"}
     unknown = sorted(set(learning) - allowed)
     if unknown:
-        raise ParameterError(f"run_experiment has no parameter {unknown[0]!r}; the scenarios "
-                             f"take {', '.join(sorted(allowed))}", param=unknown[0])
+        raise ParameterError(
+            f"run_experiment has no parameter {unknown[0]!r}; the scenarios "
+            f"take {', '.join(sorted(allowed))}",
+            param=unknown[0],
+        )
     if len(seeds) == 1:
         return run_scenario(name, out, seed=seeds[0], runs=runs, progress=progress, **learning)
     return run_scenario_seeds(name, out, seeds, runs=runs, progress=progress, **learning)
 
 
-def run_demo(out: PathLike | None = None, *, seed: int = 0, steps: int = 2500, runs: int = 10,
-             real_map: PathLike | None = None,
-             progress: Progress | None = None) -> dict[str, Any]:
+def run_demo(
+    out: PathLike | None = None,
+    *,
+    seed: int = 0,
+    steps: int = 2500,
+    runs: int = 10,
+    real_map: PathLike | None = None,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
     """The end-to-end demo (``repertoire demo``): two styles demonstrated, learned and driven
     in worlds they never saw; returns the summary it writes to ``out/summary.json``."""
     from repertoire.demo import run_demo as _run
@@ -486,15 +606,22 @@ def run_demo(out: PathLike | None = None, *, seed: int = 0, steps: int = 2500, r
     if not isinstance(runs, int) or runs < 1:
         raise ParameterError(f"runs must be at least 1, got {runs!r}", param="runs")
     if real_map is not None and not Path(real_map).is_file():
-        raise ParameterError(f"the map {real_map} does not exist; pass a ROS map YAML file",
-                             param="real_map")
-    return _run(out=None if out is None else Path(out), seed=seed, steps=steps,
-                real_map=None if real_map is None else Path(real_map), runs=runs,
-                progress=progress)
+        raise ParameterError(
+            f"the map {real_map} does not exist; pass a ROS map YAML file", param="real_map"
+        )
+    return _run(
+        out=None if out is None else Path(out),
+        seed=seed,
+        steps=steps,
+        real_map=None if real_map is None else Path(real_map),
+        runs=runs,
+        progress=progress,
+    )
 
 
-def plot_demonstration(demo: Demonstration | PathLike, out: PathLike, *,
-                       map: PathLike | None = None) -> Path:  # noqa: A002 - the user's word
+def plot_demonstration(
+    demo: Demonstration | PathLike, out: PathLike, *, map: PathLike | None = None
+) -> Path:
     """Draw a demonstration or run: a navigation path over its map, or a manipulator
     demonstration's channels over time with its label bands. Returns the PNG written.
 
@@ -510,8 +637,11 @@ def plot_demonstration(demo: Demonstration | PathLike, out: PathLike, *,
         from repertoire.demonstration.record_manip import plot_channels
 
         if map is not None:
-            raise ParameterError("a map is for navigation runs; a manipulator demonstration "
-                                 "has no map, leave it out", param="map")
+            raise ParameterError(
+                "a map is for navigation runs; a manipulator demonstration "
+                "has no map, leave it out",
+                param="map",
+            )
         return Path(plot_channels(table, out))
     from repertoire.evaluation.plots import plot_run
 
@@ -540,21 +670,24 @@ def _recorded_world(demo: Demonstration) -> str | None:
 def check_seed(seed: Any) -> int:
     """``seed`` as an int, or ParameterError: seeds are integers from 0 to 2**32 - 1."""
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
-        raise ParameterError(f"a seed is an integer from 0 to {2**32 - 1}, got {seed!r}",
-                             param="seed")
+        raise ParameterError(
+            f"a seed is an integer from 0 to {2**32 - 1}, got {seed!r}", param="seed"
+        )
     return int(seed)
 
 
 def check_steps(steps: Any) -> int:
     """``steps`` as an int from 1 to ``MAX_STEPS``, or ParameterError."""
     if isinstance(steps, bool) or not isinstance(steps, int) or not 1 <= steps <= MAX_STEPS:
-        raise ParameterError(f"steps must be an integer from 1 to {MAX_STEPS:,}, got {steps!r}",
-                             param="steps")
+        raise ParameterError(
+            f"steps must be an integer from 1 to {MAX_STEPS:,}, got {steps!r}", param="steps"
+        )
     return int(steps)
 
 
-def _finite(values: Sequence[float] | str, count: int, what: str, example: str, *,
-            param: str | None = None) -> list[float]:
+def _finite(
+    values: Sequence[float] | str, count: int, what: str, example: str, *, param: str | None = None
+) -> list[float]:
     """``count`` finite numbers from a sequence or a comma-separated text, or PoseError."""
     try:
         parts = values.split(",") if isinstance(values, str) else list(values)
@@ -562,8 +695,9 @@ def _finite(values: Sequence[float] | str, count: int, what: str, example: str, 
     except (TypeError, ValueError):
         numbers = []
     if len(numbers) != count or not all(math.isfinite(v) for v in numbers):
-        raise PoseError(f"{what} must be {count} numbers like {example}, got {values!r}",
-                        param=param)
+        raise PoseError(
+            f"{what} must be {count} numbers like {example}, got {values!r}", param=param
+        )
     return numbers
 
 
@@ -573,8 +707,9 @@ def _demonstrations(demos: Any) -> list[Demonstration]:
 
     items = [demos] if isinstance(demos, _Demo | str | os.PathLike) else list(demos)
     if not items:
-        raise ParameterError("no demonstrations given; pass at least one Parquet file",
-                             param="demos")
+        raise ParameterError(
+            "no demonstrations given; pass at least one Parquet file", param="demos"
+        )
     table = [d if isinstance(d, _Demo) else _Demo.read(d) for d in items]
     for d in table:
         d.require_rows(1)

@@ -45,19 +45,25 @@ class _Problems:
     def add(self, problem: str) -> None:
         self.items.append(problem)
 
-    def attempt(self, label: str, call: Callable[[], Any]) -> Any:
-        """``call()``; a failure becomes a problem (with ``label``) and the result None."""
+    def attempt(self, label: str, call: Callable[..., Any]) -> Any:
+        """``call()``; a failure becomes a problem (with ``label``) and the result None.
+
+        ``call`` is called with no arguments; it is typed ``Callable[..., Any]`` so that lambdas
+        binding a loop variable as a default argument (``lambda o=obs: ...``) type-check.
+        """
         try:
             return call()
-        except Exception as err:  # noqa: BLE001 - a checker reports what user code raises
+        except Exception as err:
             self.add(f"{label} raised {type(err).__name__}: {err}")
             return None
 
     def raise_any(self) -> None:
         if self.items:
             listed = "; ".join(self.items)
-            raise ContractError(f"{self.what} breaks the contract ({len(self.items)} "
-                                f"problem{'s' if len(self.items) > 1 else ''}): {listed}")
+            raise ContractError(
+                f"{self.what} breaks the contract ({len(self.items)} "
+                f"problem{'s' if len(self.items) > 1 else ''}): {listed}"
+            )
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -101,20 +107,24 @@ def check_robot(robot: Any, action: Any, *, steps: int = 3) -> None:
     problems = _Problems(f"robot {type(robot).__name__}")
     for hook in ("reset", "step"):
         if not callable(getattr(robot, hook, None)):
-            problems.add(f"it has no {hook}() method; a robot provides reset(seed) -> "
-                         f"observation and step(action) -> observation")
+            problems.add(
+                f"it has no {hook}() method; a robot provides reset(seed) -> "
+                f"observation and step(action) -> observation"
+            )
     rate = getattr(robot, "rate", None)
     if not (isinstance(rate, int | float) and math.isfinite(rate) and rate > 0):
         problems.add(f"rate must be its control rate in Hz (a positive number), got {rate!r}")
     problems.raise_any()
 
-    first = problems.attempt("reset(seed=7) and step(action)",
-                             lambda: _rollout(robot, action, steps, 7))
+    first = problems.attempt(
+        "reset(seed=7) and step(action)", lambda: _rollout(robot, action, steps, 7)
+    )
     if first is None:
         problems.raise_any()
     if not dataclasses.is_dataclass(first[0]):
-        problems.add(f"reset() returned a {type(first[0]).__name__}; an observation is a "
-                     "(frozen) dataclass")
+        problems.add(
+            f"reset() returned a {type(first[0]).__name__}; an observation is a (frozen) dataclass"
+        )
     if any(type(o) is not type(first[0]) for o in first):
         problems.add("step() returned a different observation type from reset()")
     times = [getattr(o, "t", None) for o in first]
@@ -123,12 +133,16 @@ def check_robot(robot: Any, action: Any, *, steps: int = 3) -> None:
     elif rate:
         dt = np.diff(np.asarray(times, dtype=float))
         if not np.allclose(dt, 1.0 / float(rate), rtol=1e-6, atol=1e-9):
-            problems.add(f"time advanced by {dt.tolist()} s per step; one step is one control "
-                         f"period, 1/rate = {1.0 / float(rate):g} s")
+            problems.add(
+                f"time advanced by {dt.tolist()} s per step; one step is one control "
+                f"period, 1/rate = {1.0 / float(rate):g} s"
+            )
     again = problems.attempt("a second reset(seed=7)", lambda: _rollout(robot, action, steps, 7))
     if again is not None and not all(_same(a, b) for a, b in zip(first, again, strict=True)):
-        problems.add("reset(seed=7) twice gave different observations; draw the layout and "
-                     "every noise sample from numpy.random.default_rng(seed)")
+        problems.add(
+            "reset(seed=7) twice gave different observations; draw the layout and "
+            "every noise sample from numpy.random.default_rng(seed)"
+        )
 
     def unseeded() -> list[Any]:
         robot.reset(11)
@@ -136,10 +150,11 @@ def check_robot(robot: Any, action: Any, *, steps: int = 3) -> None:
 
     a = problems.attempt("reset() without a seed", unseeded)
     b = problems.attempt("reset() without a seed", unseeded)
-    if a is not None and b is not None and not all(_same(x, y) for x, y in zip(a, b,
-                                                                                 strict=True)):
-        problems.add("reset() without a seed differs between identical histories: it must go "
-                     "on from the previous reset's generator, never from OS entropy")
+    if a is not None and b is not None and not all(_same(x, y) for x, y in zip(a, b, strict=True)):
+        problems.add(
+            "reset() without a seed differs between identical histories: it must go "
+            "on from the previous reset's generator, never from OS entropy"
+        )
     problems.raise_any()
 
 
@@ -178,14 +193,14 @@ def check_primitive(primitive: Any, observations: Iterable[Any] | None = None) -
         try:
             json.dumps(params)
         except (TypeError, ValueError):
-            problems.add(f"params() {params!r} is not JSON-ready; keep parameters numbers or "
-                         "strings so a policy file can store them")
-        rebuilt = problems.attempt("rebuilding it from params()",
-                                   lambda: type(primitive)(**params))
+            problems.add(
+                f"params() {params!r} is not JSON-ready; keep parameters numbers or "
+                "strings so a policy file can store them"
+            )
+        rebuilt = problems.attempt("rebuilding it from params()", lambda: type(primitive)(**params))
         if rebuilt is not None and rebuilt != primitive:
             problems.add("rebuilding it from params() gives a different primitive")
-    for k, obs in enumerate(observations if observations is not None
-                            else sample_observations()):
+    for k, obs in enumerate(observations if observations is not None else sample_observations()):
         pre = problems.attempt(f"precondition(obs {k})", lambda o=obs: primitive.precondition(o))
         if pre is not None and not isinstance(pre, bool | np.bool_):
             problems.add(f"precondition() returned {type(pre).__name__}; return a bool")
@@ -194,15 +209,20 @@ def check_primitive(primitive: Any, observations: Iterable[Any] | None = None) -
             continue
         v = np.asarray(vote, dtype=float)
         if v.shape != (2,) or not np.all(np.isfinite(v)):
-            problems.add(f"vote() returned {v!r} on obs {k}; return 2 finite numbers (x "
-                         "forward, y left, robot frame)")
+            problems.add(
+                f"vote() returned {v!r} on obs {k}; return 2 finite numbers (x "
+                "forward, y left, robot frame)"
+            )
         elif float(np.hypot(*v)) > 1.0 + 1e-9:
-            problems.add(f"vote() has length {float(np.hypot(*v)):.3f} on obs {k}; a vote's "
-                         "length is its strength, in [0, 1]")
+            problems.add(
+                f"vote() has length {float(np.hypot(*v)):.3f} on obs {k}; a vote's "
+                "length is its strength, in [0, 1]"
+            )
         again = problems.attempt(f"vote(obs {k}) again", lambda o=obs: primitive.vote(o))
         if again is not None and not np.array_equal(np.asarray(again, dtype=float), v):
-            problems.add("vote() gave another answer for the same observation; primitives "
-                         "are stateless")
+            problems.add(
+                "vote() gave another answer for the same observation; primitives are stateless"
+            )
         if len(problems.items) > 6:
             break
     problems.raise_any()
@@ -276,8 +296,10 @@ def check_demonstration(demo: Any) -> None:
         if not np.all(np.isfinite(t)) or np.any(dt <= 0):
             problems.add("time t is not finite and strictly increasing")
         elif rate and not np.allclose(dt, 1.0 / float(rate), rtol=1e-3, atol=1e-6):
-            problems.add(f"time steps ({float(np.median(dt)):g} s median) do not match the "
-                         f"recorded rate {rate} Hz")
+            problems.add(
+                f"time steps ({float(np.median(dt)):g} s median) do not match the "
+                f"recorded rate {rate} Hz"
+            )
     numeric = [c for c in _core_columns(kind) if demo.has(c)]
     for name in numeric:
         values = np.asarray(demo.column(name), dtype=float)
@@ -287,11 +309,15 @@ def check_demonstration(demo: Any) -> None:
         for primitive in demo.primitives:
             for column in (f"vote.{primitive}.x", f"vote.{primitive}.y", f"active.{primitive}"):
                 if not demo.has(column):
-                    problems.add(f"primitive {primitive} is listed in the metadata but column "
-                                 f"{column} is missing")
+                    problems.add(
+                        f"primitive {primitive} is listed in the metadata but column "
+                        f"{column} is missing"
+                    )
     if kind == "manip" and not demo.has("label"):
-        problems.add("a manipulator demonstration needs a label column (the demonstrated "
-                     "behavior) to train a recognizer")
+        problems.add(
+            "a manipulator demonstration needs a label column (the demonstrated "
+            "behavior) to train a recognizer"
+        )
     problems.raise_any()
 
 

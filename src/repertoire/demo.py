@@ -43,8 +43,10 @@ log = logging.getLogger(__name__)
 
 REAL_MAP = Path("maps") / "willow_garage" / "willow-full-0.05.yaml"
 PRIMITIVES = SCENARIOS["scenario2"].primitives
-DEMOS = (DemoSpec("keep-left", "keep-left", "two-corridors", (2.0, 5.0, 0.0), (18.0, 5.0)),
-         DemoSpec("keep-right", "keep-right", "two-corridors", (2.0, 5.0, 0.0), (18.0, 5.0)))
+DEMOS = (
+    DemoSpec("keep-left", "keep-left", "two-corridors", (2.0, 5.0, 0.0), (18.0, 5.0)),
+    DemoSpec("keep-right", "keep-right", "two-corridors", (2.0, 5.0, 0.0), (18.0, 5.0)),
+)
 
 
 def find_shared_map() -> Path | None:
@@ -59,12 +61,30 @@ def find_shared_map() -> Path | None:
 def demo_tests(real_map: Path | None, runs: int) -> list[TestSpec]:
     """The drives every learned policy is put through."""
     tests = [
-        TestSpec("floor T-junction (straight or right)", "corridor-floor", FLOOR_T_APPROACH,
-                 300, runs=runs, junction=FLOOR_T_NORTH),
-        TestSpec("floor T-junction (straight or left)", "corridor-floor", FLOOR_T_APPROACH_WEST,
-                 300, runs=runs, junction=FLOOR_T_NORTH),
-        TestSpec("t-junction (left or right)", "t-junction", (8.0, 1.5, 1.5708), 450, runs=runs,
-                 junction=T_JUNCTION),
+        TestSpec(
+            "floor T-junction (straight or right)",
+            "corridor-floor",
+            FLOOR_T_APPROACH,
+            300,
+            runs=runs,
+            junction=FLOOR_T_NORTH,
+        ),
+        TestSpec(
+            "floor T-junction (straight or left)",
+            "corridor-floor",
+            FLOOR_T_APPROACH_WEST,
+            300,
+            runs=runs,
+            junction=FLOOR_T_NORTH,
+        ),
+        TestSpec(
+            "t-junction (left or right)",
+            "t-junction",
+            (8.0, 1.5, 1.5708),
+            450,
+            runs=runs,
+            junction=T_JUNCTION,
+        ),
     ]
     if real_map is not None:
         tests.append(TestSpec("Willow Garage tour", str(real_map), None, 800, runs=runs))
@@ -75,16 +95,24 @@ def demo_scenario(real_map: Path | None, steps: int, runs: int) -> Scenario:
     """The demo as a scenario: two styles demonstrated in two-corridors, tested elsewhere."""
     where = f"; real map: {real_map}" if real_map else "; no real map was given or found"
     return Scenario(
-        "demo", "repertoire demo: learning keep-left and keep-right by demonstration",
-        PRIMITIVES, tuple(dataclasses.replace(d, steps=steps) for d in DEMOS),
+        "demo",
+        "repertoire demo: learning keep-left and keep-right by demonstration",
+        PRIMITIVES,
+        tuple(dataclasses.replace(d, steps=steps) for d in DEMOS),
         tuple(demo_tests(real_map, runs)),
         "a learned policy keeps its teacher's side and takes its side's way at junctions in "
-        f"worlds it never saw{where}")
+        f"worlds it never saw{where}",
+    )
 
 
-def run_demo(out: Path | None = None, seed: int = 0, steps: int = 2500,
-             real_map: Path | None = None, runs: int = 10,
-             progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
+def run_demo(
+    out: Path | None = None,
+    seed: int = 0,
+    steps: int = 2500,
+    real_map: Path | None = None,
+    runs: int = 10,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, Any]:
     """Run the demo pipeline into ``out`` and return its summary (also ``summary.json``)."""
     out = Path(out) if out else Path("runs") / _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
     real = real_map if real_map is not None else find_shared_map()
@@ -96,10 +124,20 @@ def run_demo(out: Path | None = None, seed: int = 0, steps: int = 2500,
             real = None
     result = run_scenario(demo_scenario(real, steps, runs), out, seed=seed, progress=progress)
     summary: dict[str, Any] = {
-        "output": str(out), "seed": seed, "real_map": str(real) if real else None,
-        "demonstrations": {row["demonstration"]: {
-            "rows": row["rows"], "contexts": row["contexts"],
-            "agreement": round(float(row["agreement"]), 4)} for row in result.training},
-        "tests": result.rows, **provenance(), "report": str(result.report)}
+        "output": str(out),
+        "seed": seed,
+        "real_map": str(real) if real else None,
+        "demonstrations": {
+            row["demonstration"]: {
+                "rows": row["rows"],
+                "contexts": row["contexts"],
+                "agreement": round(float(row["agreement"]), 4),
+            }
+            for row in result.training
+        },
+        "tests": result.rows,
+        **provenance(),
+        "report": str(result.report),
+    }
     write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary

@@ -1,7 +1,7 @@
 """Atomic file writing and provenance, so no command ever leaves a half-written file.
 
-    >>> with atomic_path(Path("out.png")) as tmp:
-    ...     figure.savefig(tmp)          # out.png appears only if this block succeeds
+>>> with atomic_path(Path("out.png")) as tmp:
+...     figure.savefig(tmp)          # out.png appears only if this block succeeds
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from repertoire import __version__
+from repertoire.version import __version__
 
 
 @contextlib.contextmanager

@@ -39,12 +39,23 @@ OPERATOR = np.array([0.1, -0.05, 0.02, 0.3, -0.2, 0.1])
 
 
 def test_the_paper_behaviors_are_registered_with_their_sequences():
-    assert behavior_names()[:6] == ["stand-still", "force-following", "turning", "pulling",
-                                    "plane-move", "moving-back"]
+    assert behavior_names()[:6] == [
+        "stand-still",
+        "force-following",
+        "turning",
+        "pulling",
+        "plane-move",
+        "moving-back",
+    ]
     for sequence in SEQUENCES.values():
         assert all(name in behavior_names() for name in sequence)
-    assert SEQUENCES["door"] == ("stand-still", "force-following", "turning", "pulling",
-                                 "stand-still")
+    assert SEQUENCES["door"] == (
+        "stand-still",
+        "force-following",
+        "turning",
+        "pulling",
+        "stand-still",
+    )
 
 
 def test_stand_still_ignores_operator_and_forces():
@@ -64,8 +75,11 @@ def test_force_axis_dead_band_and_speed_limit():
     b = make_behavior("force-following", force_gain=0.01, force_dead_band=2.0, max_speed=0.2)
     assert np.allclose(fuse(b, OPERATOR, obs((1.5, -1.9, 0, 0, 0, 0))), 0)
     assert fuse(b, OPERATOR, obs((500, 0, 0, 0, 0, 0)))[0] == pytest.approx(0.2)
-    assert axis_dead_band(np.array([-3.0, 1.0, 5.0]), np.array([2.0, 2.0, 2.0])).tolist() == \
-        [-1.0, 0.0, 3.0]
+    assert axis_dead_band(np.array([-3.0, 1.0, 5.0]), np.array([2.0, 2.0, 2.0])).tolist() == [
+        -1.0,
+        0.0,
+        3.0,
+    ]
 
 
 def test_moving_back_is_force_following_with_its_own_label():
@@ -135,5 +149,9 @@ def test_registry_errors_name_the_fix():
 
 def test_describe_lists_constrained_axes_only():
     d = make_behavior("pulling", force=-10).describe()
-    assert d == {"frame": "tool", "formula": "f_z,ee = const, omega_x,ee = 0",
-                 "fz": "force -10", "wx": "velocity 0"}
+    assert d == {
+        "frame": "tool",
+        "formula": "f_z,ee = const, omega_x,ee = 0",
+        "fz": "force -10",
+        "wx": "velocity 0",
+    }

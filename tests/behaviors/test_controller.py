@@ -94,8 +94,9 @@ def test_reflex_drives_on_straight_at_speed_when_only_the_turn_is_blocked(scenes
     # nearest the fused one is straight ahead, clear for far more than the horizon's path, so
     # the robot drives past at cruise speed instead of creeping toward the turn it cannot take
     obs = scenes.observe(scenes.box(0.3, 0.35, 0.08, 0.08))
-    wanted = vector_to_command(np.array([math.cos(0.35), math.sin(0.35)]), speed=0.4,
-                               omega_max=5.24)
+    wanted = vector_to_command(
+        np.array([math.cos(0.35), math.sin(0.35)]), speed=0.4, omega_max=5.24
+    )
     assert controller.reflex(wanted, obs) == Command(controller.speed, 0.0)
 
 

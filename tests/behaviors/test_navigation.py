@@ -141,7 +141,7 @@ def test_wander_counts_every_branch_deeper_than_open_range_plus_depth_alike(scen
 def test_wander_ignores_a_room_glimpsed_through_a_door(scenes):
     # a corridor whose right wall has a 1 m door, 0.8 m away, onto an open room
     wall = [((-50.0, -0.8), (0.5, -0.8)), ((1.5, -0.8), (50.0, -0.8))]
-    obs = scenes.observe([((-50.0, 1.2), (50.0, 1.2))] + wall)
+    obs = scenes.observe([((-50.0, 1.2), (50.0, 1.2)), *wall])
     assert abs(heading(make("wander").vote(obs))) < 10
     assert heading(make("wander", half_width=0.0).vote(obs)) < -10  # plain rays see the room
 
@@ -302,7 +302,6 @@ def test_primitives_work_with_any_laser_rig(scenes):
 def test_invalid_parameters_are_rejected_with_the_field_named(name, params):
     with pytest.raises(ParameterError, match=next(iter(params))):
         make(name, **params)
-
 
 
 def test_wander_sides_pull_fully_toward_a_branch_at_the_edge_of_the_scan():

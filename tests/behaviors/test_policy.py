@@ -32,34 +32,41 @@ VOTES = np.array([[-1.0, 0.0], [0.0, 1.0], [0.6, 0.8]])
 def covered_policy(margin: float | None = math.radians(20.0)) -> FusionPolicy:
     """three_policy whose listed context saw avoid's vote only straight behind (+-10 deg)."""
     policy = three_policy()
-    return FusionPolicy(policy.primitives, contexts=policy.contexts, default=policy.default,
-                        coverage={frozenset({"avoid", "attract"}):
-                                  {"avoid": (math.pi, math.radians(10.0))}},
-                        coverage_margin=margin)
+    return FusionPolicy(
+        policy.primitives,
+        contexts=policy.contexts,
+        default=policy.default,
+        coverage={frozenset({"avoid", "attract"}): {"avoid": (math.pi, math.radians(10.0))}},
+        coverage_margin=margin,
+    )
 
 
-@pytest.mark.parametrize("bearing, listed", [(180.0, True), (155.0, True), (145.0, False),
-                                             (-150.0, True), (-140.0, False), (0.0, False)])
+@pytest.mark.parametrize(
+    "bearing, listed",
+    [(180.0, True), (155.0, True), (145.0, False), (-150.0, True), (-140.0, False), (0.0, False)],
+)
 def test_a_vote_outside_its_demonstrated_cone_gets_the_default_weights(bearing, listed):
     policy = covered_policy()
     votes = VOTES.copy()
     votes[0] = [math.cos(math.radians(bearing)), math.sin(math.radians(bearing))]
     active = np.array([True, True, False])
-    weights = [2.0, 0.5] if listed else [1.0, 3.0]   # the context's own, or the default
-    np.testing.assert_allclose(policy.fuse_votes(active, votes),
-                               weights[0] * votes[0] + weights[1] * votes[1])
+    weights = [2.0, 0.5] if listed else [1.0, 3.0]  # the context's own, or the default
+    np.testing.assert_allclose(
+        policy.fuse_votes(active, votes), weights[0] * votes[0] + weights[1] * votes[1]
+    )
     table = policy.weights_table(np.stack([active, active]), np.stack([VOTES, votes]))
     np.testing.assert_allclose(table, [[2.0, 0.5, 0.0], [*weights, 0.0]])
 
 
 def test_coverage_ignores_votes_without_direction_and_can_be_switched_off():
     votes = VOTES.copy()
-    votes[0] = [0.0, 0.0]                              # a slack spring points nowhere
+    votes[0] = [0.0, 0.0]  # a slack spring points nowhere
     active = np.array([True, True, False])
     np.testing.assert_allclose(covered_policy().fuse_votes(active, votes), 0.5 * votes[1])
-    votes[0] = [1.0, 0.0]                              # far outside, but no margin: own weights
-    np.testing.assert_allclose(covered_policy(None).fuse_votes(active, votes),
-                               2.0 * votes[0] + 0.5 * votes[1])
+    votes[0] = [1.0, 0.0]  # far outside, but no margin: own weights
+    np.testing.assert_allclose(
+        covered_policy(None).fuse_votes(active, votes), 2.0 * votes[0] + 0.5 * votes[1]
+    )
 
 
 def test_coverage_round_trips_through_the_file(tmp_path):
@@ -141,7 +148,6 @@ def test_hand_tuned_policy_heads_for_a_visible_goal(scenes):
     command = policy(scenes.observe(scenes.corridor(1.0, 1.0), blobs=[Blob("green", 0.4, 3.0)]))
     assert command.omega > 0.0
     assert command.v > 0.2
-
 
 
 # -- building a policy in code ------------------------------------------------------------------

@@ -112,18 +112,27 @@ BROKEN_FILES = {
         "half_width_deg",
     ),
     "vote cone of an inactive primitive": (
-        broken(lambda d: d["contexts"][0].update(
-            active=["avoid"], weights={"avoid": 1.0},
-            votes={"wander": {"bearing_deg": 0, "half_width_deg": 10}})),
+        broken(
+            lambda d: d["contexts"][0].update(
+                active=["avoid"],
+                weights={"avoid": 1.0},
+                votes={"wander": {"bearing_deg": 0, "half_width_deg": 10}},
+            )
+        ),
         "not active",
     ),
     "vote cone wider than a circle": (
-        broken(lambda d: d["contexts"][0].update(
-            votes={"avoid": {"bearing_deg": 0, "half_width_deg": 400}})),
+        broken(
+            lambda d: d["contexts"][0].update(
+                votes={"avoid": {"bearing_deg": 0, "half_width_deg": 400}}
+            )
+        ),
         "half width",
     ),
-    "coverage without a margin": (broken(lambda d: d.update(coverage={"margin": 20})),
-                                  "margin_deg"),
+    "coverage without a margin": (
+        broken(lambda d: d.update(coverage={"margin": 20})),
+        "margin_deg",
+    ),
 }
 
 

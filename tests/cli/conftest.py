@@ -22,12 +22,20 @@ class Result:
 @pytest.fixture
 def cli(tmp_path):
     """Call ``repertoire ARGS...`` in tmp_path; returns exit code, stdout, stderr."""
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        [str(SRC), *filter(None, [os.environ.get("PYTHONPATH")])])}
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(SRC), *filter(None, [os.environ.get("PYTHONPATH")])]),
+    }
 
     def run(*args: str, cwd: Path = tmp_path) -> Result:
-        proc = subprocess.run([sys.executable, "-m", "repertoire", *map(str, args)],
-                              capture_output=True, text=True, cwd=cwd, timeout=600, env=env)
+        proc = subprocess.run(
+            [sys.executable, "-m", "repertoire", *map(str, args)],
+            capture_output=True,
+            text=True,
+            cwd=cwd,
+            timeout=600,
+            env=env,
+        )
         return Result(proc)
 
     return run

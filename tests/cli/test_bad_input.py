@@ -35,55 +35,75 @@ def test_unknown_teacher(cli, tmp_path):
 
 def test_start_pose_inside_an_obstacle(cli, tmp_path):
     out = tmp_path / "d.parquet"
-    result = _record(cli, out, "--world", "t-junction", "--teacher", "center",
-                     "--start", "0.0,0.0,0.0")
+    result = _record(
+        cli, out, "--world", "t-junction", "--teacher", "center", "--start", "0.0,0.0,0.0"
+    )
     _assert_clean_failure(result, "inside an obstacle", "--start", out=out)
 
 
 def test_malformed_start_pose(cli, tmp_path):
     out = tmp_path / "d.parquet"
     result = _record(cli, out, "--world", "t-junction", "--teacher", "center", "--start", "1,2")
-    _assert_clean_failure(result, "--start", "3 comma-separated",
-                          out=out)
+    _assert_clean_failure(result, "--start", "3 comma-separated", out=out)
 
 
 def test_map_yaml_whose_image_is_missing(cli, tmp_path):
     yaml = tmp_path / "map.yaml"
-    yaml.write_text("image: nowhere.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
-                    "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    yaml.write_text(
+        "image: nowhere.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
     out = tmp_path / "d.parquet"
     result = _record(cli, out, "--world", yaml, "--teacher", "keep-right")
     _assert_clean_failure(result, "nowhere.pgm", out=out)
 
 
-@pytest.mark.parametrize("line, needle", [
-    ("resolution: -1", "resolution"),
-    ("negate: 3", "negate"),
-    ("occupied_thresh: 1.5", "occupied_thresh"),
-])
+@pytest.mark.parametrize(
+    "line, needle",
+    [
+        ("resolution: -1", "resolution"),
+        ("negate: 3", "negate"),
+        ("occupied_thresh: 1.5", "occupied_thresh"),
+    ],
+)
 def test_map_yaml_with_invalid_values(cli, tmp_path, line, needle):
     from PIL import Image
 
     Image.new("L", (40, 40), 254).save(tmp_path / "m.pgm")
-    values = {"image": "m.pgm", "resolution": "0.05", "origin": "[0, 0, 0]", "negate": "0",
-              "occupied_thresh": "0.65", "free_thresh": "0.196"}
+    values = {
+        "image": "m.pgm",
+        "resolution": "0.05",
+        "origin": "[0, 0, 0]",
+        "negate": "0",
+        "occupied_thresh": "0.65",
+        "free_thresh": "0.196",
+    }
     key, value = line.split(": ")
     values[key] = value
     yaml = tmp_path / "m.yaml"
     yaml.write_text("".join(f"{k}: {v}\n" for k, v in values.items()))
     out = tmp_path / "d.parquet"
-    _assert_clean_failure(_record(cli, out, "--world", yaml, "--teacher", "center"), needle,
-                          out=out)
+    _assert_clean_failure(
+        _record(cli, out, "--world", yaml, "--teacher", "center"), needle, out=out
+    )
 
 
 def test_policy_with_an_unknown_primitive(cli, tmp_path):
     policy = tmp_path / "p.json"
-    policy.write_text(json.dumps({"format": "repertoire.fusion-policy/1",
-                                  "primitives": [{"name": "teleport"}], "contexts": [],
-                                  "default": {"weights": {"teleport": 1.0}}}))
+    policy.write_text(
+        json.dumps(
+            {
+                "format": "repertoire.fusion-policy/1",
+                "primitives": [{"name": "teleport"}],
+                "contexts": [],
+                "default": {"weights": {"teleport": 1.0}},
+            }
+        )
+    )
     out = tmp_path / "run.parquet"
-    result = cli("run", "nav", "--world", "t-junction", "--policy", policy, "--out", out,
-                 "--steps", "10")
+    result = cli(
+        "run", "nav", "--world", "t-junction", "--policy", policy, "--out", out, "--steps", "10"
+    )
     _assert_clean_failure(result, "teleport", out=out)
 
 
@@ -96,5 +116,18 @@ def test_unreadable_parquet_file(cli, tmp_path):
 
 def test_usage_errors_are_one_line_too(cli, tmp_path):
     _assert_clean_failure(cli("record", "nav", "--world", "t-junction"), "--teacher")
-    _assert_clean_failure(cli("record", "nav", "--world", "t-junction", "--teacher", "center",
-                              "--out", tmp_path / "x.parquet", "--steps", "0"), "--steps")
+    _assert_clean_failure(
+        cli(
+            "record",
+            "nav",
+            "--world",
+            "t-junction",
+            "--teacher",
+            "center",
+            "--out",
+            tmp_path / "x.parquet",
+            "--steps",
+            "0",
+        ),
+        "--steps",
+    )

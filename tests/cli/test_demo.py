@@ -20,6 +20,10 @@ def test_demo_learns_both_styles_and_writes_the_report(cli, tmp_path):
     assert tests[("keep-left", "t-junction (left or right)")]["turn_left"] == 1
     html = (out / "report.html").read_text()
     assert "keep-left" in html and "<img" in html
-    for name in ("figures/demo-keep-left.png", "policies/keep-right.json",
-                 "demos/keep-right.parquet", "results.json"):
+    for name in (
+        "figures/demo-keep-left.png",
+        "policies/keep-right.json",
+        "demos/keep-right.parquet",
+        "results.json",
+    ):
         assert (out / name).stat().st_size > 0

@@ -11,8 +11,20 @@ from repertoire.learning.coverage import COVERAGE_MARGIN
 
 def _record(cli, tmp_path, teacher="keep-right", steps=300):
     out = tmp_path / f"{teacher}.parquet"
-    result = cli("record", "nav", "--world", "two-corridors", "--teacher", teacher, "--out", out,
-                 "--steps", str(steps), "--start", "2.0,5.0,0.0")
+    result = cli(
+        "record",
+        "nav",
+        "--world",
+        "two-corridors",
+        "--teacher",
+        teacher,
+        "--out",
+        out,
+        "--steps",
+        str(steps),
+        "--start",
+        "2.0,5.0,0.0",
+    )
     assert result.code == 0, result.err
     return out
 
@@ -20,29 +32,51 @@ def _record(cli, tmp_path, teacher="keep-right", steps=300):
 def test_learn_fusion_writes_a_policy_and_a_report(cli, tmp_path):
     demo = _record(cli, tmp_path)
     policy, report = tmp_path / "policy.json", tmp_path / "report"
-    result = cli("learn", "fusion", demo, "--primitives",
-                 "avoid,attract,wander,wall-attract-left,wall-attract-right,sonar-avoid",
-                 "--out", policy, "--particles", "300", "--report", report)
+    result = cli(
+        "learn",
+        "fusion",
+        demo,
+        "--primitives",
+        "avoid,attract,wander,wall-attract-left,wall-attract-right,sonar-avoid",
+        "--out",
+        policy,
+        "--particles",
+        "300",
+        "--report",
+        report,
+    )
     assert result.code == 0, result.err
     summary = json.loads(result.out.strip().splitlines()[-1])
     assert summary["contexts"] >= 2 and summary["agreement"][demo.name] > 0.9
     learned = FusionPolicy.load(policy)
     assert [p.name for p in learned.primitives][:2] == ["avoid", "attract"]
-    assert learned.contexts and all(math.isfinite(v) for w in learned.contexts.values()
-                                    for v in w.values())
+    assert learned.contexts and all(
+        math.isfinite(v) for w in learned.contexts.values() for v in w.values()
+    )
     for name in ("report.html", "posterior.png", "weights.png", "agreement.png"):
         assert (report / name).stat().st_size > 0
     page = (report / "report.html").read_text()
     assert "<td>default</td>" in page and "unseen, not confident, or pooled" in page
-    run = cli("run", "nav", "--world", "t-junction", "--policy", policy, "--out",
-              tmp_path / "run.parquet", "--steps", "50")
+    run = cli(
+        "run",
+        "nav",
+        "--world",
+        "t-junction",
+        "--policy",
+        policy,
+        "--out",
+        tmp_path / "run.parquet",
+        "--steps",
+        "50",
+    )
     assert run.code == 0, run.err
 
 
 def test_learn_fusion_bad_input_is_one_line(cli, tmp_path):
     demo = _record(cli, tmp_path, steps=30)
-    result = cli("learn", "fusion", demo, "--primitives", "avoid,teleport", "--out",
-                 tmp_path / "p.json")
+    result = cli(
+        "learn", "fusion", demo, "--primitives", "avoid,teleport", "--out", tmp_path / "p.json"
+    )
     assert result.code == 2 and "teleport" in result.err and len(result.err.splitlines()) == 1
     assert not (tmp_path / "p.json").exists()
     missing = cli("learn", "fusion", tmp_path / "none.parquet", "--out", tmp_path / "p.json")
@@ -56,17 +90,28 @@ def test_unknown_experiment_is_refused(cli):
 
 def test_experiment_with_two_seeds_pools_their_runs(cli, tmp_path):
     out = tmp_path / "s2"
-    result = cli("experiment", "scenario2", "--seed", "0,1", "--runs", "1", "--particles", "200",
-                 "--out", out)
+    result = cli(
+        "experiment",
+        "scenario2",
+        "--seed",
+        "0,1",
+        "--runs",
+        "1",
+        "--particles",
+        "200",
+        "--out",
+        out,
+    )
     assert result.code == 0, result.err
     pooled = json.loads((out / "results.json").read_text())
     assert pooled["seeds"] == [0, 1] and set(pooled["per_seed"]) == {"0", "1"}
     for seed in (0, 1):
         assert (out / f"seed-{seed}" / "report.html").stat().st_size > 0
         assert len(list((out / f"seed-{seed}" / "policies").glob("*.json"))) == 4
-    per_seed = {s: {(r["policy"], r["test"]): r for r in v["tests"]}
-                for s, v in pooled["per_seed"].items()}
-    assert len(pooled["tests"]) == len(per_seed["0"]) == 16        # 4 policies x 4 tests
+    per_seed = {
+        s: {(r["policy"], r["test"]): r for r in v["tests"]} for s, v in pooled["per_seed"].items()
+    }
+    assert len(pooled["tests"]) == len(per_seed["0"]) == 16  # 4 policies x 4 tests
     for row in pooled["tests"]:
         key = (row["policy"], row["test"])
         assert row["seeds"] == 2
@@ -98,13 +143,23 @@ def test_learn_fusion_saves_the_vote_cones_with_its_coverage_margin(cli, tmp_pat
     assert cones and all(0.0 <= v["half_width_deg"] <= 180.0 for c in cones for v in c.values())
     assert FusionPolicy.load(policy).coverage_margin == pytest.approx(COVERAGE_MARGIN)
     wider = tmp_path / "wider.json"
-    assert cli("learn", "fusion", demo, "--out", wider, "--particles", "200",
-               "--coverage-margin", "35").code == 0
+    assert (
+        cli(
+            "learn", "fusion", demo, "--out", wider, "--particles", "200", "--coverage-margin", "35"
+        ).code
+        == 0
+    )
     assert json.loads(wider.read_text())["coverage"] == {"margin_deg": 35.0}
     off = tmp_path / "off.json"
-    assert cli("learn", "fusion", demo, "--out", off, "--particles", "200",
-               "--coverage-margin", "off").code == 0
+    assert (
+        cli(
+            "learn", "fusion", demo, "--out", off, "--particles", "200", "--coverage-margin", "off"
+        ).code
+        == 0
+    )
     raw = json.loads(off.read_text())
     assert "coverage" not in raw and not any("votes" in c for c in raw["contexts"])
     bad = cli("learn", "fusion", demo, "--out", tmp_path / "b.json", "--coverage-margin", "-5")
-    assert bad.code == 2 and "degrees from 0 to 180" in bad.err and not (tmp_path / "b.json").exists()
+    assert (
+        bad.code == 2 and "degrees from 0 to 180" in bad.err and not (tmp_path / "b.json").exists()
+    )

@@ -20,13 +20,40 @@ def recorded(tmp_path_factory):
     folder = tmp_path_factory.mktemp("rec")
     for task in ("door", "window"):
         for seed in (1, 2):
-            subprocess.run([sys.executable, "-m", "repertoire", "record", "manip", "--task",
-                            task, "--seed", str(seed), "--out",
-                            str(folder / f"{task}{seed}.parquet")], check=True,
-                           capture_output=True)
-    subprocess.run([sys.executable, "-m", "repertoire", "record", "manip", "--task", "door",
-                    "--seed", "0", "--out", str(folder / "door0.parquet")], check=True,
-                   capture_output=True)
+            subprocess.run(
+                [
+                    sys.executable,
+                    "-m",
+                    "repertoire",
+                    "record",
+                    "manip",
+                    "--task",
+                    task,
+                    "--seed",
+                    str(seed),
+                    "--out",
+                    str(folder / f"{task}{seed}.parquet"),
+                ],
+                check=True,
+                capture_output=True,
+            )
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "repertoire",
+            "record",
+            "manip",
+            "--task",
+            "door",
+            "--seed",
+            "0",
+            "--out",
+            str(folder / "door0.parquet"),
+        ],
+        check=True,
+        capture_output=True,
+    )
     return folder
 
 
@@ -44,10 +71,22 @@ def model(recorded):
     import sys
 
     path = recorded / "rec.model"
-    proc = subprocess.run([sys.executable, "-m", "repertoire", "learn", "recognizer",
-                           *(str(recorded / f"{t}{s}.parquet") for t in ("door", "window")
-                             for s in (1, 2)), "--out", str(path), "--seed", "0"],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "repertoire",
+            "learn",
+            "recognizer",
+            *(str(recorded / f"{t}{s}.parquet") for t in ("door", "window") for s in (1, 2)),
+            "--out",
+            str(path),
+            "--seed",
+            "0",
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 0, proc.stderr
     summary = json.loads(proc.stdout.strip().splitlines()[-1])
     assert len(summary["labels"]) == 6 and summary["features"]
@@ -56,17 +95,24 @@ def model(recorded):
 
 def test_recognize_json_and_execute_the_diagram(cli, recorded, model, tmp_path):
     xml, png = tmp_path / "door.xml", tmp_path / "door.png"
-    result = cli("recognize", model, recorded / "door0.parquet", "--json", "--plot", png,
-                 "--diagram", xml)
+    result = cli(
+        "recognize", model, recorded / "door0.parquet", "--json", "--plot", png, "--diagram", xml
+    )
     assert result.code == 0, result.err
     out = json.loads(result.out.strip())
     assert out["sequence"] == [s["label"] for s in out["segments"]]
-    assert out["true_sequence"] == ["stand-still", "force-following", "turning", "pulling",
-                                    "stand-still"]
+    assert out["true_sequence"] == [
+        "stand-still",
+        "force-following",
+        "turning",
+        "pulling",
+        "stand-still",
+    ]
     assert out["frame_accuracy_final"] > 0.8 and out["segment_edit_distance"] == 0
     assert png.is_file() and xml.is_file()
-    run = cli("run", "diagram", xml, "--task", "door", "--seed", "13", "--out",
-              tmp_path / "run.parquet")
+    run = cli(
+        "run", "diagram", xml, "--task", "door", "--seed", "13", "--out", tmp_path / "run.parquet"
+    )
     assert run.code == 0, run.err
     summary = json.loads(run.out.strip().splitlines()[-1])
     assert summary["door_angle"] > 1.0 and summary["completed"]
@@ -79,8 +125,9 @@ def test_add_window_to_a_door_model(cli, recorded, tmp_path):
     assert first.code == 0, first.err
     assert "plane-move" not in json.loads(first.out)["labels"]
     both = tmp_path / "both.model"
-    added = cli("learn", "recognizer", "--base", door, "--add", recorded / "window1.parquet",
-                "--out", both)
+    added = cli(
+        "learn", "recognizer", "--base", door, "--add", recorded / "window1.parquet", "--out", both
+    )
     assert added.code == 0, added.err
     labels = json.loads(added.out)["labels"]
     assert labels[:4] == ["stand-still", "force-following", "turning", "pulling"]
@@ -95,15 +142,17 @@ def test_model_file_that_is_not_ours(cli, recorded, tmp_path):
 
 def test_demonstration_without_channels_the_model_needs(cli, recorded, model, tmp_path):
     bare = tmp_path / "bare.parquet"
-    Demonstration.from_columns({"t": np.arange(100) / 50.0, "something": np.zeros(100)},
-                               {"kind": "manip", "rate": 50.0}).write(bare)
+    Demonstration.from_columns(
+        {"t": np.arange(100) / 50.0, "something": np.zeros(100)}, {"kind": "manip", "rate": 50.0}
+    ).write(bare)
     _one_line_failure(cli("recognize", model, bare), "'ee.x'", "missing")
 
 
 def test_label_column_with_a_single_class(cli, recorded, tmp_path):
     demo = Demonstration.read(recorded / "door1.parquet")
-    table = demo.table.set_column(demo.table.column_names.index("label"), "label",
-                                  pa.array(["turning"] * len(demo)))
+    table = demo.table.set_column(
+        demo.table.column_names.index("label"), "label", pa.array(["turning"] * len(demo))
+    )
     single = tmp_path / "single.parquet"
     Demonstration(table, demo.meta).write(single)
     out = tmp_path / "x.model"
@@ -115,15 +164,19 @@ def test_window_larger_than_the_demonstration(cli, recorded, model, tmp_path):
     demo = Demonstration.read(recorded / "door0.parquet")
     short = tmp_path / "short.parquet"
     Demonstration(demo.table.slice(0, 10), demo.meta).write(short)
-    _one_line_failure(cli("recognize", model, short, "--window", "15", "--hits", "13"),
-                      "window")
-    _one_line_failure(cli("learn", "recognizer", short, "--window", "20", "--out",
-                          tmp_path / "y.model"), "--window", "20 samples")
+    _one_line_failure(cli("recognize", model, short, "--window", "15", "--hits", "13"), "window")
+    _one_line_failure(
+        cli("learn", "recognizer", short, "--window", "20", "--out", tmp_path / "y.model"),
+        "--window",
+        "20 samples",
+    )
 
 
 def test_hits_greater_than_window(cli, recorded, model):
-    _one_line_failure(cli("recognize", model, recorded / "door0.parquet", "--window", "5",
-                          "--hits", "9"), "hits 9")
+    _one_line_failure(
+        cli("recognize", model, recorded / "door0.parquet", "--window", "5", "--hits", "9"),
+        "hits 9",
+    )
 
 
 def test_run_diagram_bad_input(cli, tmp_path):
@@ -132,7 +185,8 @@ def test_run_diagram_bad_input(cli, tmp_path):
     from repertoire.learning.diagram import BehaviorDiagram, DiagramSegment
 
     xml = BehaviorDiagram([DiagramSegment("turning", 0, 1, {"duration": 1.0})], "door").to_xml(
-        tmp_path / "turn.xml")
+        tmp_path / "turn.xml"
+    )
     _one_line_failure(cli("run", "diagram", xml, "--task", "window"), "no door")
     _one_line_failure(cli("run", "diagram", xml, "--task", "attic"), "attic")
 
@@ -145,16 +199,35 @@ def test_a_parquet_file_written_by_pandas_is_recognised(cli, tmp_path):
         out = tmp_path / f"{task}.parquet"
         assert cli("record", "manip", "--task", task, "--seed", "0", "--out", str(out)).code == 0
         sources[task] = out
-    columns = ["t", "ee.x", "ee.y", "ee.z", "ee.vx", "ee.vy", "ee.vz", "wrench.fx", "wrench.fy",
-               "wrench.fz", "label"]
+    columns = [
+        "t",
+        "ee.x",
+        "ee.y",
+        "ee.z",
+        "ee.vx",
+        "ee.vy",
+        "ee.vz",
+        "wrench.fx",
+        "wrench.fy",
+        "wrench.fz",
+        "label",
+    ]
     foreign = {}
     for task, path in sources.items():
         frame = pd.read_parquet(path)[columns]
         foreign[task] = tmp_path / f"foreign-{task}.parquet"
         frame.to_parquet(foreign[task], index=False)
     model = tmp_path / "foreign.model"
-    learned = cli("learn", "recognizer", str(foreign["door"]), str(foreign["window"]),
-                  "--svm", "linear", "--out", str(model))
+    learned = cli(
+        "learn",
+        "recognizer",
+        str(foreign["door"]),
+        str(foreign["window"]),
+        "--svm",
+        "linear",
+        "--out",
+        str(model),
+    )
     assert learned.code == 0, learned.err
     result = cli("recognize", str(model), str(foreign["door"]), "--json")
     assert result.code == 0, result.err

@@ -16,10 +16,17 @@ def _demo(rows: int = 5) -> Demonstration:
     rng = np.random.default_rng(0)
     x, y, a = vote_columns("avoid")
     columns = {
-        "t": np.arange(rows) / 10, "pose.x": rng.normal(size=rows), "pose.y": rng.normal(size=rows),
-        "pose.theta": rng.uniform(-3, 3, rows), "cmd.v": np.full(rows, 0.4),
-        "cmd.omega": rng.normal(size=rows), "cmd.x": np.ones(rows), "cmd.y": np.zeros(rows),
-        x: rng.normal(size=rows), y: rng.normal(size=rows), a: rng.random(rows) > 0.5,
+        "t": np.arange(rows) / 10,
+        "pose.x": rng.normal(size=rows),
+        "pose.y": rng.normal(size=rows),
+        "pose.theta": rng.uniform(-3, 3, rows),
+        "cmd.v": np.full(rows, 0.4),
+        "cmd.omega": rng.normal(size=rows),
+        "cmd.x": np.ones(rows),
+        "cmd.y": np.zeros(rows),
+        x: rng.normal(size=rows),
+        y: rng.normal(size=rows),
+        a: rng.random(rows) > 0.5,
         "obs.laser": list_array(rng.uniform(0, 8, (rows, 181))),
         "obs.sonar": list_array(rng.uniform(0, 5, (rows, 16))),
         "obs.blobs": [[{"color": "green", "bearing": 0.1, "range": 2.0}]] + [[]] * (rows - 1),
@@ -141,8 +148,9 @@ def test_a_foreign_file_with_one_of_our_columns_mistyped_is_refused(tmp_path):
 
 
 def test_from_columns_gives_declared_columns_their_declared_types():
-    demo = Demonstration.from_columns({"t": [0, 1], "vote.avoid.x": [1, 2],
-                                       "active.avoid": [1, 0], "extra": [1, 2]}, {})
+    demo = Demonstration.from_columns(
+        {"t": [0, 1], "vote.avoid.x": [1, 2], "active.avoid": [1, 0], "extra": [1, 2]}, {}
+    )
     types = {f.name: f.type for f in demo.table.schema}
     assert types["t"] == pa.float64() and types["vote.avoid.x"] == pa.float64()
     assert types["active.avoid"] == pa.bool_() and types["extra"] == pa.int64()
@@ -150,4 +158,7 @@ def test_from_columns_gives_declared_columns_their_declared_types():
 
 def test_vote_columns_come_from_the_nav_schema():
     assert vote_columns("wall-attract-left") == (
-        "vote.wall-attract-left.x", "vote.wall-attract-left.y", "active.wall-attract-left")
+        "vote.wall-attract-left.x",
+        "vote.wall-attract-left.y",
+        "active.wall-attract-left",
+    )

@@ -29,8 +29,9 @@ class Scripted:
 def _record(commands, world="two-corridors", **kwargs):
     robot = DiffDriveRobot(load_world(world), sensor_noise=0.0)
     source = Scripted(commands)
-    run = Recorder(robot, NavLog(navigation_repertoire())).record(source, steps=len(commands),
-                                                                  **kwargs)
+    run = Recorder(robot, NavLog(navigation_repertoire())).record(
+        source, steps=len(commands), **kwargs
+    )
     return run, source
 
 
@@ -44,8 +45,9 @@ def test_row_i_holds_the_observation_at_pose_i_and_the_command_issued_from_it():
     np.testing.assert_allclose(demo.laser(), [o.laser for o in source.seen], rtol=1e-6)
     np.testing.assert_allclose(demo.column("t"), np.arange(40) * 0.1, atol=1e-9)
     expected = np.array([command_vector(c) for c in commands])
-    np.testing.assert_allclose(np.column_stack((demo.column("cmd.x"), demo.column("cmd.y"))),
-                               expected)
+    np.testing.assert_allclose(
+        np.column_stack((demo.column("cmd.x"), demo.column("cmd.y"))), expected
+    )
 
 
 def test_votes_and_preconditions_of_every_primitive_are_logged():
@@ -62,7 +64,8 @@ def test_recording_stops_when_the_goal_is_reached():
     world = load_world("two-corridors").with_goal(3.0, 5.0)
     robot = DiffDriveRobot(world, sensor_noise=0.0)
     run = Recorder(robot, NavLog(navigation_repertoire())).record(
-        Scripted([Command(0.4, 0.0)] * 100), steps=100, start=np.array([2.0, 5.0, 0.0]))
+        Scripted([Command(0.4, 0.0)] * 100), steps=100, start=np.array([2.0, 5.0, 0.0])
+    )
     assert run.reached_goal and run.steps < 40
     assert run.summary()["reached_goal"] is True
     assert run.final_pose[0] == pytest.approx(2.5, abs=0.1)
@@ -79,8 +82,16 @@ def test_columns_are_the_nav_schema_bound_to_the_repertoire_in_order():
     run, _ = _record([Command(0.2, 0.0)] * 5, start=np.array([2.0, 5.0, 0.0]))
     names = [p.name for p in navigation_repertoire()]
     assert run.demonstration.columns == NAV.names(primitive=names)
-    assert run.demonstration.columns[:8] == ["t", "pose.x", "pose.y", "pose.theta", "cmd.v",
-                                             "cmd.omega", "cmd.x", "cmd.y"]
+    assert run.demonstration.columns[:8] == [
+        "t",
+        "pose.x",
+        "pose.y",
+        "pose.theta",
+        "cmd.v",
+        "cmd.omega",
+        "cmd.x",
+        "cmd.y",
+    ]
     assert run.demonstration.columns[8:11] == ["vote.avoid.x", "vote.avoid.y", "active.avoid"]
     for key in (k for m in NAV.metadata for k in m.keys if m.required):
         assert key in run.demonstration.meta, key
@@ -90,7 +101,8 @@ def test_a_huge_step_budget_allocates_nothing_up_front():
     world = load_world("two-corridors").with_goal(3.0, 5.0)
     robot = DiffDriveRobot(world, sensor_noise=0.0)
     run = Recorder(robot, NavLog(navigation_repertoire(["avoid"]))).record(
-        Scripted([Command(0.4, 0.0)] * 100), steps=10**9, start=np.array([2.0, 5.0, 0.0]))
+        Scripted([Command(0.4, 0.0)] * 100), steps=10**9, start=np.array([2.0, 5.0, 0.0])
+    )
     assert run.reached_goal and run.steps < 40
 
 

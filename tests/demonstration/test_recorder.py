@@ -8,13 +8,18 @@ from repertoire.demonstration.recorder import Recorder, Recording, Rows
 from repertoire.demonstration.schema import Column, Group, Schema
 from repertoire.errors import ParameterError
 
-LINE = Schema(kind="line", name="line demonstration", commands="tests", entries=(
-    Group("t", (Column("t", pa.float64(), "s", "time"),)),
-    Group("x", (Column("x", pa.float64(), "m", "position"),)),
-    Group("cmd", (Column("cmd", pa.float64(), "m/s", "speed"),)),
-    Group("trace", (Column("trace", pa.list_(pa.float32()), "m", "two readings", (2,)),)),
-    Group("note", (Column("note", pa.string(), "", "a word", nullable=True),)),
-))
+LINE = Schema(
+    kind="line",
+    name="line demonstration",
+    commands="tests",
+    entries=(
+        Group("t", (Column("t", pa.float64(), "s", "time"),)),
+        Group("x", (Column("x", pa.float64(), "m", "position"),)),
+        Group("cmd", (Column("cmd", pa.float64(), "m/s", "speed"),)),
+        Group("trace", (Column("trace", pa.list_(pa.float32()), "m", "two readings", (2,)),)),
+        Group("note", (Column("note", pa.string(), "", "a word", nullable=True),)),
+    ),
+)
 
 
 class LineRobot:
@@ -55,8 +60,13 @@ class LineLog:
         self.began = obs
 
     def row(self, obs, action):
-        return {"t": obs[0], "x": obs[1], "cmd": action, "trace": [obs[1], -obs[1]],
-                "note": None if action > 0 else "still"}
+        return {
+            "t": obs[0],
+            "x": obs[1],
+            "cmd": action,
+            "trace": [obs[1], -obs[1]],
+            "note": None if action > 0 else "still",
+        }
 
     def done(self, robot, source, obs):
         return obs[1] >= 1.0 - 1e-9
@@ -71,9 +81,14 @@ class LineLog:
 def test_any_robot_and_source_are_recorded_row_by_row_and_stop_when_the_log_says():
     source, step_log = Constant(2.0), LineLog()
     calls = []
-    run = Recorder(LineRobot(), step_log).record(source, steps=10**9, seed=4, start=0.2,
-                                                 meta={"teacher": "constant"},
-                                                 on_step=lambda n, total: calls.append(n))
+    run = Recorder(LineRobot(), step_log).record(
+        source,
+        steps=10**9,
+        seed=4,
+        start=0.2,
+        meta={"teacher": "constant"},
+        on_step=lambda n, total: calls.append(n),
+    )
     demo = run.demonstration
     assert run.steps == len(demo) == 4 and calls == [1, 2, 3, 4]
     assert demo.columns == ["t", "x", "cmd", "trace", "note"]
@@ -88,8 +103,15 @@ def test_any_robot_and_source_are_recorded_row_by_row_and_stop_when_the_log_says
 def test_rows_flush_in_chunks_and_keep_nulls_and_order():
     rows = Rows(LINE, chunk=3)
     for k in range(7):
-        rows.append({"note": None if k % 2 else "w", "t": k / 10, "x": float(k), "cmd": 1.0,
-                     "trace": np.array([k, k + 1], dtype=float)})
+        rows.append(
+            {
+                "note": None if k % 2 else "w",
+                "t": k / 10,
+                "x": float(k),
+                "cmd": 1.0,
+                "trace": np.array([k, k + 1], dtype=float),
+            }
+        )
     assert len(rows) == 7
     table = rows.table()
     assert table.column_names == LINE.names() and table.column("x").num_chunks == 3
@@ -143,10 +165,12 @@ def test_manip_rows_hold_the_observation_and_the_action_by_column_name(door_run)
     demo = run.demonstration
     assert demo.columns == MANIP.names() and len(demo) == len(seen) == 150
     obs, action = seen[100]
-    np.testing.assert_array_equal([demo.column(n)[100] for n in MANIP.names(group="wrench.torque")],
-                                  obs.wrench[3:])
-    np.testing.assert_array_equal([demo.column(n)[100] for n in MANIP.names(group="cmd")],
-                                  action.operator)
+    np.testing.assert_array_equal(
+        [demo.column(n)[100] for n in MANIP.names(group="wrench.torque")], obs.wrench[3:]
+    )
+    np.testing.assert_array_equal(
+        [demo.column(n)[100] for n in MANIP.names(group="cmd")], action.operator
+    )
     assert demo.column("label")[100] == action.label
     assert demo.column("handle.angle")[100] == obs.task["handle.angle"]
 
@@ -160,6 +184,8 @@ def test_manip_metadata_has_every_declared_key_and_the_reset_fixtures(door_run):
         assert key in meta, key
     assert meta["fixtures"] == seen[0][0].fixtures
     assert meta["teacher"]["seed"] == 2 and meta["seed"] == robot.seed == 2
-    assert meta["columns"]["wrench.fx"] == {"unit": "N", "meaning":
-                                            "wrist force along tool x, on the tool"}
+    assert meta["columns"]["wrench.fx"] == {
+        "unit": "N",
+        "meaning": "wrist force along tool x, on the tool",
+    }
     assert run.summary()["finished"] is False and run.labels == ["stand-still", "force-following"]

@@ -22,7 +22,8 @@ DOC = Path(__file__).resolve().parents[2] / "docs" / "demonstration-format.md"
 def test_the_committed_doc_is_the_rendered_schema():
     assert DOC.read_text(encoding="utf-8") == markdown(), (
         f"docs/demonstration-format.md is out of date with demonstration/schema.py; "
-        f"regenerate it with `{REGENERATE}`")
+        f"regenerate it with `{REGENERATE}`"
+    )
 
 
 def test_every_column_is_documented_with_its_type_and_unit():
@@ -56,11 +57,20 @@ def test_names_filter_by_group_unit_and_prefix():
 
 def test_a_family_expands_member_by_member():
     bound = NAV.bind(primitive=["avoid", "wall-attract-left"])
-    assert bound.names(group="vote") == ["vote.avoid.x", "vote.avoid.y",
-                                         "vote.wall-attract-left.x", "vote.wall-attract-left.y"]
-    assert bound.names()[8:14] == ["vote.avoid.x", "vote.avoid.y", "active.avoid",
-                                   "vote.wall-attract-left.x", "vote.wall-attract-left.y",
-                                   "active.wall-attract-left"]
+    assert bound.names(group="vote") == [
+        "vote.avoid.x",
+        "vote.avoid.y",
+        "vote.wall-attract-left.x",
+        "vote.wall-attract-left.y",
+    ]
+    assert bound.names()[8:14] == [
+        "vote.avoid.x",
+        "vote.avoid.y",
+        "active.avoid",
+        "vote.wall-attract-left.x",
+        "vote.wall-attract-left.y",
+        "active.wall-attract-left",
+    ]
     assert "vote.avoid.x" not in NAV.names()  # unbound: no family columns
     assert NAV.find("active.sonar-avoid").dtype == pa.bool_()
     assert find_column("vote.wander.y").unit == "1" and find_column("nope") is None
@@ -82,8 +92,9 @@ def test_schema_for_binds_the_primitives_of_the_metadata_or_the_table():
 
 
 def test_check_names_the_missing_column_of_a_manip_file():
-    fields = [pa.field(n, c.dtype) for n, c in ((c.name, c) for c in MANIP.columns())
-              if n != "wrench.fz"]
+    fields = [
+        pa.field(n, c.dtype) for n, c in ((c.name, c) for c in MANIP.columns()) if n != "wrench.fz"
+    ]
     with pytest.raises(DemonstrationError, match=r"'wrench\.fz'.*re-record") as err:
         MANIP.check(pa.schema(fields), "door.parquet")
     assert str(err.value).startswith("door.parquet: ")

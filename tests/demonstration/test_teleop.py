@@ -36,13 +36,17 @@ def test_keyboard_table_covers_each_axis_both_ways():
     axes = sorted(KEYMAP.values())
     assert axes == [(i, s) for i in range(6) for s in (-1.0, 1.0)]
     keys = KeyboardTwist(linear_speed=0.1, angular_speed=0.5)
-    keys.press("w"); keys.press("D"); keys.press("u"); keys.press(" ")
+    keys.press("w")
+    keys.press("D")
+    keys.press("u")
+    keys.press(" ")
     reading = keys.read()
     assert reading.twist == pytest.approx([0.1, -0.1, 0, 0, 0, 0.5])
     assert reading.buttons == {"gripper"}
     keys.press("s")  # opposite keys cancel
     assert keys.read().twist[0] == 0.0
-    keys.release_all(); keys.press("?")
+    keys.release_all()
+    keys.press("?")
     assert np.array_equal(keys.read().twist, np.zeros(6))
 
 

@@ -42,7 +42,7 @@ from repertoire.world.mobile import DiffDriveRobot
 from repertoire.world.worlds import World, load_world
 
 CELL = 0.05
-T_JUNCTION = (8.0, 9.2)   # the "t-junction" crossing: stem x 7..9 m meets bar y 8.2..10.2 m
+T_JUNCTION = (8.0, 9.2)  # the "t-junction" crossing: stem x 7..9 m meets bar y 8.2..10.2 m
 
 
 # -- hand-drawn worlds and paths -------------------------------------------------------------------
@@ -58,8 +58,12 @@ def corridor_grid() -> OccupancyGrid:
     return grid
 
 
-def line(start: tuple[float, float], end: tuple[float, float], theta: float | None = None,
-         step: float = 0.04) -> np.ndarray:
+def line(
+    start: tuple[float, float],
+    end: tuple[float, float],
+    theta: float | None = None,
+    step: float = 0.04,
+) -> np.ndarray:
     """Poses every ``step`` metres on a straight segment, heading along it unless ``theta``."""
     a, b = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
     n = max(2, round(float(np.hypot(*(b - a))) / step) + 1)
@@ -74,14 +78,18 @@ def polyline(*points: tuple[float, float]) -> np.ndarray:
 
 
 # -- lateral offset --------------------------------------------------------------------------------
-@pytest.mark.parametrize("y, heading, expected", [
-    (4.5, 0.0, 0.5),          # heading east, north of the centre line: left of it
-    (3.6, 0.0, -0.4),         # heading east, south: right
-    (4.5, math.pi, -0.5),     # heading west, north: right, seen in the direction of travel
-    (4.0, 0.0, 0.0),
-])
+@pytest.mark.parametrize(
+    "y, heading, expected",
+    [
+        (4.5, 0.0, 0.5),  # heading east, north of the centre line: left of it
+        (3.6, 0.0, -0.4),  # heading east, south: right
+        (4.5, math.pi, -0.5),  # heading west, north: right, seen in the direction of travel
+        (4.0, 0.0, 0.0),
+    ],
+)
 def test_lateral_offset_is_exact_within_a_cell_and_positive_on_the_left(
-        y: float, heading: float, expected: float) -> None:
+    y: float, heading: float, expected: float
+) -> None:
     xs = (4.0, 5.2) if heading == 0.0 else (5.2, 4.0)
     offsets = lateral_offset(corridor_grid(), line((xs[0], y), (xs[1], y)))
     assert np.all(np.isfinite(offsets))
@@ -89,12 +97,12 @@ def test_lateral_offset_is_exact_within_a_cell_and_positive_on_the_left(
 
 
 def test_lateral_offset_follows_the_path_not_a_wrong_theta() -> None:
-    poses = line((4.0, 4.5), (5.2, 4.5), theta=math.pi / 2)   # theta says north, the path goes east
+    poses = line((4.0, 4.5), (5.2, 4.5), theta=math.pi / 2)  # theta says north, the path goes east
     np.testing.assert_allclose(lateral_offset(corridor_grid(), poses), 0.5, atol=CELL)
 
 
 def test_lateral_offset_holds_on_a_path_crossing_the_corridor_at_an_angle() -> None:
-    poses = line((4.2, 3.7), (5.2, 4.2))                      # 27 deg off the corridor axis
+    poses = line((4.2, 3.7), (5.2, 4.2))  # 27 deg off the corridor axis
     offsets = lateral_offset(corridor_grid(), poses)
     assert np.all(np.isfinite(offsets))
     np.testing.assert_allclose(offsets, poses[:, 1] - 4.0, atol=CELL)
@@ -110,10 +118,10 @@ def test_lateral_offset_is_nan_in_open_space_and_at_a_side_opening() -> None:
     hall = lateral_offset(grid, line((8.0, 4.0), (11.0, 4.0)))
     assert np.all(np.isnan(hall))
     path = line((0.5, 4.0), (5.0, 4.0))
-    offsets = lateral_offset(grid, path)     # the map edge at x = 0 closes the corridor's end
-    assert np.all(np.isnan(offsets[np.abs(path[:, 0] - 3.0) < 0.1]))   # facing the opening
+    offsets = lateral_offset(grid, path)  # the map edge at x = 0 closes the corridor's end
+    assert np.all(np.isnan(offsets[np.abs(path[:, 0] - 3.0) < 0.1]))  # facing the opening
     assert np.all(np.isfinite(offsets[(path[:, 0] > 1.4) & (path[:, 0] < 1.8)]))
-    seen = np.isfinite(offsets)                   # near its edges the fan still finds the wall
+    seen = np.isfinite(offsets)  # near its edges the fan still finds the wall
     np.testing.assert_allclose(offsets[seen], 0.0, atol=CELL + 1e-9)
 
 
@@ -130,14 +138,23 @@ def test_side_preference_summarises_corridor_samples() -> None:
     assert side_preference(grid, line((4.0, 4.4), (5.2, 4.4)))["side"] == "left"
     assert side_preference(grid, line((4.0, 4.03), (5.2, 4.03)))["side"] == "center"
     assert side_preference(grid, line((8.0, 4.0), (11.0, 4.0))) == {
-        "side": "none", "median_offset_m": None, "right_fraction": None, "samples": 0}
+        "side": "none",
+        "median_offset_m": None,
+        "right_fraction": None,
+        "samples": 0,
+    }
 
 
 # -- turn choice -----------------------------------------------------------------------------------
-@pytest.mark.parametrize("exit_point, expected", [
-    ((-3.0, 0.0), "left"), ((3.0, 0.0), "right"), ((0.0, 3.0), "straight"),
-    ((0.3, -3.0), "back"),
-])
+@pytest.mark.parametrize(
+    "exit_point, expected",
+    [
+        ((-3.0, 0.0), "left"),
+        ((3.0, 0.0), "right"),
+        ((0.0, 3.0), "straight"),
+        ((0.3, -3.0), "back"),
+    ],
+)
 def test_turn_choice_names_the_branch_taken(exit_point: tuple[float, float], expected: str) -> None:
     poses = polyline((0.0, -4.0), (0.0, 0.0), exit_point)
     assert turn_choice(poses, (0.0, 0.0)) == expected
@@ -161,7 +178,7 @@ def test_turn_choice_is_none_when_the_junction_is_never_reached() -> None:
 
 
 def test_turn_choice_takes_a_given_approach_heading() -> None:
-    poses = line((0.0, 0.0), (-3.0, 0.0))                # starts inside, leaves west
+    poses = line((0.0, 0.0), (-3.0, 0.0))  # starts inside, leaves west
     assert turn_choice(poses, (0.0, 0.0), approach_heading=math.pi / 2) == "left"
     assert turn_choice(poses, (0.0, 0.0), approach_heading=math.pi) == "straight"
 
@@ -169,8 +186,9 @@ def test_turn_choice_takes_a_given_approach_heading() -> None:
 def test_first_turn_sees_the_decision_a_loop_in_the_junction_hides() -> None:
     # turns right in the middle of the T, then takes the stem and loops round to the west
     # branch, all inside the junction circle: turn_choice sees the exit, first_turn the decision.
-    loop = polyline((0.0, -0.6), (0.0, 0.0), (0.8, -0.2), (0.8, -1.0), (0.0, -1.2),
-                    (-0.4, -0.4), (-3.0, 0.0))
+    loop = polyline(
+        (0.0, -0.6), (0.0, 0.0), (0.8, -0.2), (0.8, -1.0), (0.0, -1.2), (-0.4, -0.4), (-3.0, 0.0)
+    )
     assert turn_choice(loop, (0.0, 0.0)) == "left"
     assert first_turn(loop) == "right"
     assert first_turn(polyline((0.0, -4.0), (0.0, 0.0), (-3.0, 0.0))) == "left"
@@ -216,11 +234,19 @@ def synthetic_goal_run(detect_at: int = 30) -> Demonstration:
     theta = np.where(np.arange(n) < detect_at, 0.0, np.arctan2(2.0, 6.0 - x))
     clearance = np.where(np.arange(n) < detect_at, 0.3, 0.9)
     laser = np.full((n, 181), 8.0)
-    laser[:, :20] = clearance[:, None]                        # right-hand beams see the wall
-    blobs = [[] if i < detect_at else [{"color": "green", "bearing": 0.1, "range": 5.0}]
-             for i in range(n)]
-    columns = {"t": t, "pose.x": x, "pose.y": np.zeros(n), "pose.theta": theta,
-               "obs.laser": list_array(laser), "obs.blobs": blobs}
+    laser[:, :20] = clearance[:, None]  # right-hand beams see the wall
+    blobs = [
+        [] if i < detect_at else [{"color": "green", "bearing": 0.1, "range": 5.0}]
+        for i in range(n)
+    ]
+    columns = {
+        "t": t,
+        "pose.x": x,
+        "pose.y": np.zeros(n),
+        "pose.theta": theta,
+        "obs.laser": list_array(laser),
+        "obs.blobs": blobs,
+    }
     meta = {"rate": 10.0, "targets": [{"x": 6.0, "y": 2.0, "color": "green"}]}
     return Demonstration.from_columns(columns, meta)
 
@@ -249,12 +275,20 @@ def paired_corridor_runs(pull_to: float) -> tuple[Demonstration, Demonstration]:
     x = 2.0 + 0.04 * np.arange(n)
 
     def run(y: np.ndarray, sees: bool) -> Demonstration:
-        blobs = [[{"color": "green", "bearing": 0.0, "range": 9.0}] if sees and i >= 30 else []
-                 for i in range(n)]
-        columns = {"t": np.arange(n) / 10.0, "pose.x": x, "pose.y": y,
-                   "pose.theta": np.zeros(n), "obs.blobs": blobs}
-        return Demonstration.from_columns(columns, {"rate": 10.0, "targets": [
-            {"x": 24.0, "y": 3.0, "color": "green"}]})
+        blobs = [
+            [{"color": "green", "bearing": 0.0, "range": 9.0}] if sees and i >= 30 else []
+            for i in range(n)
+        ]
+        columns = {
+            "t": np.arange(n) / 10.0,
+            "pose.x": x,
+            "pose.y": y,
+            "pose.theta": np.zeros(n),
+            "obs.blobs": blobs,
+        }
+        return Demonstration.from_columns(
+            columns, {"rate": 10.0, "targets": [{"x": 24.0, "y": 3.0, "color": "green"}]}
+        )
 
     wall = np.full(n, 2.3)
     return run(np.where(np.arange(n) < 31, 2.3, pull_to), True), run(wall, False)
@@ -283,16 +317,26 @@ def test_goal_pull_over_control_without_a_detection_or_a_pair_says_so() -> None:
     assert unseen["detected"] is False and unseen["pulls_away"] is None
     shifted = control.poses()
     moved = Demonstration.from_columns(
-        {"t": control.column("t"), "pose.x": shifted[:, 0] + 0.5, "pose.y": shifted[:, 1],
-         "pose.theta": shifted[:, 2], "obs.blobs": control.blobs()}, {"rate": 10.0})
+        {
+            "t": control.column("t"),
+            "pose.x": shifted[:, 0] + 0.5,
+            "pose.y": shifted[:, 1],
+            "pose.theta": shifted[:, 2],
+            "obs.blobs": control.blobs(),
+        },
+        {"rate": 10.0},
+    )
     assert goal_pull_over_control(grid, run, moved)["paired"] is False
 
 
-def test_a_wall_follower_that_heads_for_a_seen_goal_pulls_off_the_wall_against_its_control(
-) -> None:
+def test_a_wall_follower_that_heads_for_a_seen_goal_pulls_off_the_wall_against_its_control() -> (
+    None
+):
     world = load_world("goal-corridor").with_goal(25.0, 3.0)
-    runs = [record(w, "keep-right", 600, seed=3).demonstration
-            for w in (world, dataclasses.replace(world, targets=[]))]
+    runs = [
+        record(w, "keep-right", 600, seed=3).demonstration
+        for w in (world, dataclasses.replace(world, targets=[]))
+    ]
     result = goal_pull_over_control(world.grid, *runs)
     assert result["detected"] and result["paired"]
     assert result["clearance_without_goal_m"] < 0.6
@@ -305,8 +349,9 @@ def wall_attract_left_policy() -> FusionPolicy:
     base = hand_tuned_policy()
     primitives = [p for p in base.primitives if p.name != "wall-attract-right"]
     weights = {n: w for n, w in base.default.items() if n != "wall-attract-right"}
-    return FusionPolicy([*primitives, make("wall-attract-left")],
-                        default=weights | {"wall-attract-left": 0.35})
+    return FusionPolicy(
+        [*primitives, make("wall-attract-left")], default=weights | {"wall-attract-left": 0.35}
+    )
 
 
 @functools.cache
@@ -317,9 +362,12 @@ def policy_run(folder: str) -> Demonstration:
     path = policy.save(Path(folder) / "hand-tuned.json")
     world = load_world("two-corridors")
     others = [make(n) for n in names() if n not in policy.names]
-    recorder = Recorder(DiffDriveRobot(world, sensor_noise=0.0), NavLog([*policy.primitives, *others]))
-    return recorder.record(make_teacher(f"fusion:{path}"), steps=300, seed=0,
-                           start=world.start).demonstration
+    recorder = Recorder(
+        DiffDriveRobot(world, sensor_noise=0.0), NavLog([*policy.primitives, *others])
+    )
+    return recorder.record(
+        make_teacher(f"fusion:{path}"), steps=300, seed=0, start=world.start
+    ).demonstration
 
 
 @pytest.fixture(scope="module")
@@ -338,8 +386,17 @@ def test_a_different_policy_agrees_less(policy_demo: Demonstration) -> None:
 
 def test_a_policy_primitive_missing_from_the_demo_is_a_one_line_error() -> None:
     demo = Demonstration.from_columns(
-        {"cmd.v": [0.4], "cmd.omega": [0.0], "cmd.x": [1.0], "cmd.y": [0.0],
-         "vote.avoid.x": [1.0], "vote.avoid.y": [0.0], "active.avoid": [True]}, {})
+        {
+            "cmd.v": [0.4],
+            "cmd.omega": [0.0],
+            "cmd.x": [1.0],
+            "cmd.y": [0.0],
+            "vote.avoid.x": [1.0],
+            "vote.avoid.y": [0.0],
+            "active.avoid": [True],
+        },
+        {},
+    )
     with pytest.raises(DemonstrationError) as caught:
         command_agreement(FusionPolicy.uniform(["avoid", "wander-left"]), demo)
     assert "\n" not in str(caught.value) and "vote.wander-left.x" in str(caught.value)
@@ -354,8 +411,9 @@ def record(world: World, style: str, steps: int, seed: int = 0) -> Run:
 
 @pytest.mark.parametrize("world_name", ["corridor-floor", "two-corridors"])
 @pytest.mark.parametrize("style, side", [("keep-right", "right"), ("keep-left", "left")])
-def test_side_preference_tells_keep_right_from_keep_left(world_name: str, style: str,
-                                                         side: str) -> None:
+def test_side_preference_tells_keep_right_from_keep_left(
+    world_name: str, style: str, side: str
+) -> None:
     world = load_world(world_name)
     preference = side_preference(world.grid, record(world, style, 400).demonstration.poses())
     assert preference["samples"] > 50
@@ -372,7 +430,8 @@ def test_wall_followers_turn_onto_their_side_at_the_t_junction(style: str, turn:
 
 
 def test_the_hand_tuned_policy_pulls_away_from_the_wall_toward_a_seen_goal(
-        policy_demo: Demonstration) -> None:
+    policy_demo: Demonstration,
+) -> None:
     result = pulls_toward_goal(policy_demo)
     assert result["detected"] and result["wall_clearance_before_m"] is not None
     assert result["pulls_away"] and result["turns_toward_goal"]
@@ -395,8 +454,12 @@ def test_score_run_matches_the_recorder_summary_and_is_json() -> None:
 
 def test_score_run_without_a_goal_leaves_reached_goal_unset() -> None:
     world = load_world("t-junction")
-    score = score_run(world, record(world, "keep-left", 300).demonstration, junction=T_JUNCTION,
-                      policy=FusionPolicy.uniform(names()))
+    score = score_run(
+        world,
+        record(world, "keep-left", 300).demonstration,
+        junction=T_JUNCTION,
+        policy=FusionPolicy.uniform(names()),
+    )
     assert score["reached_goal"] is None and score["turn"] == "left"
     assert -1.0 <= score["command_agreement"] <= 1.0
     json.dumps(score, allow_nan=False)

@@ -14,7 +14,8 @@ def _run():
     world = load_world("two-corridors").with_goal(6.0, 2.0)
     robot = DiffDriveRobot(world, sensor_noise=0.0)
     run = Recorder(robot, NavLog(navigation_repertoire())).record(
-        make_teacher("center"), steps=200, start=np.array([2.0, 2.0, 0.0]))
+        make_teacher("center"), steps=200, start=np.array([2.0, 2.0, 0.0])
+    )
     return world, run.demonstration
 
 

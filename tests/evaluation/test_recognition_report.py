@@ -30,8 +30,9 @@ def test_a_small_experiment_writes_its_report(tmp_path):
     pytest.importorskip("mujoco")
     from repertoire.evaluation.recognition_report import run_recognition
 
-    result = run_recognition(tmp_path, train_per_task=1, test_per_task=1, household_tests=1,
-                             runs=1, svms=("linear",))
+    result = run_recognition(
+        tmp_path, train_per_task=1, test_per_task=1, household_tests=1, runs=1, svms=("linear",)
+    )
     assert (tmp_path / "report.html").is_file() and (tmp_path / "confusion.png").is_file()
     methods = {r["method"] for r in result.rows}
     assert {"svm linear", "forest", "hmm"} <= methods

@@ -2,8 +2,10 @@
 
 from repertoire.evaluation.report import HtmlReport, markdown_table, text_table
 
-ROWS = [{"policy": "keep-right", "turn_right": 9, "offset": -0.4213, "ok": True},
-        {"policy": "keep-left", "turn_right": 1, "offset": 0.39, "ok": False}]
+ROWS = [
+    {"policy": "keep-right", "turn_right": 9, "offset": -0.4213, "ok": True},
+    {"policy": "keep-left", "turn_right": 1, "offset": 0.39, "ok": False},
+]
 
 
 def test_text_and_markdown_tables_show_every_cell():

@@ -15,18 +15,17 @@ from repertoire.evaluation.scenarios import record_demonstration, scenario
 SCENARIO = scenario("scenario1")
 
 
-@pytest.mark.parametrize("k", range(len(SCENARIO.demos)),
-                         ids=[d.label for d in SCENARIO.demos])
+@pytest.mark.parametrize("k", range(len(SCENARIO.demos)), ids=[d.label for d in SCENARIO.demos])
 def test_every_demonstration_ends_at_the_goal_with_attract_trained(k: int) -> None:
     spec = SCENARIO.demos[k]
     demo = record_demonstration(spec, SCENARIO.primitives, seed=k)
     assert spec.goal is not None
     assert metrics.goal_reached(demo.poses()[-1:], spec.goal, radius=0.6)
-    assert len(demo) < spec.steps                      # stopped at the goal, not by the step cap
+    assert len(demo) < spec.steps  # stopped at the goal, not by the step cap
     assert metrics.collisions(demo) == 0
     attract = np.asarray(demo.column("active.attract"), dtype=bool)
-    assert attract.mean() > 0.05                        # a good share of rows sees the goal
-    assert attract[-20:].all()                          # ...and it is in view to the end
+    assert attract.mean() > 0.05  # a good share of rows sees the goal
+    assert attract[-20:].all()  # ...and it is in view to the end
 
 
 def test_every_style_is_demonstrated_once() -> None:
@@ -38,8 +37,9 @@ def test_a_controlled_goal_test_drives_each_run_again_without_the_goal() -> None
     from repertoire.behaviors.policy import hand_tuned_policy
     from repertoire.evaluation.scenarios import TestSpec, run_test
 
-    spec = TestSpec("goal ahead", "goal-corridor", (15.2, 2.6, 0.0), 150, runs=2,
-                    goal=(25.6, 3.0), control=True)
+    spec = TestSpec(
+        "goal ahead", "goal-corridor", (15.2, 2.6, 0.0), 150, runs=2, goal=(25.6, 3.0), control=True
+    )
     result = run_test(hand_tuned_policy(), "hand-tuned", spec, seed=0)
     pulls = [s["goal_pull_over_control"] for s in result.scores]
     assert all(p["detected"] and p["paired"] for p in pulls)

@@ -19,9 +19,9 @@ def test_the_middle_of_the_t_tests_start_in_the_crossbar_facing_its_far_wall() -
     for spec in MIDDLE:
         x, y, theta = spec.start
         grid = load_world(spec.world).grid
-        assert abs(x - spec.junction[0]) < 0.1                 # on the stem's axis
-        assert 8.2 < y < 10.2                                  # inside the crossbar
-        assert abs(theta - np.pi / 2) < 0.4                    # facing (about) north
+        assert abs(x - spec.junction[0]) < 0.1  # on the stem's axis
+        assert 8.2 < y < 10.2  # inside the crossbar
+        assert abs(theta - np.pi / 2) < 0.4  # facing (about) north
         assert bool(grid.is_free([x, y]))
 
 

@@ -26,9 +26,9 @@ def test_a_cone_is_the_circular_mean_bearing_and_the_largest_bearing_off_it():
 
 def test_votes_without_a_direction_are_left_out():
     votes = np.zeros((3, 2, 2))
-    votes[0, 0] = [1.0, 0.0]                  # one real vote of the first primitive
+    votes[0, 0] = [1.0, 0.0]  # one real vote of the first primitive
     cones = vote_cones(votes, {"a", "b"}, ["a", "b"])
-    assert cones == {"a": (0.0, 0.0)}         # the second never voted a direction: no cone
+    assert cones == {"a": (0.0, 0.0)}  # the second never voted a direction: no cone
 
 
 def test_the_defaults_are_twenty_degrees_and_goal_seeking_contexts_skipped():

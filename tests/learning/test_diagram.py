@@ -29,8 +29,9 @@ def test_segments_from_labels():
 
 def test_xml_round_trip_in_the_behavior_database_family(tmp_path):
     _, diagram = _diagram()
-    segments = [DiagramSegment(s.label, s.start, s.end, {"confidence": 0.9})
-                for s in diagram.segments]
+    segments = [
+        DiagramSegment(s.label, s.start, s.end, {"confidence": 0.9}) for s in diagram.segments
+    ]
     diagram = BehaviorDiagram(segments, "door", {"svm": "linear"})
     path = diagram.to_xml(tmp_path / "door.xml")
     text = path.read_text()
@@ -43,12 +44,20 @@ def test_xml_round_trip_in_the_behavior_database_family(tmp_path):
     assert not list(tmp_path.glob(".door.xml*"))
 
 
-@pytest.mark.parametrize("text,needle", [
-    ("<BEHAVIORS><BEHAVIOR", "not well-formed"),
-    ("<ROBOT/>", "not a behavior diagram"),
-    (('<BEHAVIORS><BEHAVIOR name="x"><SEQUENCE><BEHAVIOR name="a" start="zero" end="1"/>'
-      "</SEQUENCE></BEHAVIOR></BEHAVIORS>"), "not a number"),
-])
+@pytest.mark.parametrize(
+    "text,needle",
+    [
+        ("<BEHAVIORS><BEHAVIOR", "not well-formed"),
+        ("<ROBOT/>", "not a behavior diagram"),
+        (
+            (
+                '<BEHAVIORS><BEHAVIOR name="x"><SEQUENCE><BEHAVIOR name="a" start="zero" end="1"/>'
+                "</SEQUENCE></BEHAVIOR></BEHAVIORS>"
+            ),
+            "not a number",
+        ),
+    ],
+)
 def test_malformed_xml_is_one_clear_line(tmp_path, text, needle):
     path = tmp_path / "bad.xml"
     path.write_text(text)
@@ -61,8 +70,9 @@ def test_plot_like_fig_3(tmp_path):
     t, diagram = _diagram()
     raw = list(LABELS)
     raw[7] = "turning"
-    out = diagram.plot(tmp_path / "fig3.png", t, demonstrated=LABELS, raw=raw,
-                       final=diagram.labels_at(t))
+    out = diagram.plot(
+        tmp_path / "fig3.png", t, demonstrated=LABELS, raw=raw, final=diagram.labels_at(t)
+    )
     assert out.is_file() and out.stat().st_size > 5_000
 
 
@@ -76,8 +86,14 @@ def test_edit_distance():
 
 def test_a_short_hesitation_inside_one_behavior_is_joined_with_it():
     t = np.arange(0.0, 10.0, 0.1)
-    labels = np.array(["stand-still"] * 10 + ["force-following"] * 20 + ["stand-still"] * 5
-                      + ["force-following"] * 25 + ["turning"] * 30 + ["stand-still"] * 10)
+    labels = np.array(
+        ["stand-still"] * 10
+        + ["force-following"] * 20
+        + ["stand-still"] * 5
+        + ["force-following"] * 25
+        + ["turning"] * 30
+        + ["stand-still"] * 10
+    )
     diagram = BehaviorDiagram.from_labels(t, labels)
     assert len(diagram) == 6
     joined = diagram.without_pauses(1.0)

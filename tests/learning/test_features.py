@@ -14,12 +14,23 @@ def _synthetic(n=200, plane=True, force=True, seed=0):
     rng = np.random.default_rng(seed)
     t = np.arange(n) / 50.0
     s = np.linspace(0, 2 * np.pi, n)
-    cols = {"t": t, "ee.x": np.cos(s), "ee.y": np.sin(2 * s),
-            "ee.z": np.zeros(n) if plane else np.linspace(0, 1, n),
-            "ee.vx": -np.sin(s), "ee.vy": 2 * np.cos(2 * s), "ee.vz": np.zeros(n)}
+    cols = {
+        "t": t,
+        "ee.x": np.cos(s),
+        "ee.y": np.sin(2 * s),
+        "ee.z": np.zeros(n) if plane else np.linspace(0, 1, n),
+        "ee.vx": -np.sin(s),
+        "ee.vy": 2 * np.cos(2 * s),
+        "ee.vz": np.zeros(n),
+    }
     if force:
-        cols.update({"wrench.fx": rng.normal(0, 1, n), "wrench.fy": rng.normal(0, 1, n),
-                     "wrench.fz": np.full(n, -5.0)})
+        cols.update(
+            {
+                "wrench.fx": rng.normal(0, 1, n),
+                "wrench.fy": rng.normal(0, 1, n),
+                "wrench.fz": np.full(n, -5.0),
+            }
+        )
     cols["label"] = pa.array(["plane-move"] * n)
     return Demonstration.from_columns(cols, {"rate": 50.0})
 
@@ -48,7 +59,7 @@ def test_plane_feature_against_a_per_sample_svd():
     p = np.column_stack([demo.column(c) for c in ("ee.x", "ee.y", "ee.z")])
     normals = []
     for i in range(len(p)):
-        pts = p[max(0, i - window + 1):i + 1]
+        pts = p[max(0, i - window + 1) : i + 1]
         normals.append(np.linalg.svd(pts - pts.mean(0))[2][-1])
     slow = np.ones(len(p))
     slow[1:] = [abs(a @ b) for a, b in zip(normals[1:], normals[:-1], strict=True)]
@@ -63,8 +74,11 @@ def test_one_row_per_sample_and_no_nan_even_at_the_start():
 
 def test_missing_channels_leave_features_out_and_say_which():
     table = extract(_synthetic(force=False), window=10)
-    assert "force" in table.missing and table.missing["force"] == ["wrench.fx", "wrench.fy",
-                                                                   "wrench.fz"]
+    assert "force" in table.missing and table.missing["force"] == [
+        "wrench.fx",
+        "wrench.fy",
+        "wrench.fz",
+    ]
     assert "plane" in table.features and "velocity" in table.features
     assert not any(c.startswith("force.") for c in table.columns)
     assert "tool-velocity" in table.missing  # no quaternion either
@@ -108,27 +122,34 @@ def _turning_tool(n=120, seed=0):
     rng = np.random.default_rng(seed)
     q = rng.normal(size=(n, 4))
     q /= np.linalg.norm(q, axis=1, keepdims=True)
-    cols = {"t": np.arange(n) / 50.0, **{f"ee.{a}": rng.normal(size=n) for a in "xyz"},
-            **{f"ee.v{a}": rng.normal(size=n) for a in "xyz"},
-            **{f"wrench.f{a}": rng.normal(size=n) for a in "xyz"},
-            **{f"ee.q{a}": q[:, k] for k, a in enumerate("wxyz")}}
+    cols = {
+        "t": np.arange(n) / 50.0,
+        **{f"ee.{a}": rng.normal(size=n) for a in "xyz"},
+        **{f"ee.v{a}": rng.normal(size=n) for a in "xyz"},
+        **{f"wrench.f{a}": rng.normal(size=n) for a in "xyz"},
+        **{f"ee.q{a}": q[:, k] for k, a in enumerate("wxyz")},
+    }
     return Demonstration.from_columns(cols, {"rate": 50.0}), q
 
 
 def test_tool_frame_features_rotate_by_the_orientation():
     demo, q = _turning_tool()
     w, x, y, z = q.T  # R(q), world <- tool, from the textbook formula
-    R = np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)],
-        axis=1)
+    R = np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=1,
+    )
     v = np.column_stack([demo.column(f"ee.v{a}") for a in "xyz"])
     f = np.column_stack([demo.column(f"wrench.f{a}") for a in "xyz"])
     table = extract(demo, window=1, features=["tool-velocity", "power"])
     tool_v = np.einsum("tji,tj->ti", R, v)  # R^T v: world velocity in the tool frame
-    assert np.allclose(table.select(["tool-velocity.x", "tool-velocity.y", "tool-velocity.z"]),
-                       tool_v, atol=1e-12)
+    assert np.allclose(
+        table.select(["tool-velocity.x", "tool-velocity.y", "tool-velocity.z"]), tool_v, atol=1e-12
+    )
     power = np.einsum("td,td->t", np.einsum("tij,tj->ti", R, f), v)  # (R f) . v
     assert np.allclose(table.select(["power"])[:, 0], power, atol=1e-12)
 
@@ -137,8 +158,9 @@ def test_an_all_zero_orientation_counts_as_identity():
     demo, _ = _turning_tool(n=20)
     table = demo.table
     for a in "wxyz":
-        table = table.set_column(table.column_names.index(f"ee.q{a}"), f"ee.q{a}",
-                                 pa.array(np.zeros(len(demo))))
+        table = table.set_column(
+            table.column_names.index(f"ee.q{a}"), f"ee.q{a}", pa.array(np.zeros(len(demo)))
+        )
     out = extract(Demonstration(table, demo.meta), window=1, features=["tool-velocity"])
     v = np.column_stack([demo.column(f"ee.v{a}") for a in "xyz"])
     assert np.allclose(out.X, v)

@@ -58,8 +58,9 @@ def only_context(estimator: FusionEstimator) -> dict[str, float]:
 def synthetic() -> tuple[Demonstration, Demonstration]:
     """A training and a held-out demonstration of WEIGHTS, moderate ambiguity and noise."""
     rng = np.random.default_rng(0)
-    return tuple(synthetic_demonstration(WEIGHTS, 300, ambiguity=0.5, noise=0.05, rng=rng)
-                 for _ in range(2))
+    return tuple(
+        synthetic_demonstration(WEIGHTS, 300, ambiguity=0.5, noise=0.05, rng=rng) for _ in range(2)
+    )
 
 
 # -- the estimator on synthetic data -------------------------------------------------------------
@@ -79,18 +80,29 @@ def test_fit_recovers_weights_and_predicts_held_out_headings(synthetic, likeliho
 
 
 def test_random_state_makes_fit_deterministic(synthetic):
-    fits = [only_context(FusionEstimator(random_state=seed).fit([synthetic[0]]))
-            for seed in (11, 11, 12)]
+    fits = [
+        only_context(FusionEstimator(random_state=seed).fit([synthetic[0]]))
+        for seed in (11, 11, 12)
+    ]
     assert fits[0] == fits[1]
     assert fits[0] != fits[2]
 
 
 # -- the scikit-learn contract -------------------------------------------------------------------
-@pytest.mark.parametrize("check", [
-    check_no_attributes_set_in_init, check_get_params_invariance, check_set_params,
-    check_parameters_default_constructible, check_estimators_unfitted, check_estimator_repr,
-    check_estimator_cloneable, check_do_not_raise_errors_in_init_or_set_params,
-], ids=lambda check: check.__name__)
+@pytest.mark.parametrize(
+    "check",
+    [
+        check_no_attributes_set_in_init,
+        check_get_params_invariance,
+        check_set_params,
+        check_parameters_default_constructible,
+        check_estimators_unfitted,
+        check_estimator_repr,
+        check_estimator_cloneable,
+        check_do_not_raise_errors_in_init_or_set_params,
+    ],
+    ids=lambda check: check.__name__,
+)
 def test_scikit_learn_checks_that_need_no_array_data_pass(check):
     check("FusionEstimator", FusionEstimator())
 
@@ -104,8 +116,14 @@ def test_params_follow_scikit_learn_conventions(synthetic):
     assert not hasattr(estimator, "policy_")  # nothing learned before fit
     with pytest.raises(ValueError, match="Invalid parameter 'particles'"):
         estimator.set_params(particles=10)
-    for bad in ({"method": "ransac"}, {"n_particles": 0}, {"diffusion": -1.0},
-                {"min_samples": 2.5}, {"outlier": float("nan")}, {"sweeps": 0}):
+    for bad in (
+        {"method": "ransac"},
+        {"n_particles": 0},
+        {"diffusion": -1.0},
+        {"min_samples": 2.5},
+        {"outlier": float("nan")},
+        {"sweeps": 0},
+    ):
         with pytest.raises(ParameterError, match=next(iter(bad))):
             FusionEstimator(**bad).fit([synthetic[0]])
 
@@ -136,8 +154,9 @@ def test_fit_predict_and_score_take_one_demonstration_or_a_sequence(synthetic):
     listed = FusionEstimator(n_particles=200, random_state=0).fit([train])
     assert one.policy_.contexts == listed.policy_.contexts
     both = one.predict((train, held_out))
-    np.testing.assert_array_equal(both, np.concatenate([one.predict(train),
-                                                        one.predict([held_out])]))
+    np.testing.assert_array_equal(
+        both, np.concatenate([one.predict(train), one.predict([held_out])])
+    )
     assert one.score(held_out) == one.score([held_out])
     # one score over all the rows: a row-weighted mean of the per-demonstration scores
     short = Demonstration(held_out.table.slice(0, 100), dict(held_out.meta))
@@ -170,12 +189,15 @@ def test_each_context_gets_its_own_weights_and_unseen_ones_a_default():
     two, three = frozenset({"avoid", "wander"}), frozenset({"avoid", "wander", "attract"})
     assert set(estimator.contexts_) == set(policy.contexts) == {two, three}
     assert weight_cosine(policy.contexts[two], {"avoid": 1.0, "wander": 0.5}) >= 0.97
-    assert weight_cosine(policy.contexts[three],
-                         {"avoid": 0.3, "wander": 0.3, "attract": 1.0}) >= 0.97
+    assert (
+        weight_cosine(policy.contexts[three], {"avoid": 0.3, "wander": 0.3, "attract": 1.0}) >= 0.97
+    )
     # default: sample-weighted mean weight over the contexts where each primitive was active
     fits = estimator.contexts_
-    expected = (fits[two].weights["avoid"] * fits[two].n_samples
-                + fits[three].weights["avoid"] * fits[three].n_samples) / 400
+    expected = (
+        fits[two].weights["avoid"] * fits[two].n_samples
+        + fits[three].weights["avoid"] * fits[three].n_samples
+    ) / 400
     assert policy.default["avoid"] == pytest.approx(expected)
     assert policy.default["attract"] == pytest.approx(fits[three].weights["attract"])
     assert estimator.score(two_context_demo(seed=1)) >= 0.97
@@ -208,7 +230,9 @@ def test_the_policy_gives_a_low_confidence_context_the_default_weights():
     small, large = frozenset({"avoid", "wander", "attract"}), frozenset({"avoid", "wander"})
     estimator = FusionEstimator(random_state=0, min_samples=50).fit([demo])
     policy = estimator.policy_
-    assert estimator.contexts_[small].low_confidence and not estimator.contexts_[large].low_confidence
+    assert (
+        estimator.contexts_[small].low_confidence and not estimator.contexts_[large].low_confidence
+    )
     assert policy.contexts[small] == {name: policy.default[name] for name in small}
     assert policy.contexts[small] != estimator.contexts_[small].weights  # its own estimate is kept
     assert policy.contexts[large] == estimator.contexts_[large].weights
@@ -244,11 +268,14 @@ def test_the_margin_decides_when_a_context_is_pooled_and_none_skips_the_check():
     pooled = FusionEstimator(random_state=0, holdout_margin=-2.0).fit([demo])
     assert all(fit.pooled and fit.uses_default for fit in pooled.contexts_.values())
     policy = pooled.policy_
-    assert all(weights == {n: policy.default[n] for n in context}
-               for context, weights in policy.contexts.items())
+    assert all(
+        weights == {n: policy.default[n] for n in context}
+        for context, weights in policy.contexts.items()
+    )
     unchecked = FusionEstimator(random_state=0, holdout_margin=None).fit([demo])
-    assert all(fit.holdout_agreement is None and not fit.pooled
-               for fit in unchecked.contexts_.values())
+    assert all(
+        fit.holdout_agreement is None and not fit.pooled for fit in unchecked.contexts_.values()
+    )
     with pytest.raises(ParameterError, match="holdout_margin"):
         FusionEstimator(holdout_margin="wide").fit([demo])
 
@@ -279,8 +306,11 @@ def test_a_primitive_never_active_is_warned_about_and_weighs_one(synthetic, capl
 
 # -- bad input -----------------------------------------------------------------------------------
 def test_a_requested_primitive_without_columns_names_the_column(synthetic):
-    with pytest.raises(DemonstrationError, match=r"no column 'vote\.sonar-avoid\.x'.*record the "
-                       r"demonstration with 'sonar-avoid' in the repertoire"):
+    with pytest.raises(
+        DemonstrationError,
+        match=r"no column 'vote\.sonar-avoid\.x'.*record the "
+        r"demonstration with 'sonar-avoid' in the repertoire",
+    ):
         FusionEstimator(primitives=["avoid", "sonar-avoid"]).fit([synthetic[0]])
     other = synthetic_demonstration({"avoid": 1.0, "wander": 1.0}, 50, rng=1)
     with pytest.raises(DemonstrationError, match="'vote.attract.x'"):
@@ -299,8 +329,10 @@ def test_a_nan_names_the_column(synthetic):
     _, targets = arrays(synthetic[0])
     targets[17, 0] = np.nan
     table = synthetic[0].table
-    bad = Demonstration(table.set_column(table.column_names.index("cmd.x"), "cmd.x",
-                                         [targets[:, 0]]), dict(synthetic[0].meta))
+    bad = Demonstration(
+        table.set_column(table.column_names.index("cmd.x"), "cmd.x", [targets[:, 0]]),
+        dict(synthetic[0].meta),
+    )
     with pytest.raises(DemonstrationError, match="'cmd.x' holds a non-finite value at row 17"):
         FusionEstimator().fit([bad])
 
@@ -310,8 +342,9 @@ def test_nothing_usable_is_an_error_not_a_nan_policy(synthetic):
     stopped = demonstration_from_votes(votes, np.zeros_like(targets), list(WEIGHTS))
     with pytest.raises(DemonstrationError, match="no usable rows"):
         FusionEstimator().fit([stopped])
-    idle = demonstration_from_votes(votes, targets, list(WEIGHTS),
-                                    active=np.zeros((300, 3), dtype=bool))
+    idle = demonstration_from_votes(
+        votes, targets, list(WEIGHTS), active=np.zeros((300, 3), dtype=bool)
+    )
     with pytest.raises(DemonstrationError, match="no primitive was active"):
         FusionEstimator().fit([idle])
 
@@ -325,8 +358,13 @@ def test_demonstrations_recorded_with_different_parameters_are_refused(synthetic
 
 
 # -- the real thing: a robot driven by a known policy ---------------------------------------------
-KNOWN_WEIGHTS = {"avoid": 2.0, "wander": 2.0, "wall-attract-right": 0.6, "attract": 2.0,
-                 "sonar-avoid": 0.5}
+KNOWN_WEIGHTS = {
+    "avoid": 2.0,
+    "wander": 2.0,
+    "wall-attract-right": 0.6,
+    "attract": 2.0,
+    "sonar-avoid": 0.5,
+}
 GOAL_IN_VIEW = KNOWN_WEIGHTS | {"attract": 4.0, "wall-attract-right": 0.2}
 
 
@@ -334,9 +372,11 @@ def known_policy() -> FusionPolicy:
     """Keep right, and head harder for the goal once it is seen (a context of its own)."""
     primitives = [make(name, **HAND_TUNED_PARAMS.get(name, {})) for name in KNOWN_WEIGHTS]
     others = [name for name in KNOWN_WEIGHTS if name != "attract"]
-    contexts = {frozenset(subset) | {"attract"}: GOAL_IN_VIEW
-                for size in range(len(others) + 1)
-                for subset in itertools.combinations(others, size)}
+    contexts = {
+        frozenset(subset) | {"attract"}: GOAL_IN_VIEW
+        for size in range(len(others) + 1)
+        for subset in itertools.combinations(others, size)
+    }
     return FusionPolicy(primitives, contexts=contexts, default=dict(KNOWN_WEIGHTS))
 
 
@@ -348,8 +388,9 @@ def record(policy_path, world: str, seed: int, steps: int = 1500) -> Demonstrati
     rng = np.random.default_rng(seed)
     start = built.start + rng.uniform(-1.0, 1.0, 3) * (0.3, 0.3, 0.2)
     robot = DiffDriveRobot(built, sensor_noise=0.0)
-    run = Recorder(robot, NavLog(policy.primitives)).record(make_teacher(f"fusion:{policy_path}"),
-                                                    steps=steps, seed=seed, start=start)
+    run = Recorder(robot, NavLog(policy.primitives)).record(
+        make_teacher(f"fusion:{policy_path}"), steps=steps, seed=seed, start=start
+    )
     return run.demonstration
 
 
@@ -406,7 +447,8 @@ def test_fit_reports_progress_once_per_context(recorded):
     _, train, _ = recorded
     calls = []
     estimator = FusionEstimator(n_particles=200, random_state=0).fit(
-        train, progress=lambda done, total: calls.append((done, total)))
+        train, progress=lambda done, total: calls.append((done, total))
+    )
     total = calls[-1][1]
     assert calls == [(k, total) for k in range(1, total + 1)]
     assert total >= len(estimator.contexts_)
@@ -418,26 +460,28 @@ def test_the_policy_drives_a_context_with_its_weights_only_where_its_votes_were_
     bearing = np.radians(rng.uniform(150.0, 170.0, 300))
     votes = np.zeros((300, 2, 2))
     votes[:, 0] = np.column_stack((np.cos(bearing), np.sin(bearing)))
-    votes[:, 1] = [1.0, 0.0]                                     # wander: straight ahead
+    votes[:, 1] = [1.0, 0.0]  # wander: straight ahead
     truth = np.array([3.0, 1.0])
-    demo = demonstration_from_votes(votes, np.einsum("n,tnk->tk", truth, votes),
-                                    ["avoid", "wander"])
-    estimator = FusionEstimator(random_state=0).fit([demo])      # on by default
+    demo = demonstration_from_votes(
+        votes, np.einsum("n,tnk->tk", truth, votes), ["avoid", "wander"]
+    )
+    estimator = FusionEstimator(random_state=0).fit([demo])  # on by default
     policy = estimator.policy_
     context = frozenset({"avoid", "wander"})
     centre, half = policy.coverage[context]["avoid"]
     assert centre - half <= bearing.min() + 1e-9 and bearing.max() <= centre + half + 1e-9
-    assert np.degrees(half) < 12.0                               # and no wider than needed
+    assert np.degrees(half) < 12.0  # and no wider than needed
     assert policy.coverage[context]["wander"] == pytest.approx((0.0, 0.0))
     assert policy.coverage_margin == pytest.approx(np.radians(20.0))
-    assert estimator.score(demo) > 0.99                          # every training row is covered
+    assert estimator.score(demo) > 0.99  # every training row is covered
     # one context, so its weights are the default; give the default other weights to tell
     policy = dataclasses.replace(policy, default={"avoid": 1.0, "wander": 1.0})
     active = np.array([True, True])
-    inside = np.array([[-0.94, 0.34], [1.0, 0.0]])               # avoid at 160 deg: as shown
-    np.testing.assert_allclose(policy.fuse_votes(active, inside),
-                               policy.weights_for(context) @ inside)
-    outside = np.array([[0.0, -1.0], [1.0, 0.0]])                 # avoid from the right: unseen
+    inside = np.array([[-0.94, 0.34], [1.0, 0.0]])  # avoid at 160 deg: as shown
+    np.testing.assert_allclose(
+        policy.fuse_votes(active, inside), policy.weights_for(context) @ inside
+    )
+    outside = np.array([[0.0, -1.0], [1.0, 0.0]])  # avoid from the right: unseen
     np.testing.assert_allclose(policy.fuse_votes(active, outside), [1.0, -1.0])
     assert policy.coverage_margin == COVERAGE_MARGIN
     off = FusionEstimator(random_state=0, coverage_margin=None).fit([demo]).policy_
@@ -453,10 +497,11 @@ def test_coverage_leaves_contexts_that_see_the_goal_unchecked_by_default():
     rng = np.random.default_rng(5)
     bearing = np.radians(rng.uniform(-10.0, 10.0, 300))
     votes = np.zeros((300, 2, 2))
-    votes[:, 0] = np.column_stack((np.cos(bearing), np.sin(bearing)))   # attract: the goal
-    votes[:, 1] = [0.0, -1.0]                                           # wall-attract: right
-    demo = demonstration_from_votes(votes, np.einsum("n,tnk->tk", [3.0, 1.0], votes),
-                                    ["attract", "wall-attract"])
+    votes[:, 0] = np.column_stack((np.cos(bearing), np.sin(bearing)))  # attract: the goal
+    votes[:, 1] = [0.0, -1.0]  # wall-attract: right
+    demo = demonstration_from_votes(
+        votes, np.einsum("n,tnk->tk", [3.0, 1.0], votes), ["attract", "wall-attract"]
+    )
     context = frozenset({"attract", "wall-attract"})
     policy = FusionEstimator(random_state=0).fit([demo]).policy_
     assert context not in policy.coverage and policy.coverage_margin == COVERAGE_MARGIN
@@ -482,8 +527,9 @@ def test_a_demonstration_too_short_for_its_contexts_warns_once(caplog):
 def test_a_full_tour_does_not_warn(caplog):
     import repertoire as rp
 
-    tour = rp.record_nav("two-corridors", "keep-left", goal=(18.0, 5.0), steps=2500,
-                         seed=1).demonstration
+    tour = rp.record_nav(
+        "two-corridors", "keep-left", goal=(18.0, 5.0), steps=2500, seed=1
+    ).demonstration
     with caplog.at_level(logging.WARNING, logger="repertoire.learning.fusion_estimator"):
         FusionEstimator(n_particles=100, random_state=0).fit(tour)
     assert not [r for r in caplog.records if "min_samples" in r.getMessage()]

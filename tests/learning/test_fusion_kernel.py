@@ -23,9 +23,16 @@ def test_without_diffusion_resampling_keeps_only_particles_that_explain_the_rows
     targets = np.tile(np.array([1.0, 0.0]), (steps, 1))
     start = np.array([[0.05, 0.5, 0.95, 0.5], [0.95, 0.5, 0.05, 0.5]])  # columns are particles
     estimates, spread = fusion_kernel.filter_rows(
-        _frames(votes, targets), start, 1.0 - np.zeros(steps),
+        _frames(votes, targets),
+        start,
+        1.0 - np.zeros(steps),
         seed_streams(np.random.default_rng(0), start.shape[1]),
-        diffusion=0.0, paper=False, kappa=50.0, estimator=fusion_kernel.MEAN, total_steps=steps)
+        diffusion=0.0,
+        paper=False,
+        kappa=50.0,
+        estimator=fusion_kernel.MEAN,
+        total_steps=steps,
+    )
     np.testing.assert_allclose(estimates[-1], [0.95, 0.05], atol=1e-7)  # float32 particles
     np.testing.assert_allclose(spread[-1], 0.0, atol=1e-6)
 
@@ -39,9 +46,16 @@ def test_a_row_no_particle_explains_falls_back_to_equal_weights():
     targets = np.tile(np.array([1.0, 0.0]), (3, 1))
     start = np.array([[0.2, 0.8], [0.8, 0.2]])
     estimates, _ = fusion_kernel.filter_rows(
-        _frames(votes, targets), start, np.ones(3),
+        _frames(votes, targets),
+        start,
+        np.ones(3),
         seed_streams(np.random.default_rng(0), start.shape[1]),
-        diffusion=0.0, paper=False, kappa=1e6, estimator=fusion_kernel.MEAN, total_steps=3)
+        diffusion=0.0,
+        paper=False,
+        kappa=1e6,
+        estimator=fusion_kernel.MEAN,
+        total_steps=3,
+    )
     assert np.all(np.isfinite(estimates))
     np.testing.assert_allclose(estimates[0], [0.5, 0.5])
 
@@ -51,9 +65,12 @@ def test_estimators_agree_on_a_sharp_posterior():
     weights = np.array([0.6, 0.3, 0.1])
     votes = rng.normal(size=(400, 3, 2))
     targets = np.einsum("n,tnd->td", weights, votes)
-    found = {name: run_filter(votes, targets, n_particles=2000, diffusion=0.01, estimator=name,
-                              rng=2).estimates[200:].mean(axis=0)
-             for name in ("mean", "max", "robust-mean")}
+    found = {
+        name: run_filter(votes, targets, n_particles=2000, diffusion=0.01, estimator=name, rng=2)
+        .estimates[200:]
+        .mean(axis=0)
+        for name in ("mean", "max", "robust-mean")
+    }
     for estimate in found.values():
         np.testing.assert_allclose(estimate, weights, atol=0.03)
 
@@ -65,17 +82,30 @@ def test_resampling_gives_each_particle_its_systematic_share_of_offspring():
     m = weights.size
     for offset in (1e-6, 0.25, 0.5, 0.999):  # (at exactly 0 the boundary points tie)
         ancestor = np.empty(m, dtype=np.int64)
-        fusion_kernel._ancestors(weights, float(weights.sum()), offset, np.empty(m),
-                                 np.empty(m, dtype=np.int64), np.zeros(m + 1, dtype=np.int64),
-                                 ancestor)
+        fusion_kernel._ancestors(
+            weights,
+            float(weights.sum()),
+            offset,
+            np.empty(m),
+            np.empty(m, dtype=np.int64),
+            np.zeros(m + 1, dtype=np.int64),
+            ancestor,
+        )
         assert np.all(np.diff(ancestor) >= 0)
         counts = np.bincount(ancestor, minlength=m)
         np.testing.assert_array_equal(counts, [5, 3, 2, 0, 0, 0, 0, 0, 0, 0])
     uneven = np.array([0.15, 0.25, 0.6], dtype=np.float32)
     for offset in np.linspace(0.0, 0.99, 12):
         ancestor = np.empty(3, dtype=np.int64)
-        fusion_kernel._ancestors(uneven, 1.0, offset, np.empty(3), np.empty(3, dtype=np.int64),
-                                 np.zeros(4, dtype=np.int64), ancestor)
+        fusion_kernel._ancestors(
+            uneven,
+            1.0,
+            offset,
+            np.empty(3),
+            np.empty(3, dtype=np.int64),
+            np.zeros(4, dtype=np.int64),
+            ancestor,
+        )
         counts = np.bincount(ancestor, minlength=3)
         assert np.all(np.abs(counts - 3 * uneven) < 1.0) and counts.sum() == 3
 
@@ -97,7 +127,14 @@ def test_odd_primitive_counts_use_the_spare_normal_and_still_diffuse():
     targets = np.tile(np.array([1.0, 1.0]) / np.sqrt(2.0), (steps, 1))
     start = np.random.default_rng(0).dirichlet(np.ones(3), size=m).T
     _, spread = fusion_kernel.filter_rows(
-        _frames(votes, targets), start, np.random.default_rng(1).random(steps) + 1e-9,
-        seed_streams(np.random.default_rng(2), m), diffusion=0.02, paper=False, kappa=1.0,
-        estimator=fusion_kernel.MEAN, total_steps=steps)
+        _frames(votes, targets),
+        start,
+        np.random.default_rng(1).random(steps) + 1e-9,
+        seed_streams(np.random.default_rng(2), m),
+        diffusion=0.02,
+        paper=False,
+        kappa=1.0,
+        estimator=fusion_kernel.MEAN,
+        total_steps=steps,
+    )
     assert np.all(spread[-20:] > 0.02)

@@ -24,16 +24,24 @@ def arrays(demo: Demonstration) -> tuple[np.ndarray, np.ndarray]:
 def synthetic() -> tuple[Demonstration, Demonstration]:
     """A training and a held-out demonstration of WEIGHTS, moderate ambiguity and noise."""
     rng = np.random.default_rng(0)
-    return tuple(synthetic_demonstration(WEIGHTS, 300, ambiguity=0.5, noise=0.05, rng=rng)
-                 for _ in range(2))
+    return tuple(
+        synthetic_demonstration(WEIGHTS, 300, ambiguity=0.5, noise=0.05, rng=rng) for _ in range(2)
+    )
 
 
 # -- the filter kernel ---------------------------------------------------------------------------
 @pytest.mark.parametrize("likelihood", ["paper", "von-mises"])
 def test_run_filter_recovers_known_weights(synthetic, likelihood):
     votes, targets = arrays(synthetic[0])
-    result = run_filter(votes, targets, n_particles=1000, diffusion=0.05, likelihood=likelihood,
-                        estimator="mean", rng=1)
+    result = run_filter(
+        votes,
+        targets,
+        n_particles=1000,
+        diffusion=0.05,
+        likelihood=likelihood,
+        estimator="mean",
+        rng=1,
+    )
     assert isinstance(result, FilterResult)
     assert result.estimates.shape == result.spread.shape == (300, 3)
     # on the simplex, to float32 precision: the kernel's particles are float32 (fusion_kernel)
@@ -45,16 +53,30 @@ def test_run_filter_recovers_known_weights(synthetic, likelihood):
 
 def test_the_posterior_narrows_as_rows_accumulate(synthetic):
     votes, targets = arrays(synthetic[0])
-    result = run_filter(votes, targets, n_particles=1000, diffusion=0.01,
-                        likelihood="von-mises", estimator="mean", rng=2)
+    result = run_filter(
+        votes,
+        targets,
+        n_particles=1000,
+        diffusion=0.01,
+        likelihood="von-mises",
+        estimator="mean",
+        rng=2,
+    )
     assert result.spread[-50:].mean() < 0.5 * result.spread[:3].mean()
 
 
 def test_all_estimators_recover_and_max_differs_from_mean_on_a_ridge(synthetic):
     votes, targets = arrays(synthetic[0])
     for estimator in ESTIMATORS:
-        result = run_filter(votes, targets, n_particles=1000, diffusion=0.05,
-                            likelihood="von-mises", estimator=estimator, rng=3)
+        result = run_filter(
+            votes,
+            targets,
+            n_particles=1000,
+            diffusion=0.05,
+            likelihood="von-mises",
+            estimator=estimator,
+            rng=3,
+        )
         late = result.estimates[100:].mean(axis=0)
         assert weight_cosine(dict(zip(WEIGHTS, late, strict=True)), WEIGHTS) >= 0.95, estimator
     # votes east, west and north, demonstrated north: every s with s_east = s_west fits, so the
@@ -62,10 +84,23 @@ def test_all_estimators_recover_and_max_differs_from_mean_on_a_ridge(synthetic):
     # maximum lands anywhere on it
     votes = np.tile([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]], (5, 1, 1))
     targets = np.tile([0.0, 1.0], (5, 1))
-    found = {estimator: np.array([run_filter(votes, targets, n_particles=2000, diffusion=0.02,
-                                             likelihood="von-mises", estimator=estimator,
-                                             rng=seed).estimates[-1] for seed in range(8)])
-             for estimator in ESTIMATORS}
+    found = {
+        estimator: np.array(
+            [
+                run_filter(
+                    votes,
+                    targets,
+                    n_particles=2000,
+                    diffusion=0.02,
+                    likelihood="von-mises",
+                    estimator=estimator,
+                    rng=seed,
+                ).estimates[-1]
+                for seed in range(8)
+            ]
+        )
+        for estimator in ESTIMATORS
+    }
     north = {estimator: estimates[:, 2] for estimator, estimates in found.items()}
     assert np.std(north["max"]) > 3 * np.std(north["mean"])
     assert np.mean(np.abs(north["max"] - north["mean"])) > 0.05

@@ -27,8 +27,16 @@ from repertoire.learning.recognition import (
     vote,
 )
 
-HOUSEHOLD = ["stand-still", "force-following", "plane-move", "moving-back", "force-following",
-             "turning", "pulling", "stand-still"]
+HOUSEHOLD = [
+    "stand-still",
+    "force-following",
+    "plane-move",
+    "moving-back",
+    "force-following",
+    "turning",
+    "pulling",
+    "stand-still",
+]
 
 
 def _record(task, seed):
@@ -38,16 +46,21 @@ def _record(task, seed):
     from repertoire.world.manipulator.robot import MobileManipulator
 
     robot = MobileManipulator(task=task, seed=seed, physics_rate=500.0, control_rate=50.0)
-    return Recorder(robot, ManipLog()).record(make_teacher(task, seed=seed), seed=seed,
-                                              steps=steps_for(robot, 240.0)).demonstration
+    return (
+        Recorder(robot, ManipLog())
+        .record(make_teacher(task, seed=seed), seed=seed, steps=steps_for(robot, 240.0))
+        .demonstration
+    )
 
 
 @pytest.fixture(scope="session")
 def demos():
     """Door and window seeds 0-1 (training) and household seed 100 (unseen), recorded once."""
-    return {"door": [_record("door", s) for s in (0, 1)],
-            "window": [_record("window", s) for s in (0, 1)],
-            "household": _record("household", 100)}
+    return {
+        "door": [_record("door", s) for s in (0, 1)],
+        "window": [_record("window", s) for s in (0, 1)],
+        "household": _record("household", 100),
+    }
 
 
 @pytest.fixture(scope="session")
@@ -84,8 +97,9 @@ def test_vote_starts_with_the_first_raw_label_and_matches_a_loop():
     assert list(final) == loop
 
 
-@pytest.mark.parametrize("window,hits,needle", [(15, 16, "greater than"), (0, 0, ">= 1"),
-                                                (50, 13, "longer than")])
+@pytest.mark.parametrize(
+    "window,hits,needle", [(15, 16, "greater than"), (0, 0, ">= 1"), (50, 13, "longer than")]
+)
 def test_vote_bad_parameters(window, hits, needle):
     with pytest.raises(ParameterError, match=needle):
         vote(["a"] * 20, window=window, hits=hits)
@@ -93,8 +107,14 @@ def test_vote_bad_parameters(window, hits, needle):
 
 # -- training and recognition --------------------------------------------------------------------
 def test_fitted_attributes(model):
-    assert model.labels_ == ["stand-still", "force-following", "turning", "pulling",
-                             "plane-move", "moving-back"]
+    assert model.labels_ == [
+        "stand-still",
+        "force-following",
+        "turning",
+        "pulling",
+        "plane-move",
+        "moving-back",
+    ]
     assert model.features_ and set(model.features_) <= set(model.importances_)
     assert model.cv_score_ > 0.8 and "C" in model.params_
     assert model.missing_features_ == {}
@@ -119,7 +139,8 @@ def test_household_recognised_from_door_and_window(model, demos):
 @pytest.mark.parametrize("svm", ["rbf", "crammer-singer"])
 def test_other_svms(demos, svm):
     model = BehaviorRecognizer(svm=svm, random_state=0, cv=2, max_samples=1500).fit(
-        demos["door"] + demos["window"])
+        demos["door"] + demos["window"]
+    )
     raw = model.predict(demos["household"])
     assert np.mean(raw == labels_of(demos["household"])) > 0.85
 
@@ -142,8 +163,19 @@ def test_a_test_demonstration_missing_some_channels_still_runs(model, demos, cap
 
 def test_a_parquet_file_from_another_tool(demos, tmp_path, caplog):
     """Just t, ee.x/y/z, ee.vx/vy/vz, wrench.f* and label, no repertoire metadata."""
-    names = ["t", "ee.x", "ee.y", "ee.z", "ee.vx", "ee.vy", "ee.vz", "wrench.fx", "wrench.fy",
-             "wrench.fz", "label"]
+    names = [
+        "t",
+        "ee.x",
+        "ee.y",
+        "ee.z",
+        "ee.vx",
+        "ee.vy",
+        "ee.vz",
+        "wrench.fx",
+        "wrench.fy",
+        "wrench.fz",
+        "label",
+    ]
     paths = []
     for k, demo in enumerate(demos["door"] + demos["window"] + [demos["household"]]):
         path = tmp_path / f"plain{k}.parquet"
@@ -162,19 +194,32 @@ def test_adding_behaviors_keeps_the_old_ones(demos):
     door = BehaviorRecognizer(random_state=0, cv=2).fit(demos["door"])
     assert door.labels_ == ["stand-still", "force-following", "turning", "pulling"]
     both = door.extend(demos["window"])
-    assert both.labels_ == ["stand-still", "force-following", "turning", "pulling",
-                            "plane-move", "moving-back"]
+    assert both.labels_ == [
+        "stand-still",
+        "force-following",
+        "turning",
+        "pulling",
+        "plane-move",
+        "moving-back",
+    ]
     result = both.recognize(demos["household"])
     assert set(result.diagram.sequence) == set(HOUSEHOLD)
     assert np.mean(both.predict(demos["door"][0]) == labels_of(demos["door"][0])) > 0.9
 
 
 # -- the scikit-learn estimator ------------------------------------------------------------------
-SKLEARN_CHECKS = ["check_no_attributes_set_in_init", "check_get_params_invariance",
-                  "check_set_params", "check_parameters_default_constructible",
-                  "check_estimator_cloneable", "check_estimator_repr",
-                  "check_do_not_raise_errors_in_init_or_set_params", "check_mixin_order",
-                  "check_valid_tag_types", "check_estimator_tags_renamed"]
+SKLEARN_CHECKS = [
+    "check_no_attributes_set_in_init",
+    "check_get_params_invariance",
+    "check_set_params",
+    "check_parameters_default_constructible",
+    "check_estimator_cloneable",
+    "check_estimator_repr",
+    "check_do_not_raise_errors_in_init_or_set_params",
+    "check_mixin_order",
+    "check_valid_tag_types",
+    "check_estimator_tags_renamed",
+]
 
 
 @pytest.mark.parametrize("check", SKLEARN_CHECKS)
@@ -224,8 +269,12 @@ def test_recognition_scores_are_what_the_cli_prints(model, demos):
     demo = demos["household"]
     result = model.recognize(demo)
     scores = recognition_scores(result, demo)
-    assert list(scores) == ["frame_accuracy_raw", "frame_accuracy_final", "true_sequence",
-                            "segment_edit_distance"]
+    assert list(scores) == [
+        "frame_accuracy_raw",
+        "frame_accuracy_final",
+        "true_sequence",
+        "segment_edit_distance",
+    ]
     truth = labels_of(demo)
     assert scores["frame_accuracy_raw"] == round(float(np.mean(result.raw == truth)), 4)
     assert scores["frame_accuracy_final"] == round(float(np.mean(result.final == truth)), 4)
@@ -238,8 +287,12 @@ def test_recognition_scores_are_what_the_cli_prints(model, demos):
 def test_label_scores_of_plain_label_arrays():
     truth = ["a", "a", "b", "b", "c"]
     scores = label_scores(truth, ["a", "b", "b", "b", "c"], ["a", "a", "a", "b", "b"])
-    assert scores == {"frame_accuracy_raw": 0.8, "frame_accuracy_final": 0.6,
-                      "true_sequence": ["a", "b", "c"], "segment_edit_distance": 1}
+    assert scores == {
+        "frame_accuracy_raw": 0.8,
+        "frame_accuracy_final": 0.6,
+        "true_sequence": ["a", "b", "c"],
+        "segment_edit_distance": 1,
+    }
     with pytest.raises(ParameterError, match="one demonstration"):
         label_scores(truth, truth[:2], truth)
 
@@ -281,14 +334,20 @@ def test_a_model_of_another_format_says_to_retrain(model, tmp_path):
         arrays = dict(archive)
     header = json.loads(str(arrays["header"][()]))
     with (tmp_path / "future.model").open("wb") as handle:
-        np.savez(handle, **{**arrays, "header": np.array(json.dumps(
-            {**header, "format": "repertoire.recognizer/0"}))})
+        np.savez(
+            handle,
+            **{
+                **arrays,
+                "header": np.array(json.dumps({**header, "format": "repertoire.recognizer/0"})),
+            },
+        )
     del arrays["dual"]
     with (tmp_path / "partial.model").open("wb") as handle:
         np.savez(handle, **arrays)
     for name in ("future", "partial"):
-        with pytest.raises(ModelError, match="retrain it with `repertoire learn recognizer`") \
-                as err:
+        with pytest.raises(
+            ModelError, match="retrain it with `repertoire learn recognizer`"
+        ) as err:
             BehaviorRecognizer.load(tmp_path / f"{name}.model")
         assert "\n" not in str(err.value)
     back = BehaviorRecognizer.load(path)
@@ -306,16 +365,18 @@ def test_an_npz_that_is_not_ours(tmp_path):
 
 # -- bad input -----------------------------------------------------------------------------------
 def test_a_demonstration_without_any_channel_the_model_needs(model):
-    bare = Demonstration.from_columns({"t": np.arange(50) / 50.0, "joint.0": np.zeros(50)},
-                                      {"rate": 50.0})
+    bare = Demonstration.from_columns(
+        {"t": np.arange(50) / 50.0, "joint.0": np.zeros(50)}, {"rate": 50.0}
+    )
     with pytest.raises(DemonstrationError, match="none of the channels the model needs"):
         model.predict(bare)
 
 
 def test_a_single_class_label_column(demos):
     demo = demos["door"][0]
-    table = demo.table.set_column(demo.table.column_names.index("label"), "label",
-                                  pa.array(["stand-still"] * len(demo)))
+    table = demo.table.set_column(
+        demo.table.column_names.index("label"), "label", pa.array(["stand-still"] * len(demo))
+    )
     with pytest.raises(DemonstrationError, match="single behavior"):
         BehaviorRecognizer().fit([Demonstration(table, demo.meta)])
 
@@ -333,8 +394,10 @@ def test_unknown_svm(demos):
         BehaviorRecognizer(svm="poly").fit(demos["door"])
 
 
-@pytest.mark.parametrize("method", ["predict", "decision_function", "score", "recognize",
-                                    "standardized_features", "extend"])
+@pytest.mark.parametrize(
+    "method",
+    ["predict", "decision_function", "score", "recognize", "standardized_features", "extend"],
+)
 def test_an_untrained_model_raises_not_fitted(demos, method, tmp_path):
     from sklearn.exceptions import NotFittedError as SklearnNotFittedError
 

@@ -16,8 +16,11 @@ from repertoire.world.manipulator.robot import MobileManipulator
 @pytest.fixture(scope="module")
 def door_demo():
     robot = MobileManipulator("door")
-    return Recorder(robot, ManipLog()).record(make_teacher("door", seed=0), seed=0,
-                                              steps=steps_for(robot, 240.0)).demonstration
+    return (
+        Recorder(robot, ManipLog())
+        .record(make_teacher("door", seed=0), seed=0, steps=steps_for(robot, 240.0))
+        .demonstration
+    )
 
 
 def _without(demo, *keys):
@@ -65,9 +68,14 @@ def test_each_behavior_gets_its_measurable_condition(door_demo, tmp_path):
 def test_an_early_boundary_gives_a_smaller_door_angle(door_demo):
     truth = BehaviorDiagram.from_labels(door_demo.column("t"), door_demo.column("label"), "door")
     pull = truth.segments[3]
-    early = BehaviorDiagram([*truth.segments[:3], type(pull)(pull.label, pull.start,
-                                                             pull.start + 2.0),
-                             *truth.segments[4:]], "door")
+    early = BehaviorDiagram(
+        [
+            *truth.segments[:3],
+            type(pull)(pull.label, pull.start, pull.start + 2.0),
+            *truth.segments[4:],
+        ],
+        "door",
+    )
     full = learn_conditions(truth, door_demo, fixtures={}).segments[3].conditions
     short = learn_conditions(early, door_demo, fixtures={}).segments[3].conditions
     assert short["door_angle"] < full["door_angle"]

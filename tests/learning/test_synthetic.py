@@ -17,14 +17,27 @@ from repertoire.world.observation import Command
 
 def test_columns_follow_the_demonstration_format(tmp_path):
     demo = synthetic_demonstration({"avoid": 1.0, "wander": 0.4}, 50, rng=0)
-    for column in ("t", "pose.x", "pose.y", "pose.theta", "cmd.v", "cmd.omega", "cmd.x", "cmd.y",
-                   "vote.avoid.x", "vote.avoid.y", "active.avoid", "vote.wander.x"):
+    for column in (
+        "t",
+        "pose.x",
+        "pose.y",
+        "pose.theta",
+        "cmd.v",
+        "cmd.omega",
+        "cmd.x",
+        "cmd.y",
+        "vote.avoid.x",
+        "vote.avoid.y",
+        "active.avoid",
+        "vote.wander.x",
+    ):
         assert demo.has(column), column
     assert demo.primitives == ["avoid", "wander"] and demo.active("wander").all()
     np.testing.assert_array_equal(demo.poses(), 0.0)
     # cmd.x/cmd.y is what command_vector makes of (cmd.v, cmd.omega)
-    directions = np.array([command_vector(Command(v, w), demo.meta["heading_gain"])
-                           for v, w in demo.commands()])
+    directions = np.array(
+        [command_vector(Command(v, w), demo.meta["heading_gain"]) for v, w in demo.commands()]
+    )
     np.testing.assert_allclose(directions[:, 0], demo.column("cmd.x"), atol=1e-12)
     np.testing.assert_allclose(directions[:, 1], demo.column("cmd.y"), atol=1e-12)
     assert (demo.column("cmd.v") >= 0).all()
@@ -86,7 +99,8 @@ def test_an_ambiguous_demonstration_is_harder_to_learn_from():
 def test_compare_methods_reports_every_method_for_every_size():
     rows = compare_methods(range(2, 4), n_steps=150, seeds=1, n_particles=300, seed=5)
     assert [(r["n_primitives"], r["method"]) for r in rows] == [
-        (n, m) for n in (2, 3) for m in ("pf-paper", "pf-von-mises", "lsq", "nnls")]
+        (n, m) for n in (2, 3) for m in ("pf-paper", "pf-von-mises", "lsq", "nnls")
+    ]
     for row in rows:
         assert 0.9 <= row["weight_cosine"] <= 1.0 + 1e-9, row
         assert 0.9 <= row["agreement"] <= 1.0 + 1e-9, row

@@ -17,8 +17,11 @@ from repertoire.world.manipulator.robot import MobileManipulator
 
 def _diagram(task, seed=0):
     robot = MobileManipulator(task)
-    demo = Recorder(robot, ManipLog()).record(make_teacher(task, seed=seed), seed=seed,
-                                              steps=steps_for(robot, 240.0)).demonstration
+    demo = (
+        Recorder(robot, ManipLog())
+        .record(make_teacher(task, seed=seed), seed=seed, steps=steps_for(robot, 240.0))
+        .demonstration
+    )
     truth = BehaviorDiagram.from_labels(demo.column("t"), demo.column("label"), task)
     return learn_conditions(truth, demo)
 
@@ -42,7 +45,7 @@ def test_door_opens_on_a_new_seed(door_diagram, seed):
 def test_the_run_writes_as_a_demonstration(door_diagram, tmp_path):
     from repertoire.demonstration.dataset import Demonstration
 
-    robot = MobileManipulator("door", seed=12)           # reset() keeps the layout of seed 12
+    robot = MobileManipulator("door", seed=12)  # reset() keeps the layout of seed 12
     run = DiagramExecutor(door_diagram, robot).run()
     path = run.demonstration.write(tmp_path / "run.parquet")
     again = Demonstration.read(path)
@@ -58,10 +61,12 @@ def test_window_is_wiped_on_a_new_seed():
 
 
 def test_a_timeout_ends_a_segment_that_cannot_finish():
-    diagram = BehaviorDiagram([DiagramSegment("pulling", 0.0, 0.2, {
-        "duration": 0.2, "door_angle": 1.2})], "door")
-    run = DiagramExecutor(diagram, MobileManipulator("door"), timeout_factor=1.0,
-                          timeout_margin=0.2).run(seed=1)
+    diagram = BehaviorDiagram(
+        [DiagramSegment("pulling", 0.0, 0.2, {"duration": 0.2, "door_angle": 1.2})], "door"
+    )
+    run = DiagramExecutor(
+        diagram, MobileManipulator("door"), timeout_factor=1.0, timeout_margin=0.2
+    ).run(seed=1)
     assert not run.completed and run.segments[0]["ended_by"] == "timeout"
     assert run.door_angle < 0.05  # nothing was grasped, the door stayed latched
 
@@ -71,8 +76,9 @@ def test_bad_diagrams_and_parameters():
     with pytest.raises(ParameterError):
         DiagramExecutor(BehaviorDiagram([], "door"), robot)
     with pytest.raises(ParameterError):
-        DiagramExecutor(BehaviorDiagram([DiagramSegment("stand-still", 0, 1)]), robot,
-                        timeout_factor=0)
+        DiagramExecutor(
+            BehaviorDiagram([DiagramSegment("stand-still", 0, 1)]), robot, timeout_factor=0
+        )
     with pytest.raises(UnknownNameError):
         make_skill("juggling", {}, {})
 
@@ -81,8 +87,11 @@ def test_a_skill_reads_the_room_from_the_observation():
     obs = MobileManipulator("door").reset(seed=3)
     skill = make_skill("force-following", {"goal": 1.0, "grasp_offset.x": 0.01}, {})
     skill.begin(obs)
-    np.testing.assert_allclose(skill.grasp, np.asarray(obs.fixtures["handle"]["grasp_pos"]) +
-                               0.01 * np.asarray(obs.fixtures["handle"]["grasp_rot"])[:, 0])
+    np.testing.assert_allclose(
+        skill.grasp,
+        np.asarray(obs.fixtures["handle"]["grasp_pos"])
+        + 0.01 * np.asarray(obs.fixtures["handle"]["grasp_rot"])[:, 0],
+    )
     step = skill.act(obs)
     assert isinstance(step, SkillStep) and step.gripper == 1.0 and np.linalg.norm(step.guide) > 0
 

@@ -1,4 +1,5 @@
-"""OccupancyGrid: map_server loading and saving, drawing, raycasting against exact geometry, sampling."""
+"""OccupancyGrid: map_server loading and saving, drawing, raycasting against exact geometry,
+sampling."""
 
 from __future__ import annotations
 
@@ -33,14 +34,23 @@ PIXELS = [0, 100, 205, 254, 255]
 def write_pgm(path: Path, pixels: np.ndarray) -> Path:
     """A binary P5 PGM with a comment line in its header, as GIMP and map_saver write them."""
     rows, cols = pixels.shape
-    path.write_bytes(b"P5\n# CREATOR: a test\n%d %d\n255\n" % (cols, rows) + pixels.astype(np.uint8).tobytes())
+    path.write_bytes(
+        b"P5\n# CREATOR: a test\n%d %d\n255\n" % (cols, rows) + pixels.astype(np.uint8).tobytes()
+    )
     return path
 
 
 def write_yaml(path: Path, **overrides: object) -> Path:
-    """A map_server YAML beside an image, with the usual keys unless overridden (None drops a key)."""
-    doc = {"image": "map.pgm", "resolution": 0.05, "origin": [0.0, 0.0, 0.0], "negate": 0,
-           "occupied_thresh": 0.65, "free_thresh": 0.196}
+    """A map_server YAML beside an image, with the usual keys unless overridden (None drops a
+    key)."""
+    doc = {
+        "image": "map.pgm",
+        "resolution": 0.05,
+        "origin": [0.0, 0.0, 0.0],
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+    }
     doc.update(overrides)
     path.write_text(yaml.safe_dump({k: v for k, v in doc.items() if v is not None}))
     return path
@@ -48,10 +58,14 @@ def write_yaml(path: Path, **overrides: object) -> Path:
 
 def states(grid: OccupancyGrid) -> list[str]:
     """The one-row grid's cells as 'occ' / 'free' / 'unk', left to right."""
-    return ["occ" if o else "unk" if u else "free" for o, u in zip(grid.occupied[0], grid.unknown[0])]
+    return [
+        "occ" if o else "unk" if u else "free" for o, u in zip(grid.occupied[0], grid.unknown[0])
+    ]
 
 
-def room(x0: float = 1.0, y0: float = 1.0, x1: float = 5.0, y1: float = 5.0, size: float = 6.0) -> OccupancyGrid:
+def room(
+    x0: float = 1.0, y0: float = 1.0, x1: float = 5.0, y1: float = 5.0, size: float = 6.0
+) -> OccupancyGrid:
     """A blank grid, blocked everywhere except the free box [x0, x1] x [y0, y1]."""
     grid = OccupancyGrid.blank(size, size).fill_rect(0, 0, size, size)
     return grid.fill_rect(x0, y0, x1, y1, occupied=False)
@@ -61,16 +75,22 @@ def room(x0: float = 1.0, y0: float = 1.0, x1: float = 5.0, y1: float = 5.0, siz
 @pytest.mark.parametrize(
     ("negate", "occupied_thresh", "free_thresh", "expected"),
     [
-        (0, 0.65, 0.196, ["occ", "unk", "unk", "free", "free"]),     # 205 -> p = 0.19608 > 0.196
+        (0, 0.65, 0.196, ["occ", "unk", "unk", "free", "free"]),  # 205 -> p = 0.19608 > 0.196
         (1, 0.65, 0.196, ["free", "unk", "occ", "occ", "occ"]),
         (0, 0.5, 0.3, ["occ", "occ", "free", "free", "free"]),
         (1, 0.9, 0.5, ["free", "free", "unk", "occ", "occ"]),
     ],
 )
-def test_pgm_pixels_follow_map_server_thresholds(tmp_path, negate, occupied_thresh, free_thresh, expected):
+def test_pgm_pixels_follow_map_server_thresholds(
+    tmp_path, negate, occupied_thresh, free_thresh, expected
+):
     write_pgm(tmp_path / "map.pgm", np.array([PIXELS]))
-    path = write_yaml(tmp_path / "map.yaml", negate=negate, occupied_thresh=occupied_thresh,
-                      free_thresh=free_thresh)
+    path = write_yaml(
+        tmp_path / "map.yaml",
+        negate=negate,
+        occupied_thresh=occupied_thresh,
+        free_thresh=free_thresh,
+    )
     assert states(OccupancyGrid.from_yaml(path)) == expected
 
 
@@ -78,22 +98,31 @@ def test_pgm_pixels_follow_map_server_thresholds(tmp_path, negate, occupied_thre
 def test_png_in_gray_or_colour_reads_like_the_pgm(tmp_path, mode):
     gray = np.array([PIXELS], dtype=np.uint8)
     Image.fromarray(gray).convert(mode).save(tmp_path / "map.png")
-    grid = OccupancyGrid.from_yaml(write_yaml(tmp_path / "map.yaml", image="map.png", mode="trinary"))
+    grid = OccupancyGrid.from_yaml(
+        write_yaml(tmp_path / "map.yaml", image="map.png", mode="trinary")
+    )
     assert states(grid) == ["occ", "unk", "unk", "free", "free"]
 
 
 @pytest.mark.parametrize("mode", ["scale", "raw"])
 def test_scale_and_raw_modes_use_the_same_thresholds(tmp_path, mode):
     write_pgm(tmp_path / "map.pgm", np.array([PIXELS]))
-    assert states(OccupancyGrid.from_yaml(write_yaml(tmp_path / "map.yaml", mode=mode))) == \
-        ["occ", "unk", "unk", "free", "free"]
+    assert states(OccupancyGrid.from_yaml(write_yaml(tmp_path / "map.yaml", mode=mode))) == [
+        "occ",
+        "unk",
+        "unk",
+        "free",
+        "free",
+    ]
 
 
 def test_image_top_row_is_the_highest_y(tmp_path):
     pixels = np.full((3, 4), 254)
-    pixels[0, 3] = 0                                     # top-right pixel of the image
+    pixels[0, 3] = 0  # top-right pixel of the image
     write_pgm(tmp_path / "map.pgm", pixels)
-    grid = OccupancyGrid.from_yaml(write_yaml(tmp_path / "map.yaml", resolution=0.5, origin=[-1.0, 2.0, 0.0]))
+    grid = OccupancyGrid.from_yaml(
+        write_yaml(tmp_path / "map.yaml", resolution=0.5, origin=[-1.0, 2.0, 0.0])
+    )
     assert grid.shape == (3, 4)
     assert grid.bounds == (-1.0, 2.0, 1.0, 3.5)
     assert grid.occupied[2, 3] and grid.occupied.sum() == 1
@@ -148,6 +177,7 @@ def _bad_yaml(text: str):
         write_pgm(tmp_path / "map.pgm", np.full((2, 2), 254))
         (tmp_path / "map.yaml").write_text(text)
         return tmp_path / "map.yaml"
+
     return make
 
 
@@ -155,6 +185,7 @@ def _bad_value(**overrides: object):
     def make(tmp_path: Path) -> Path:
         write_pgm(tmp_path / "map.pgm", np.full((2, 2), 254))
         return write_yaml(tmp_path / "map.yaml", **overrides)
+
     return make
 
 
@@ -249,14 +280,21 @@ def test_saved_files_are_map_server_trinary_with_provenance(tmp_path):
     text = (tmp_path / "tiny.yaml").read_text()
     assert text.startswith("#") and __version__ in text.splitlines()[0]
     doc = yaml.safe_load(text)
-    assert doc == {"image": "tiny.pgm", "mode": "trinary", "resolution": 0.05, "origin": [0.0, 0.0, 0.0],
-                   "negate": 0, "occupied_thresh": 0.65, "free_thresh": 0.196}
+    assert doc == {
+        "image": "tiny.pgm",
+        "mode": "trinary",
+        "resolution": 0.05,
+        "origin": [0.0, 0.0, 0.0],
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+    }
     with Image.open(tmp_path / "tiny.pgm") as image:
         assert image.format == "PPM" and image.mode == "L"
         pixels = np.asarray(image)
     np.testing.assert_array_equal(pixels, [[0, 254, 254, 254], [254, 254, 254, 205]])
     assert __version__.encode() in (tmp_path / "tiny.pgm").read_bytes()[:200]
-    assert not list(tmp_path.glob(".*"))                  # no temporary files left behind
+    assert not list(tmp_path.glob(".*"))  # no temporary files left behind
 
 
 def test_shared_map_round_trips(tmp_path, shared_maps):
@@ -287,7 +325,9 @@ def test_cell_of_and_is_free_outside_the_map():
     rows, cols = grid.cell_of(np.array([[-0.5, -0.5], [0.49, 0.0], [-0.6, 2.0]]))
     np.testing.assert_array_equal(rows, [0, 2, 10])
     np.testing.assert_array_equal(cols, [0, 3, -1])
-    np.testing.assert_array_equal(grid.is_free([[0.0, 0.0], [-0.6, 0.0], [0.0, 0.5]]), [True, False, False])
+    np.testing.assert_array_equal(
+        grid.is_free([[0.0, 0.0], [-0.6, 0.0], [0.0, 0.5]]), [True, False, False]
+    )
     assert grid.is_free(np.zeros((4, 3, 2))).shape == (4, 3)
 
 
@@ -318,8 +358,11 @@ def box_exit(origins: np.ndarray, angles: np.ndarray, lo: float, hi: float) -> n
     return t.min(axis=1)
 
 
-def box_span(origins: np.ndarray, angles: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Exact distances along each ray into and out of the box [lo, hi] (slab method); inf when it misses."""
+def box_span(
+    origins: np.ndarray, angles: np.ndarray, lo: np.ndarray, hi: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Exact distances along each ray into and out of the box [lo, hi] (slab method); inf when
+    it misses."""
     d = np.column_stack((np.cos(angles), np.sin(angles)))
     with np.errstate(divide="ignore", invalid="ignore"):
         t1, t2 = (lo - origins) / d, (hi - origins) / d
@@ -329,7 +372,9 @@ def box_span(origins: np.ndarray, angles: np.ndarray, lo: np.ndarray, hi: np.nda
     return np.where(hit, np.maximum(near, 0), np.inf), np.where(hit, far, np.inf)
 
 
-def circle_entry(origins: np.ndarray, angles: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray:
+def circle_entry(
+    origins: np.ndarray, angles: np.ndarray, centre: np.ndarray, radius: float
+) -> np.ndarray:
     """Exact distance along each ray to a circle seen from outside; inf when it misses."""
     d = np.column_stack((np.cos(angles), np.sin(angles)))
     to_centre = centre - origins
@@ -354,7 +399,7 @@ def test_raycast_in_a_square_room_matches_exact_geometry():
 
 def test_raycast_clips_cell_corners_exactly():
     rng = np.random.default_rng(2)
-    grid = OccupancyGrid.blank(4.0, 4.0).fill_rect(2.0, 2.0, 2.05, 2.05)     # a single blocked cell
+    grid = OccupancyGrid.blank(4.0, 4.0).fill_rect(2.0, 2.0, 2.05, 2.05)  # a single blocked cell
     origins = rng.uniform(0.0, 4.0, (4000, 2))
     origins = origins[~((origins >= 2.0) & (origins < 2.05)).all(axis=1)]
     aim = rng.uniform(1.9, 2.15, origins.shape) - origins
@@ -364,7 +409,7 @@ def test_raycast_clips_cell_corners_exactly():
     border = box_exit(origins, angles, 0.0, 4.0)
     np.testing.assert_allclose(ranges, np.minimum(entry, border), atol=1e-9)
     hit = np.isfinite(entry)
-    corner_clips = exit_[hit] - entry[hit] < 0.005                   # less than a tenth of the cell
+    corner_clips = exit_[hit] - entry[hit] < 0.005  # less than a tenth of the cell
     assert corner_clips.sum() > 20
 
 
@@ -400,9 +445,11 @@ def test_raycast_returns_max_range_when_nothing_is_hit():
 
 def test_raycast_treats_outside_unknown_and_inside_obstacles_as_solid():
     grid = room()
-    grid.unknown[:, 80:] = True                                    # x >= 4 m is unknown
+    grid.unknown[:, 80:] = True  # x >= 4 m is unknown
     grid.clear_cache()
-    ranges = grid.raycast([[2.0, 2.0], [0.5, 0.5], [-1.0, 3.0], [3.0, 30.0]], [0.0, 0.0, 0.0, 0.0], 8.0)
+    ranges = grid.raycast(
+        [[2.0, 2.0], [0.5, 0.5], [-1.0, 3.0], [3.0, 30.0]], [0.0, 0.0, 0.0, 0.0], 8.0
+    )
     np.testing.assert_allclose(ranges, [2.0, 0.0, 0.0, 0.0])
     assert OccupancyGrid.blank(1.0, 1.0).raycast([0.5, 0.5], np.pi / 2, 8.0) == pytest.approx(0.5)
 
@@ -415,12 +462,15 @@ def test_raycast_vectorises_over_origins_and_angles():
     one_by_one = np.array([grid.raycast(o, a, 6.0) for o, a in zip(origins, angles)])
     assert grid.raycast(origins[0], angles[0], 6.0).shape == ()
     np.testing.assert_allclose(grid.raycast(origins, angles, 6.0), one_by_one)
-    np.testing.assert_allclose(grid.raycast(origins[0], angles, 6.0),
-                               [grid.raycast(origins[0], a, 6.0) for a in angles])
-    np.testing.assert_allclose(grid.raycast(origins, angles[0], 6.0),
-                               [grid.raycast(o, angles[0], 6.0) for o in origins])
-    np.testing.assert_allclose(grid.raycast(origins.reshape(2, 3, 2), angles.reshape(2, 3), 6.0),
-                               one_by_one.reshape(2, 3))
+    np.testing.assert_allclose(
+        grid.raycast(origins[0], angles, 6.0), [grid.raycast(origins[0], a, 6.0) for a in angles]
+    )
+    np.testing.assert_allclose(
+        grid.raycast(origins, angles[0], 6.0), [grid.raycast(o, angles[0], 6.0) for o in origins]
+    )
+    np.testing.assert_allclose(
+        grid.raycast(origins.reshape(2, 3, 2), angles.reshape(2, 3), 6.0), one_by_one.reshape(2, 3)
+    )
     assert grid.raycast(origins[:0], angles[:0], 6.0).shape == (0,)
 
 
@@ -432,7 +482,10 @@ def test_raycast_on_a_real_map_matches_fine_sampling(shared_maps):
     ranges = grid.raycast(origins, angles, 8.0)
     step = 0.001
     t = np.arange(0.0, 8.0 + step, step)
-    points = origins[:, None, :] + t[None, :, None] * np.column_stack((np.cos(angles), np.sin(angles)))[:, None]
+    points = (
+        origins[:, None, :]
+        + t[None, :, None] * np.column_stack((np.cos(angles), np.sin(angles)))[:, None]
+    )
     free = grid.is_free(points)
     sampled = np.where(free.all(axis=1), 8.0, t[np.argmin(free, axis=1)])
     assert (ranges <= sampled + 1e-9).all()
@@ -446,7 +499,7 @@ def test_clearance_measures_distance_to_walls_and_border():
     assert grid.clearance([1.5, 3.0]) == pytest.approx(0.5, abs=0.05)
     np.testing.assert_array_equal(grid.clearance([[0.5, 0.5], [-3.0, 3.0]]), [0.0, 0.0])
     edge = OccupancyGrid.blank(2.0, 2.0)
-    assert edge.clearance([1.0, 0.025]) == pytest.approx(0.025)     # the border counts as a wall
+    assert edge.clearance([1.0, 0.025]) == pytest.approx(0.025)  # the border counts as a wall
     assert edge.clearance(np.full((3, 5, 2), 1.0)).shape == (3, 5)
 
 
@@ -467,7 +520,7 @@ def test_sample_free_pose_is_seeded_clear_and_in_the_largest_region():
     poses = np.array([grid.sample_free_pose(rng, 0.4) for _ in range(300)])
     assert poses.shape == (300, 3)
     assert (grid.clearance(poses[:, :2]) >= 0.4).all()
-    assert (poses[:, 1] < 5.8).all()                           # never in the closet
+    assert (poses[:, 1] < 5.8).all()  # never in the closet
     assert (poses[:, 0] < 4.8).any() and (poses[:, 0] > 5.0).any()
     assert (np.abs(poses[:, 2]) <= np.pi).all()
 
@@ -480,7 +533,7 @@ def test_sample_free_pose_raises_when_nothing_is_clear_enough():
 def test_reachable_through_a_door_only_when_it_is_wide_enough():
     grid = two_rooms_and_a_closet()
     assert grid.reachable([2.0, 3.0], [8.0, 3.0], 0.3)
-    assert not grid.reachable([2.0, 3.0], [8.0, 3.0], 0.6)        # the door is 1 m wide
-    assert not grid.reachable([1.0, 7.0], [2.0, 3.0], 0.3)        # the sealed closet
-    assert not grid.reachable([4.9, 1.0], [2.0, 3.0], 0.1)        # inside a wall
-    assert not grid.reachable([-1.0, 3.0], [2.0, 3.0], 0.1)       # outside the map
+    assert not grid.reachable([2.0, 3.0], [8.0, 3.0], 0.6)  # the door is 1 m wide
+    assert not grid.reachable([1.0, 7.0], [2.0, 3.0], 0.3)  # the sealed closet
+    assert not grid.reachable([4.9, 1.0], [2.0, 3.0], 0.1)  # inside a wall
+    assert not grid.reachable([-1.0, 3.0], [2.0, 3.0], 0.1)  # outside the map

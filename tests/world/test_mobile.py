@@ -18,11 +18,22 @@ INSTANT = RobotSpec(accel_max=1e9, alpha_max=1e9)  # no acceleration limits: exa
 def room(size: float = 10.0, targets=(), walls=()) -> World:
     """A square room with 0.2 m walls, optional interior walls (x0, y0, x1, y1)."""
     grid = OccupancyGrid.blank(size, size, resolution=0.05)
-    for x0, y0, x1, y1 in [(0, 0, size, 0.2), (0, size - 0.2, size, size),
-                           (0, 0, 0.2, size), (size - 0.2, 0, size, size), *walls]:
+    for x0, y0, x1, y1 in [
+        (0, 0, size, 0.2),
+        (0, size - 0.2, size, size),
+        (0, 0, 0.2, size),
+        (size - 0.2, 0, size, size),
+        *walls,
+    ]:
         grid.fill_rect(x0, y0, x1, y1)
-    return World(name="room", grid=grid, targets=list(targets), start=None,
-                 description="test room", source="built-in")
+    return World(
+        name="room",
+        grid=grid,
+        targets=list(targets),
+        start=None,
+        description="test room",
+        source="built-in",
+    )
 
 
 def test_straight_and_arc_motion_follow_the_unicycle_model():
@@ -157,8 +168,9 @@ def test_reset_without_start_starts_at_the_worlds_start():
     for seed in (1, 2, None):
         np.testing.assert_array_equal(robot.reset(seed).pose, world.start)
     declared = World("room", room().grid, start=np.array([3.0, 4.0, 7.0]))
-    np.testing.assert_allclose(DiffDriveRobot(declared).reset(0).pose,
-                               [3.0, 4.0, 7.0 - 2 * math.pi])
+    np.testing.assert_allclose(
+        DiffDriveRobot(declared).reset(0).pose, [3.0, 4.0, 7.0 - 2 * math.pi]
+    )
 
 
 def test_a_random_start_is_a_free_pose_drawn_from_the_seed():
@@ -173,7 +185,8 @@ def test_a_random_start_is_a_free_pose_drawn_from_the_seed():
     layout = np.random.default_rng(np.random.SeedSequence(5).spawn(2)[0])
     robot = DiffDriveRobot(world)
     np.testing.assert_array_equal(
-        a, world.grid.sample_free_pose(layout, clearance=robot.start_clearance))
+        a, world.grid.sample_free_pose(layout, clearance=robot.start_clearance)
+    )
 
 
 def test_reset_without_a_seed_is_reproducible_and_never_draws_os_entropy(monkeypatch):
@@ -193,7 +206,7 @@ def test_reset_without_a_seed_is_reproducible_and_never_draws_os_entropy(monkeyp
     def two_resets(first_seed=None):
         robot = DiffDriveRobot(room(), sensor_noise=0.02)
         first = robot.reset(first_seed, start="random")
-        second = robot.reset(start="random")     # goes on from the first reset's generators
+        second = robot.reset(start="random")  # goes on from the first reset's generators
         return first, second
 
     first, second = two_resets()
@@ -222,11 +235,14 @@ def test_an_unknown_start_word_is_refused():
         DiffDriveRobot(room()).reset(0, start="anywhere")
 
 
-@pytest.mark.parametrize("start, message", [
-    ((0.1, 5.0, 0.0), "inside an obstacle"),
-    ((50.0, 5.0, 0.0), "outside world"),
-    ((float("nan"), 5.0, 0.0), "finite"),
-])
+@pytest.mark.parametrize(
+    "start, message",
+    [
+        ((0.1, 5.0, 0.0), "inside an obstacle"),
+        ((50.0, 5.0, 0.0), "outside world"),
+        ((float("nan"), 5.0, 0.0), "finite"),
+    ],
+)
 def test_bad_start_poses_are_refused_with_a_fix(start, message):
     robot = DiffDriveRobot(room())
     with pytest.raises(PoseError, match=message):

@@ -12,7 +12,7 @@ from repertoire.errors import PoseError, UnknownNameError
 from repertoire.world.grid import OccupancyGrid
 from repertoire.world.worlds import WORLDS, Target, World, describe_worlds, load_world, world_names
 
-ROBOT_CLEARANCE = 0.3      # [m] a Pioneer 3DX swing radius (0.26 m) plus a little
+ROBOT_CLEARANCE = 0.3  # [m] a Pioneer 3DX swing radius (0.26 m) plus a little
 
 
 def free_runs(grid: OccupancyGrid, x: float, y0: float, y1: float) -> list[tuple[float, float]]:
@@ -73,8 +73,12 @@ def test_corridor_floor_is_a_building_floor_with_a_loop_rooms_and_t_junctions():
     xmin, ymin, xmax, ymax = grid.bounds
     assert 35 <= xmax - xmin <= 45 and 20 <= ymax - ymin <= 30
     # the corridor loop is about 2 m wide on all four sides
-    for x, y, vertical in ((12.0, 6.0, True), (12.0, 19.0, True), (6.0, 11.0, False),
-                           (34.0, 12.5, False)):
+    for x, y, vertical in (
+        (12.0, 6.0, True),
+        (12.0, 19.0, True),
+        (6.0, 11.0, False),
+        (34.0, 12.5, False),
+    ):
         angles = [np.pi / 2, -np.pi / 2] if vertical else [0.0, np.pi]
         assert grid.raycast([x, y], angles, 10.0).sum() == pytest.approx(2.0, abs=0.06)
     # around the loop: start and goal are connected both ways round the central block
@@ -84,7 +88,7 @@ def test_corridor_floor_is_a_building_floor_with_a_loop_rooms_and_t_junctions():
     left, right, up, down = grid.raycast([20.0, 6.0], [np.pi, 0.0, np.pi / 2, -np.pi / 2], 20.0)
     assert left > 8 and right > 8 and up > 8 and down < 1.5
     # rooms with 1 m doors open onto the corridors
-    doors = free_runs(grid, 4.9, 5.0, 20.0)                      # the west offices' doors
+    doors = free_runs(grid, 4.9, 5.0, 20.0)  # the west offices' doors
     assert len(doors) == 3 and all(0.9 <= b - a <= 1.05 for a, b in doors)
     for room in ((2.5, 7.5), (12.5, 2.5), (12.5, 22.5), (37.5, 12.5), (10.0, 10.0), (27.0, 10.0)):
         assert grid.is_free(room) and grid.reachable(world.start[:2], room, ROBOT_CLEARANCE), room
@@ -101,12 +105,12 @@ def test_two_corridors_has_a_narrow_upper_and_a_wide_lower_corridor():
         assert upper_to - upper_from == pytest.approx(1.5, abs=0.06)
         assert lower_to - lower_from == pytest.approx(3.0, abs=0.06)
     # the two corridors are two separate ways from the west hall to the east hall
-    sealed = grid.copy().fill_rect(9.0, 5.0, 9.2, 10.0)          # block the upper corridor
+    sealed = grid.copy().fill_rect(9.0, 5.0, 9.2, 10.0)  # block the upper corridor
     assert sealed.reachable(world.start[:2], (18.0, 5.0), ROBOT_CLEARANCE)
-    sealed = grid.copy().fill_rect(9.0, 0.0, 9.2, 5.0)           # block the lower corridor
+    sealed = grid.copy().fill_rect(9.0, 0.0, 9.2, 5.0)  # block the lower corridor
     assert sealed.reachable(world.start[:2], (18.0, 5.0), ROBOT_CLEARANCE)
     assert world.start[0] < 4.5 and world.targets[0].x > 15.5
-    assert np.cos(world.start[2]) > 0.9                           # heading east
+    assert np.cos(world.start[2]) > 0.9  # heading east
 
 
 def test_t_junction_is_a_t_with_branches_of_different_length():
@@ -116,12 +120,12 @@ def test_t_junction_is_a_t_with_branches_of_different_length():
     assert theta == pytest.approx(np.pi / 2)
     stem_up = grid.raycast([x, y], np.pi / 2, 20.0)
     assert 7.0 <= stem_up <= 9.5
-    centre = np.array([x, y + stem_up - 1.0])                     # the middle of the crossing
+    centre = np.array([x, y + stem_up - 1.0])  # the middle of the crossing
     left, right, up, down = grid.raycast(centre, [np.pi, 0.0, np.pi / 2, -np.pi / 2], 30.0)
     assert up < 1.5
     assert down > 6.0
     assert left > 4.0 and right > 4.0
-    assert abs(right - left) > 2.0                                # one side has more open space
+    assert abs(right - left) > 2.0  # one side has more open space
     # both corridors are 2 m wide
     assert grid.raycast([x, y + 3.0], [0.0, np.pi], 10.0).sum() == pytest.approx(2.0, abs=0.06)
     across = grid.raycast(centre - [3.0, 0.0], [np.pi / 2, -np.pi / 2], 10.0)
@@ -177,7 +181,7 @@ def test_unknown_world_names_list_the_choices(tmp_path, monkeypatch, name):
 def test_a_built_in_world_starts_at_its_declared_start(name):
     world = load_world(name)
     np.testing.assert_array_equal(world.start_pose(), world.start)
-    world.start_pose()[0] = -1.0                                 # a copy, not the world's own
+    world.start_pose()[0] = -1.0  # a copy, not the world's own
     assert world.start[0] != -1.0
 
 
@@ -187,8 +191,9 @@ def test_a_map_without_a_start_starts_in_its_widest_space_facing_its_longest_ray
     world = load_world(str(grid.save(tmp_path / "hall.yaml")))
     assert world.start is None
     pose = world.start_pose()
-    centres = np.stack(np.meshgrid(np.arange(120) * 0.05 + 0.025, np.arange(80) * 0.05 + 0.025),
-                       axis=-1)
+    centres = np.stack(
+        np.meshgrid(np.arange(120) * 0.05 + 0.025, np.arange(80) * 0.05 + 0.025), axis=-1
+    )
     assert world.grid.clearance(pose[:2]) == world.grid.clearance(centres).max()
     rays = world.grid.raycast(pose[:2], np.radians(np.arange(-179.0, 181.0)), 10.0)
     assert world.grid.raycast(pose[:2], pose[2], 10.0) == rays.max()
@@ -200,7 +205,7 @@ def test_the_default_start_follows_edits_to_the_grid():
     world = World("hall", OccupancyGrid.blank(6.0, 4.0))
     before = world.start_pose()
     assert world.start_pose() is not before and np.array_equal(world.start_pose(), before)
-    world.grid.fill_circle(before[0], before[1], 0.5)             # a pillar where it stood
+    world.grid.fill_circle(before[0], before[1], 0.5)  # a pillar where it stood
     after = world.start_pose()
     assert world.grid.is_free(after[:2]) and not np.array_equal(after, before)
 
@@ -223,6 +228,6 @@ def test_shared_maps_default_starts_are_free_and_deterministic(shared_maps):
         assert world.start is None, yaml.name
         assert world.grid.clearance(pose[:2]) >= ROBOT_CLEARANCE, yaml.name
         np.testing.assert_array_equal(load_world(str(yaml)).start_pose(), pose)
-        obs = DiffDriveRobot(world, sensor_noise=0.0).reset(0)      # starts there, collision-free
+        obs = DiffDriveRobot(world, sensor_noise=0.0).reset(0)  # starts there, collision-free
         np.testing.assert_allclose(obs.pose, pose, rtol=0.0, atol=1e-12)
-        assert obs.laser.max() > 2.0, yaml.name                     # it faces open space
+        assert obs.laser.max() > 2.0, yaml.name  # it faces open space

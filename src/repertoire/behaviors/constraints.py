@@ -139,12 +139,20 @@ class ConstraintBehavior(abc.ABC):
             _REGISTRY[cls.name] = cls
 
     def __post_init__(self) -> None:
-        for field in ("force_gain", "torque_gain", "force_dead_band", "torque_dead_band",
-                      "max_speed", "max_rate", "guard_gain"):
+        for field in (
+            "force_gain",
+            "torque_gain",
+            "force_dead_band",
+            "torque_dead_band",
+            "max_speed",
+            "max_rate",
+            "guard_gain",
+        ):
             value = getattr(self, field)
             if not (np.isfinite(value) and value >= 0):
-                raise ParameterError(f"behavior {self.name!r}: {field} must be a finite number "
-                                     f">= 0, got {value!r}")
+                raise ParameterError(
+                    f"behavior {self.name!r}: {field} must be a finite number >= 0, got {value!r}"
+                )
 
     # -- user hook ---------------------------------------------------------------------------
     @abc.abstractmethod
@@ -196,13 +204,16 @@ def _compiled(behavior: ConstraintBehavior) -> tuple[np.ndarray, ...]:
     return vel, frc, v_set, f_set, gain, band, limit, guarded, np.where(guarded, guard, 0.0), sign
 
 
-def fuse(behavior: ConstraintBehavior, operator_twist: np.ndarray,
-         obs: PoseObservation) -> np.ndarray:
+def fuse(
+    behavior: ConstraintBehavior, operator_twist: np.ndarray, obs: PoseObservation
+) -> np.ndarray:
     """The world-frame tool twist: set points on constrained axes, the operator on free ones."""
     operator_twist = np.asarray(operator_twist, dtype=float)
     if operator_twist.shape != (6,) or not np.isfinite(operator_twist).all():
-        raise ParameterError(f"the operator twist must be 6 finite numbers (vx, vy, vz, wx, wy, "
-                             f"wz), got {operator_twist!r}")
+        raise ParameterError(
+            f"the operator twist must be 6 finite numbers (vx, vy, vz, wx, wy, "
+            f"wz), got {operator_twist!r}"
+        )
     vel, frc, v_set, f_set, gain, band, limit, guarded, guard, sign = _compiled(behavior)
     tool_rot = np.asarray(obs.ee_rot, dtype=float)
     wrench = np.asarray(obs.wrench, dtype=float)
@@ -308,8 +319,16 @@ class MovingBack(ForceFollowing):
 SEQUENCES: dict[str, tuple[str, ...]] = {
     "door": ("stand-still", "force-following", "turning", "pulling", "stand-still"),
     "window": ("stand-still", "force-following", "plane-move", "moving-back", "stand-still"),
-    "household": ("stand-still", "force-following", "plane-move", "moving-back",
-                  "force-following", "turning", "pulling", "stand-still"),
+    "household": (
+        "stand-still",
+        "force-following",
+        "plane-move",
+        "moving-back",
+        "force-following",
+        "turning",
+        "pulling",
+        "stand-still",
+    ),
 }
 
 
@@ -321,12 +340,15 @@ def behavior_names() -> list[str]:
 def make_behavior(name: str, **params: float) -> ConstraintBehavior:
     """Build the behavior called ``name`` with ``params`` overriding its defaults."""
     if name not in _REGISTRY:
-        raise UnknownNameError(f"unknown behavior {name!r}; choose one of: "
-                               f"{', '.join(behavior_names())}")
+        raise UnknownNameError(
+            f"unknown behavior {name!r}; choose one of: {', '.join(behavior_names())}"
+        )
     cls = _REGISTRY[name]
     fields = {f.name for f in dataclasses.fields(cls)}
     unknown = sorted(set(params) - fields)
     if unknown:
-        raise ParameterError(f"behavior {name!r} has no parameter {unknown[0]!r}; its "
-                             f"parameters are: {', '.join(sorted(fields))}")
+        raise ParameterError(
+            f"behavior {name!r} has no parameter {unknown[0]!r}; its "
+            f"parameters are: {', '.join(sorted(fields))}"
+        )
     return cls(**params)

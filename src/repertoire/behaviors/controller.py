@@ -21,7 +21,7 @@ import dataclasses
 import math
 import numbers
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 
@@ -202,9 +202,10 @@ def _seen_points(obs: Observation, samples: int = 5) -> np.ndarray:
     return np.vstack((laser, cones[~in_view]))
 
 
-def _is_number(value: Any) -> bool:
+def _is_number(value: Any) -> TypeGuard[float]:
     """True for int and float values (numpy included), False for bool, str and None.
 
-    Shared with ``policy`` and ``policy_file``, which check weights and file values alike.
+    Shared with ``policy`` and ``policy_file``, which check weights and file values alike. A
+    type guard, so that a checked value can be compared and converted without a cast.
     """
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))

@@ -35,23 +35,29 @@ LEAD_RAMP = 0.004  # [m]
 #: How readily an operator gives way on free axes: [m/s per N], [rad/s per N m]
 #: (higher rotational gains oscillate against a weld).
 YIELD_GAIN, YIELD_GAIN_ROT = 0.002, 0.05
-PRE_GRASP = 0.09    # [m] the pre-grasp point lies this far back along the handle's approach axis
+PRE_GRASP = 0.09  # [m] the pre-grasp point lies this far back along the handle's approach axis
 PRE_CONTACT = 0.07  # [m] in front of the pane before pressing
 PRESS_SPRING = 150.0  # [N/m] keeps the pressed sponge over the first lane's start
 LANE_OVERLAP = 0.3  # fraction of the sponge width that wipe lanes overlap
 LANE_MARGIN = 0.35  # lanes stay this fraction of the sponge width inside the wipe region
 LANE_REACHED = 0.02  # [m] a lane point this close (in the pane's plane) is reached
-LANE_CAP = 25.0     # [N] the hand guiding the sponge pushes at most this (times the speed)
-SQUARE_GAIN = 1.5   # [rad/s per rad] turning the sponge's face onto the pane
-SQUARED = 0.02      # sin of the tilt below which the sponge counts as square to the pane
+LANE_CAP = 25.0  # [N] the hand guiding the sponge pushes at most this (times the speed)
+SQUARE_GAIN = 1.5  # [rad/s per rad] turning the sponge's face onto the pane
+SQUARED = 0.02  # sin of the tilt below which the sponge counts as square to the pane
 LATCH_CLEAR = 0.08  # [rad] a door open this far is clear of the latch
-LEVEL_GAIN = 1.5    # [rad/s per unit tilt] levelling the tool (tool x horizontal) while pulling
+LEVEL_GAIN = 1.5  # [rad/s per unit tilt] levelling the tool (tool x horizontal) while pulling
 #: The door-rate filter: this share of the previous estimate plus RATE_NEW of this step's rate.
 RATE_KEEP, RATE_NEW = 0.8, 0.2
 
 
-def guide_force(pos: np.ndarray, target: np.ndarray, *, stiffness: float = HAND_STIFFNESS,
-                cap: float = HAND_CAP, lead: float = HAND_LEAD) -> np.ndarray:
+def guide_force(
+    pos: np.ndarray,
+    target: np.ndarray,
+    *,
+    stiffness: float = HAND_STIFFNESS,
+    cap: float = HAND_CAP,
+    lead: float = HAND_LEAD,
+) -> np.ndarray:
     """A capped spring with a lead from ``pos`` toward ``target``: a hand dragging the tool [N].
 
     The lead (a constant push that fades in over the last LEAD_RAMP) gets the tool through the
@@ -65,8 +71,9 @@ def guide_force(pos: np.ndarray, target: np.ndarray, *, stiffness: float = HAND_
     return unit(error) * min(push + stiffness * distance, cap)
 
 
-def yield_twist(wrench_world: np.ndarray, gain: float = YIELD_GAIN,
-                gain_rot: float = YIELD_GAIN_ROT) -> np.ndarray:
+def yield_twist(
+    wrench_world: np.ndarray, gain: float = YIELD_GAIN, gain_rot: float = YIELD_GAIN_ROT
+) -> np.ndarray:
     """Move along the strain felt in the wrist (world frame), so nothing winds up on free axes.
 
     This is the semi-haptic display of the paper: an operator who feels the door's arc or the
@@ -76,8 +83,9 @@ def yield_twist(wrench_world: np.ndarray, gain: float = YIELD_GAIN,
     return np.concatenate((gain * w[:3], gain_rot * w[3:]))
 
 
-def grasp_points(pos: np.ndarray, rot: np.ndarray, offset: ArrayLike,
-                 pre_grasp: float = PRE_GRASP) -> tuple[np.ndarray, np.ndarray]:
+def grasp_points(
+    pos: np.ndarray, rot: np.ndarray, offset: ArrayLike, pre_grasp: float = PRE_GRASP
+) -> tuple[np.ndarray, np.ndarray]:
     """The grasp point (the handle's grasp pose plus ``offset`` in its frame) and the pre-grasp
     point ``pre_grasp`` back along its approach axis (z)."""
     rot = np.asarray(rot, dtype=float)
@@ -85,8 +93,7 @@ def grasp_points(pos: np.ndarray, rot: np.ndarray, offset: ArrayLike,
     return grasp, grasp - pre_grasp * rot[:, 2]
 
 
-def press_force(pos: np.ndarray, start: np.ndarray, normal: np.ndarray,
-                press: float) -> np.ndarray:
+def press_force(pos: np.ndarray, start: np.ndarray, normal: np.ndarray, press: float) -> np.ndarray:
     """Push the sponge into the pane with ``press`` [N] while a light spring keeps it over
     ``start`` in the pane's plane (``normal`` points toward the robot)."""
     in_plane = start - pos
@@ -105,13 +112,20 @@ class WipePlan:
     """Boustrophedon lane points over a wipe region, and the region's frame."""
 
     lanes: tuple[np.ndarray, ...]  # (3,) points in order: both ends of each lane, alternating
-    normal: np.ndarray             # (3,) unit normal of the pane, toward the robot
-    centre: np.ndarray             # (3,) centre of the wipe region
+    normal: np.ndarray  # (3,) unit normal of the pane, toward the robot
+    centre: np.ndarray  # (3,) centre of the wipe region
 
 
-def wipe_lanes(centre: np.ndarray, normal: np.ndarray, half: np.ndarray, tangents: np.ndarray,
-               ee_pos: np.ndarray, *, sponge_half: float,
-               overlap: float = LANE_OVERLAP) -> WipePlan:
+def wipe_lanes(
+    centre: np.ndarray,
+    normal: np.ndarray,
+    half: np.ndarray,
+    tangents: np.ndarray,
+    ee_pos: np.ndarray,
+    *,
+    sponge_half: float,
+    overlap: float = LANE_OVERLAP,
+) -> WipePlan:
     """Lanes that cover the wipe region (half extents ``half`` along ``tangents``) with a sponge
     of half side ``sponge_half``, each overlapping the last by ``overlap`` of its width.
 
@@ -131,7 +145,7 @@ def wipe_lanes(centre: np.ndarray, normal: np.ndarray, half: np.ndarray, tangent
     n_lanes = max(2, int(np.ceil(2 * hv / spacing)) + 1)
     points = []
     for k, off in enumerate(np.linspace(hv, -hv, n_lanes)):
-        for end in ((-hu, hu) if k % 2 == 0 else (hu, -hu)):
+        for end in (-hu, hu) if k % 2 == 0 else (hu, -hu):
             points.append(centre + end * u + off * v)
     return WipePlan(tuple(points), normal, centre)
 
@@ -144,8 +158,8 @@ class LaneWalk:
     """
 
     plan: WipePlan
-    k: int = 1              # index of the lane point being walked to
-    squared: bool = False   # whether the sponge has been square to the pane once
+    k: int = 1  # index of the lane point being walked to
+    squared: bool = False  # whether the sponge has been square to the pane once
 
     @property
     def finished(self) -> bool:
@@ -158,8 +172,10 @@ class LaneWalk:
         if self.finished:
             return None
         normal = self.plan.normal
-        if not self.squared and float(np.linalg.norm(
-                np.cross(np.asarray(ee_rot)[:, 2], -normal))) > SQUARED:
+        if (
+            not self.squared
+            and float(np.linalg.norm(np.cross(np.asarray(ee_rot)[:, 2], -normal))) > SQUARED
+        ):
             return None
         self.squared = True
         error = self.plan.lanes[self.k] - ee_pos
@@ -179,18 +195,25 @@ class DoorArc:
     the door), or kept from turning about tool z while still at the frame (the lever stays down).
     """
 
-    hinge: np.ndarray   # (3,) a point on the hinge axis
-    axis: np.ndarray    # (3,) unit hinge axis, opening positive
-    last: float         # door angle at the previous step [rad]
-    rate: float = 0.0   # filtered opening rate [rad/s]
+    hinge: np.ndarray  # (3,) a point on the hinge axis
+    axis: np.ndarray  # (3,) unit hinge axis, opening positive
+    last: float  # door angle at the previous step [rad]
+    rate: float = 0.0  # filtered opening rate [rad/s]
 
     def track(self, angle: float, dt: float) -> None:
         """Update the opening-rate estimate with this step's door ``angle``."""
         self.rate = RATE_KEEP * self.rate + RATE_NEW * (angle - self.last) / dt
         self.last = angle
 
-    def twist(self, base: np.ndarray, ee_pos: np.ndarray, ee_rot: np.ndarray, angle: float, *,
-              steer: bool = True) -> np.ndarray:
+    def twist(
+        self,
+        base: np.ndarray,
+        ee_pos: np.ndarray,
+        ee_rot: np.ndarray,
+        angle: float,
+        *,
+        steer: bool = True,
+    ) -> np.ndarray:
         """``base`` plus the arc about the hinge (if ``steer``), levelled or held about tool z."""
         twist = np.array(base, dtype=float)
         if steer:

@@ -338,7 +338,6 @@ class SonarAvoid(Primitive):
         _require(self, "distance", self.distance > 0, "> 0 m")
         _require(self, "min_angle", 0 <= self.min_angle < math.pi, "in [0, pi) rad")
 
-
     def _near(self, obs: Observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Echo points behind the robot inside ``distance``, their centre distances and ranges."""
         rear = np.abs(obs.sonar_angles) > self.min_angle + _ANGLE_TOLERANCE

@@ -79,11 +79,16 @@ class FusionPolicy:
         }
         self.default = self._checked(self.default, "the default weights", None)
         if self.coverage_margin is not None and not (
-                _is_number(self.coverage_margin) and 0.0 <= self.coverage_margin <= math.pi):
-            raise PolicyError(f"coverage margin {self.coverage_margin!r} must be in [0, pi] rad "
-                              "(or None to use every context's weights wherever it comes up)")
-        self.coverage = {frozenset(c): self._checked_cones(frozenset(c), cones)
-                         for c, cones in self.coverage.items()}
+            _is_number(self.coverage_margin) and 0.0 <= self.coverage_margin <= math.pi
+        ):
+            raise PolicyError(
+                f"coverage margin {self.coverage_margin!r} must be in [0, pi] rad "
+                "(or None to use every context's weights wherever it comes up)"
+            )
+        self.coverage = {
+            frozenset(c): self._checked_cones(frozenset(c), cones)
+            for c, cones in self.coverage.items()
+        }
 
     def _checked(
         self, weights: Mapping[str, Any], where: str, active: Iterable[str] | None
@@ -105,23 +110,32 @@ class FusionPolicy:
             checked[name] = float(value)
         return checked
 
-    def _checked_cones(self, context: frozenset[str],
-                       cones: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
+    def _checked_cones(
+        self, context: frozenset[str], cones: Mapping[str, Any]
+    ) -> dict[str, tuple[float, float]]:
         """``cones`` of ``context`` as (centre, half width) floats, each checked."""
         where = f"coverage of context [{', '.join(sorted(context))}]"
         if context not in self.contexts:
-            raise PolicyError(f"{where}: the context has no weights; list it under contexts or "
-                              "drop its coverage")
+            raise PolicyError(
+                f"{where}: the context has no weights; list it under contexts or drop its coverage"
+            )
         checked = {}
         for name, cone in cones.items():
             if name not in context:
                 raise PolicyError(f"{where}: {name!r} is not active in the context; remove it")
-            centre, half = cone if isinstance(cone, (list, tuple)) and len(cone) == 2 else (
-                None, None)
-            if not (_is_number(centre) and _is_number(half) and math.isfinite(centre)
-                    and 0.0 <= half <= math.pi):
-                raise PolicyError(f"{where}: {name!r} needs a finite centre bearing and a half "
-                                  f"width in [0, 180] deg, got {cone!r}")
+            centre, half = (
+                cone if isinstance(cone, (list, tuple)) and len(cone) == 2 else (None, None)
+            )
+            if not (
+                _is_number(centre)
+                and _is_number(half)
+                and math.isfinite(centre)
+                and 0.0 <= half <= math.pi
+            ):
+                raise PolicyError(
+                    f"{where}: {name!r} needs a finite centre bearing and a half "
+                    f"width in [0, 180] deg, got {cone!r}"
+                )
             checked[name] = (float(centre), float(half))
         return checked
 
@@ -185,19 +199,24 @@ class FusionPolicy:
 
     def _outside(self, context: frozenset[str], votes: np.ndarray) -> np.ndarray:
         """Per row of votes (R, N, 2) in ``context``: does a vote leave its coverage cone?"""
-        cones = self.coverage.get(context) if self.coverage_margin is not None else None
         outside = np.zeros(len(votes), dtype=bool)
-        for name, (centre, half) in (cones or {}).items():
+        margin = self.coverage_margin
+        if margin is None:
+            return outside
+        for name, (centre, half) in (self.coverage.get(context) or {}).items():
             vote = votes[:, self.names.index(name)]
             off = np.abs(wrap_angle(np.arctan2(vote[:, 1], vote[:, 0]) - centre))
-            outside |= (np.hypot(vote[:, 0], vote[:, 1]) > _ZERO) & (
-                off > half + self.coverage_margin)
+            outside |= (np.hypot(vote[:, 0], vote[:, 1]) > _ZERO) & (off > half + margin)
         return outside
 
     def _default_in(self, active: np.ndarray) -> np.ndarray:
         """The default weights (N,) of the active primitives, 0 for the others."""
-        return np.array([self.default.get(n, 0.0) if on else 0.0
-                         for n, on in zip(self.names, active, strict=True)])
+        return np.array(
+            [
+                self.default.get(n, 0.0) if on else 0.0
+                for n, on in zip(self.names, active, strict=True)
+            ]
+        )
 
     def fuse(self, obs: Observation) -> np.ndarray:
         """The fused vote (2,) for one observation (paper eq. 1)."""

@@ -49,8 +49,16 @@ if TYPE_CHECKING:  # the policy calls this module; this module only builds what 
 logger = logging.getLogger(__name__)
 
 FORMAT = "repertoire.fusion-policy/1"
-_TOP_KEYS = {"format", "primitives", "contexts", "default", "controller", "metadata", "provenance",
-             "coverage"}
+_TOP_KEYS = {
+    "format",
+    "primitives",
+    "contexts",
+    "default",
+    "controller",
+    "metadata",
+    "provenance",
+    "coverage",
+}
 
 
 def to_dict(policy: FusionPolicy) -> dict[str, Any]:
@@ -61,20 +69,25 @@ def to_dict(policy: FusionPolicy) -> dict[str, Any]:
         return {name: weights[name] for name in sorted(weights, key=order.__getitem__)}
 
     def context_entry(active: frozenset[str], weights: Mapping[str, float]) -> dict[str, Any]:
-        entry: dict[str, Any] = {"active": sorted(active, key=order.__getitem__),
-                                 "weights": ordered(weights)}
+        entry: dict[str, Any] = {
+            "active": sorted(active, key=order.__getitem__),
+            "weights": ordered(weights),
+        }
         cones = policy.coverage.get(active)
         if cones:
-            entry["votes"] = {name: {"bearing_deg": round(math.degrees(cones[name][0]), 6),
-                                     "half_width_deg": round(math.degrees(cones[name][1]), 6)}
-                              for name in sorted(cones, key=order.__getitem__)}
+            entry["votes"] = {
+                name: {
+                    "bearing_deg": round(math.degrees(cones[name][0]), 6),
+                    "half_width_deg": round(math.degrees(cones[name][1]), 6),
+                }
+                for name in sorted(cones, key=order.__getitem__)
+            }
         return entry
 
     data = {
         "format": FORMAT,
         "primitives": [{"name": p.name, "params": p.params()} for p in policy.primitives],
-        "contexts": [context_entry(active, weights)
-                     for active, weights in policy.contexts.items()],
+        "contexts": [context_entry(active, weights) for active, weights in policy.contexts.items()],
         "default": {"weights": ordered(policy.default)},
         "controller": dataclasses.asdict(policy.controller),
         "metadata": policy.metadata,
@@ -147,10 +160,15 @@ def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
     contexts: dict[frozenset[str], Any] = {}
     coverage: dict[frozenset[str], dict[str, tuple[Any, Any]]] = {}
     for i, entry in enumerate(_list(data, "contexts", [])):
-        if (not isinstance(entry, dict) or not {"active", "weights"} <= set(entry)
-                or not set(entry) <= {"active", "weights", "votes"}):
-            raise PolicyError(f'context {i} must be an object with keys "active" and "weights" '
-                              '(and optionally "votes")')
+        if (
+            not isinstance(entry, dict)
+            or not {"active", "weights"} <= set(entry)
+            or not set(entry) <= {"active", "weights", "votes"}
+        ):
+            raise PolicyError(
+                f'context {i} must be an object with keys "active" and "weights" '
+                '(and optionally "votes")'
+            )
         active = entry["active"]
         if not isinstance(active, list) or not all(isinstance(n, str) for n in active):
             raise PolicyError(f'context {i}: "active" must be a list of primitive names')
@@ -180,10 +198,15 @@ def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
     margin = None
     if "coverage" in data:
         block = data["coverage"]
-        if (not isinstance(block, dict) or set(block) != {"margin_deg"}
-                or not _is_number(block["margin_deg"])):
-            raise PolicyError('"coverage" must be an object with one number, "margin_deg", '
-                              'such as {"margin_deg": 20}')
+        if (
+            not isinstance(block, dict)
+            or set(block) != {"margin_deg"}
+            or not _is_number(block["margin_deg"])
+        ):
+            raise PolicyError(
+                '"coverage" must be an object with one number, "margin_deg", '
+                'such as {"margin_deg": 20}'
+            )
         margin = math.radians(block["margin_deg"])
     try:
         return cls(
@@ -212,13 +235,16 @@ def _list(data: dict[str, Any], key: str, missing: list[Any] | None) -> list[Any
 
 def _cones(votes: Any, where: str) -> dict[str, tuple[Any, Any]]:
     """A context's "votes" entry as primitive -> (centre, half width) in radians."""
-    rule = ('"votes" maps primitive names to {"bearing_deg": number, "half_width_deg": number}')
+    rule = '"votes" maps primitive names to {"bearing_deg": number, "half_width_deg": number}'
     if not isinstance(votes, dict):
         raise PolicyError(f"{where}: {rule}")
     cones = {}
     for name, cone in votes.items():
-        if (not isinstance(cone, dict) or set(cone) != {"bearing_deg", "half_width_deg"}
-                or not all(_is_number(v) for v in cone.values())):
+        if (
+            not isinstance(cone, dict)
+            or set(cone) != {"bearing_deg", "half_width_deg"}
+            or not all(_is_number(v) for v in cone.values())
+        ):
             raise PolicyError(f"{where}: {rule}; {name!r} has {cone!r}")
         cones[name] = (math.radians(cone["bearing_deg"]), math.radians(cone["half_width_deg"]))
     return cones

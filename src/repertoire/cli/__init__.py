@@ -31,8 +31,13 @@ from repertoire.errors import RepertoireError
 __all__ = ["build_parser", "main"]
 
 #: API parameters whose flag is not ``--`` + the name with dashes
-_FLAGS = {"n_particles": "--particles", "random_state": "--seed", "seeds": "--seed",
-          "real_map": "--map", "demos": "DEMOS"}
+_FLAGS = {
+    "n_particles": "--particles",
+    "random_state": "--seed",
+    "seeds": "--seed",
+    "real_map": "--map",
+    "demos": "DEMOS",
+}
 
 
 def _in_flags(err: RepertoireError) -> str:
@@ -47,8 +52,10 @@ def _in_flags(err: RepertoireError) -> str:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``repertoire`` console script."""
     args = build_parser().parse_args(argv)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
     try:
         return COMMANDS[args.command](args)
     except RepertoireError as err:
@@ -56,8 +63,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except OSError as err:  # an output folder that cannot be created, a full disk, ...
         where = f"{err.filename}: " if err.filename else ""
-        print(f"repertoire: error: cannot write {where}{err.strerror or err}; check the path "
-              "and its permissions", file=sys.stderr)
+        print(
+            f"repertoire: error: cannot write {where}{err.strerror or err}; check the path "
+            "and its permissions",
+            file=sys.stderr,
+        )
         return 2
     except KeyboardInterrupt:
         print("repertoire: interrupted", file=sys.stderr)

@@ -50,8 +50,10 @@ def cmd_worlds(args: argparse.Namespace) -> int:
     width = max(len(r[0]) for r in rows)
     for name, description, size in rows:
         print(f"{name:<{width}}  {size:<12}  {description}")
-    print("\nAny ROS map_server YAML (e.g. ../shared/data/maps/willow_garage/"
-          "willow-full-0.05.yaml) is accepted as --world too.")
+    print(
+        "\nAny ROS map_server YAML (e.g. ../shared/data/maps/willow_garage/"
+        "willow-full-0.05.yaml) is accepted as --world too."
+    )
     return 0
 
 
@@ -64,16 +66,21 @@ def _numbers(text: str | None, count: int, flag: str, example: str) -> list[floa
     except ValueError:
         values = []
     if len(values) != count or not all(math.isfinite(v) for v in values):
-        raise PoseError(f"{flag} must be {count} comma-separated numbers like {example}, "
-                        f"got {text!r}")
+        raise PoseError(
+            f"{flag} must be {count} comma-separated numbers like {example}, got {text!r}"
+        )
     return values
 
 
 def _drive_args(args: argparse.Namespace) -> dict[str, Any]:
     start = _numbers(args.start, 3, "--start", "2.0,1.5,0.0")
-    return {"start": "random" if args.random_start else start, "steps": args.steps,
-            "seed": args.seed, "goal": _numbers(args.goal, 2, "--goal", "12.5,3.0"),
-            "sensor_noise": args.sensor_noise}
+    return {
+        "start": "random" if args.random_start else start,
+        "steps": args.steps,
+        "seed": args.seed,
+        "goal": _numbers(args.goal, 2, "--goal", "12.5,3.0"),
+        "sensor_noise": args.sensor_noise,
+    }
 
 
 def cmd_record(args: argparse.Namespace) -> int:
@@ -81,9 +88,14 @@ def cmd_record(args: argparse.Namespace) -> int:
     _output(args.out, ".parquet", "--out")
     if args.kind == "manip":
         with _progress(f"{args.task} demonstration, seed {args.seed}") as progress:
-            manip = api.record_manip(args.task, seed=args.seed, rate=args.rate,
-                                     physics_rate=args.physics_rate,
-                                     max_seconds=args.max_seconds, progress=progress)
+            manip = api.record_manip(
+                args.task,
+                seed=args.seed,
+                rate=args.rate,
+                physics_rate=args.physics_rate,
+                max_seconds=args.max_seconds,
+                progress=progress,
+            )
         manip.demonstration.write(args.out)
         print(json.dumps({**manip.summary(), "out": str(args.out)}))
         return 0
@@ -99,8 +111,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.kind == "diagram":
         _output(args.out, ".parquet", "--out")
         with _progress(f"executing {args.diagram.name} on {args.task} seed {args.seed}") as bar:
-            executed = api.execute_diagram(args.diagram, args.task, seed=args.seed,
-                                           timeout_factor=args.timeout_factor, progress=bar)
+            executed = api.execute_diagram(
+                args.diagram,
+                args.task,
+                seed=args.seed,
+                timeout_factor=args.timeout_factor,
+                progress=bar,
+            )
         summary = executed.summary()
         if args.out is not None:
             executed.demonstration.write(args.out)
@@ -120,30 +137,35 @@ def cmd_learn(args: argparse.Namespace) -> int:
     if args.kind == "recognizer":
         return _learn_recognizer(args)
     _output(args.out, ".json", "--out")
-    params = _given(args, "method", "n_particles", "likelihood", "random_state",
-                    "coverage_margin")
+    params = _given(args, "method", "n_particles", "likelihood", "random_state", "coverage_margin")
     if hasattr(args, "primitives"):
         params["primitives"] = [n.strip() for n in args.primitives.split(",") if n.strip()]
     with _progress("learning fusion weights per context") as progress:
         learned = api.learn_fusion(args.demos, progress=progress, **params)
     policy = learned.save(args.out)
     report = learned.write_report(args.report) if args.report else None
-    print(json.dumps({"policy": str(policy), **learned.summary(),
-                      "report": str(report) if report else None}))
+    print(
+        json.dumps(
+            {"policy": str(policy), **learned.summary(), "report": str(report) if report else None}
+        )
+    )
     return 0
 
 
 def _learn_recognizer(args: argparse.Namespace) -> int:
     _output(args.out, ".model", "--out")
     if bool(args.add) != (args.base is not None):
-        raise ParameterError("--add and --base go together: --base MODEL --add NEW.parquet "
-                             "retrains MODEL on its data merged with the new demonstrations")
+        raise ParameterError(
+            "--add and --base go together: --base MODEL --add NEW.parquet "
+            "retrains MODEL on its data merged with the new demonstrations"
+        )
     demos = [*args.demos, *args.add]
     if not demos:
         raise ParameterError("pass at least one labelled demonstration (or --base and --add)")
     with _progress("training the behavior recognizer") as progress:
-        learned = api.learn_recognizer(demos, base=args.base,
-                                       **_given(args, "svm", "window", "random_state"))
+        learned = api.learn_recognizer(
+            demos, base=args.base, **_given(args, "svm", "window", "random_state")
+        )
         progress(1, 1)
     path = learned.save(args.out)
     print(json.dumps({"model": str(path), **learned.summary()}))
@@ -154,8 +176,9 @@ def cmd_recognize(args: argparse.Namespace) -> int:
     """Recognise the behaviors of a demonstration: sequence, segments, scores when labelled."""
     _output(args.plot, ".png", "--plot")
     _output(args.diagram, ".xml", "--diagram")
-    found = api.recognize(args.model, args.demo, window=args.window, hits=args.hits,
-                          max_pause=args.max_pause)
+    found = api.recognize(
+        args.model, args.demo, window=args.window, hits=args.hits, max_pause=args.max_pause
+    )
     summary = found.summary()
     if args.plot is not None:
         summary["plot"] = str(found.plot(args.plot))
@@ -168,9 +191,11 @@ def cmd_recognize(args: argparse.Namespace) -> int:
     for seg in summary["segments"]:
         print(f"  {seg['label']:<16} {seg['start']:8.2f} s .. {seg['end']:8.2f} s")
     if "true_sequence" in summary:
-        print(f"frame accuracy raw {summary['frame_accuracy_raw']:.3f}, final "
-              f"{summary['frame_accuracy_final']:.3f}; segment edit distance "
-              f"{summary['segment_edit_distance']} to {' -> '.join(summary['true_sequence'])}")
+        print(
+            f"frame accuracy raw {summary['frame_accuracy_raw']:.3f}, final "
+            f"{summary['frame_accuracy_final']:.3f}; segment edit distance "
+            f"{summary['segment_edit_distance']} to {' -> '.join(summary['true_sequence'])}"
+        )
     for key in ("plot", "diagram"):
         if key in summary:
             print(f"{key}: {summary[key]}")
@@ -191,16 +216,18 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
     from repertoire.evaluation.report import text_table
 
-    if args.name not in api.EXPERIMENTS:
-        raise ParameterError(f"unknown experiment {args.name!r}; choose one of: "
-                             f"{', '.join(api.EXPERIMENTS)}")
     out = args.out or Path("runs") / f"{args.name}-{dt.datetime.now():%Y%m%d-%H%M%S}"
     seeds = args.seed
     label = f"{args.name}, seed{'s' if len(seeds) > 1 else ''} {','.join(map(str, seeds))}"
     with _progress(label) as progress:
-        result = api.run_experiment(args.name, out, seeds=seeds, runs=args.runs,
-                                    progress=progress,
-                                    **_given(args, "method", "n_particles", "coverage_margin"))
+        result = api.run_experiment(
+            args.name,
+            out,
+            seeds=seeds,
+            runs=args.runs,
+            progress=progress,
+            **_given(args, "method", "n_particles", "coverage_margin"),
+        )
     if args.name == "recognition":
         print(text_table(result.rows, title="recognition on held-out seeds and styles"))
         print()
@@ -213,11 +240,15 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         print(text_table(result.rows, title="tests of the learned policies"))
     else:
         for seed, one in zip(seeds, result.per_seed, strict=True):
-            print(text_table(one.training,
-                             title=f"{result.scenario.title}: learning, seed {seed}"))
+            print(text_table(one.training, title=f"{result.scenario.title}: learning, seed {seed}"))
             print()
-        print(text_table(result.rows, title=f"tests of the learned policies, runs of seeds "
-                                            f"{', '.join(map(str, seeds))} pooled"))
+        print(
+            text_table(
+                result.rows,
+                title=f"tests of the learned policies, runs of seeds "
+                f"{', '.join(map(str, seeds))} pooled",
+            )
+        )
     print(f"\nreport: {result.report}")
     return 0
 
@@ -225,13 +256,25 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def cmd_demo(args: argparse.Namespace) -> int:
     """Run the end-to-end demonstration and write its report."""
     with _progress("demo") as progress:
-        summary = api.run_demo(args.out, seed=args.seed, steps=args.steps, runs=args.runs,
-                               real_map=args.map, progress=progress)
+        summary = api.run_demo(
+            args.out,
+            seed=args.seed,
+            steps=args.steps,
+            runs=args.runs,
+            real_map=args.map,
+            progress=progress,
+        )
     print(json.dumps(summary))
     return 0
 
 
 COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
-    "worlds": cmd_worlds, "record": cmd_record, "run": cmd_run, "learn": cmd_learn,
-    "show": cmd_show, "experiment": cmd_experiment, "demo": cmd_demo,
-    "recognize": cmd_recognize}
+    "worlds": cmd_worlds,
+    "record": cmd_record,
+    "run": cmd_run,
+    "learn": cmd_learn,
+    "show": cmd_show,
+    "experiment": cmd_experiment,
+    "demo": cmd_demo,
+    "recognize": cmd_recognize,
+}

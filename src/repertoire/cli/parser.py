@@ -18,7 +18,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NoReturn
 
-from repertoire import __version__, api
+from repertoire import api
+from repertoire.version import __version__
 
 
 class _Parser(argparse.ArgumentParser):
@@ -42,8 +43,9 @@ def _margin(text: str) -> float | None:
     except ValueError:
         value = math.nan
     if not 0.0 <= value <= 180.0:
-        raise argparse.ArgumentTypeError(f"expected an angle in degrees from 0 to 180, such as "
-                                         f"20, or off, got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected an angle in degrees from 0 to 180, such as 20, or off, got {text!r}"
+        )
     return math.radians(value)
 
 
@@ -59,27 +61,47 @@ def _seeds(text: str) -> list[int]:
 
 
 def _add_drive_options(p: argparse.ArgumentParser, func: Callable[..., Any]) -> None:
-    p.add_argument("--world", required=True,
-                   help="built-in world name (see `repertoire worlds`) or a ROS map YAML path")
+    p.add_argument(
+        "--world",
+        required=True,
+        help="built-in world name (see `repertoire worlds`) or a ROS map YAML path",
+    )
     p.add_argument("--out", required=True, type=Path, help="output Parquet file")
     start = p.add_mutually_exclusive_group()
-    start.add_argument("--start", help="start pose x,y,theta [m, m, rad]; default: the world's "
-                                       "own start pose")
-    start.add_argument("--random-start", action="store_true",
-                       help="start at a free pose drawn from --seed instead")
+    start.add_argument(
+        "--start", help="start pose x,y,theta [m, m, rad]; default: the world's own start pose"
+    )
+    start.add_argument(
+        "--random-start", action="store_true", help="start at a free pose drawn from --seed instead"
+    )
     p.add_argument("--goal", help="place a green goal target at x,y [m]")
-    p.add_argument("--steps", type=int, default=_default(func, "steps"),
-                   help="maximum control steps (10 Hz; default: %(default)s)")
-    p.add_argument("--seed", type=int, default=_default(func, "seed"),
-                   help="seed of the sensor noise and of a random start (default: %(default)s)")
-    p.add_argument("--sensor-noise", type=float, default=_default(func, "sensor_noise"),
-                   help="laser range std [m], 0 = exact readings (default: %(default)s)")
+    p.add_argument(
+        "--steps",
+        type=int,
+        default=_default(func, "steps"),
+        help="maximum control steps (10 Hz; default: %(default)s)",
+    )
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=_default(func, "seed"),
+        help="seed of the sensor noise and of a random start (default: %(default)s)",
+    )
+    p.add_argument(
+        "--sensor-noise",
+        type=float,
+        default=_default(func, "sensor_noise"),
+        help="laser range std [m], 0 = exact readings (default: %(default)s)",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
-    parser = _Parser(prog="repertoire", description="Teach a robot tasks by demonstration: "
-                     "record teachers, learn fusion policies, drive them, reproduce the papers.")
+    parser = _Parser(
+        prog="repertoire",
+        description="Teach a robot tasks by demonstration: "
+        "record teachers, learn fusion policies, drive them, reproduce the papers.",
+    )
     parser.add_argument("--version", action="version", version=f"repertoire {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress details")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -90,24 +112,43 @@ def build_parser() -> argparse.ArgumentParser:
     record_kind = record.add_subparsers(dest="kind", required=True, parser_class=_Parser)
     nav = record_kind.add_parser("nav", help="a teacher drives the mobile robot")
     _add_drive_options(nav, api.record_nav)
-    nav.add_argument("--teacher", required=True,
-                     help="keep-right, keep-left, center, slalom, or fusion:POLICY.json")
+    nav.add_argument(
+        "--teacher",
+        required=True,
+        help="keep-right, keep-left, center, slalom, or fusion:POLICY.json",
+    )
     manip = record_kind.add_parser(
-        "manip", help="a scripted person teleoperates the mobile manipulator (door, window)")
-    manip.add_argument("--task", required=True,
-                       help="door, window or household (the paper's behavior sequences)")
+        "manip", help="a scripted person teleoperates the mobile manipulator (door, window)"
+    )
+    manip.add_argument(
+        "--task", required=True, help="door, window or household (the paper's behavior sequences)"
+    )
     manip.add_argument("--out", required=True, type=Path, help="output Parquet file")
-    manip.add_argument("--seed", type=int, default=_default(api.record_manip, "seed"),
-                       help="seed of the scene layout and of the teacher's style")
-    manip.add_argument("--rate", type=float, default=_default(api.record_manip, "rate"),
-                       help="control rate [Hz]: one row per control step (25 Hz up to the "
-                            "physics rate, dividing it; default: %(default)s)")
-    manip.add_argument("--physics-rate", type=float,
-                       default=_default(api.record_manip, "physics_rate"),
-                       help="MuJoCo physics rate [Hz] (default: %(default)s)")
-    manip.add_argument("--max-seconds", type=float,
-                       default=_default(api.record_manip, "max_seconds"),
-                       help="stop after this much simulated time [s] (default: %(default)s)")
+    manip.add_argument(
+        "--seed",
+        type=int,
+        default=_default(api.record_manip, "seed"),
+        help="seed of the scene layout and of the teacher's style",
+    )
+    manip.add_argument(
+        "--rate",
+        type=float,
+        default=_default(api.record_manip, "rate"),
+        help="control rate [Hz]: one row per control step (25 Hz up to the "
+        "physics rate, dividing it; default: %(default)s)",
+    )
+    manip.add_argument(
+        "--physics-rate",
+        type=float,
+        default=_default(api.record_manip, "physics_rate"),
+        help="MuJoCo physics rate [Hz] (default: %(default)s)",
+    )
+    manip.add_argument(
+        "--max-seconds",
+        type=float,
+        default=_default(api.record_manip, "max_seconds"),
+        help="stop after this much simulated time [s] (default: %(default)s)",
+    )
 
     run = sub.add_parser("run", help="drive a learned or hand-written policy")
     run_kind = run.add_subparsers(dest="kind", required=True, parser_class=_Parser)
@@ -115,17 +156,28 @@ def build_parser() -> argparse.ArgumentParser:
     _add_drive_options(run_nav, api.run_policy)
     run_nav.add_argument("--policy", required=True, type=Path, help="fusion policy JSON file")
     run_diagram = run_kind.add_parser(
-        "diagram", help="the mobile manipulator executes a recognised behavior diagram")
-    run_diagram.add_argument("diagram", type=Path, help="behavior diagram XML "
-                             "(`repertoire recognize ... --diagram D.xml`)")
+        "diagram", help="the mobile manipulator executes a recognised behavior diagram"
+    )
+    run_diagram.add_argument(
+        "diagram",
+        type=Path,
+        help="behavior diagram XML (`repertoire recognize ... --diagram D.xml`)",
+    )
     run_diagram.add_argument("--task", required=True, help="door, window or household scene")
-    run_diagram.add_argument("--seed", type=int, default=_default(api.execute_diagram, "seed"),
-                             help="seed of the scene layout")
+    run_diagram.add_argument(
+        "--seed",
+        type=int,
+        default=_default(api.execute_diagram, "seed"),
+        help="seed of the scene layout",
+    )
     run_diagram.add_argument("--out", type=Path, help="write the executed run as Parquet")
-    run_diagram.add_argument("--timeout-factor", type=float,
-                             default=_default(api.execute_diagram, "timeout_factor"),
-                             help="a segment times out after this many times its demonstrated "
-                                  "duration, plus 5 s (default: %(default)s)")
+    run_diagram.add_argument(
+        "--timeout-factor",
+        type=float,
+        default=_default(api.execute_diagram, "timeout_factor"),
+        help="a segment times out after this many times its demonstrated "
+        "duration, plus 5 s (default: %(default)s)",
+    )
 
     learn = sub.add_parser("learn", help="learn from demonstrations")
     learn_kind = learn.add_subparsers(dest="kind", required=True, parser_class=_Parser)
@@ -134,61 +186,113 @@ def build_parser() -> argparse.ArgumentParser:
     fusion.add_argument("--out", required=True, type=Path, help="policy JSON file to write")
     fusion.add_argument("--report", type=Path, help="folder for plots and report.html")
     estimator = "default: FusionEstimator's"
-    fusion.add_argument("--primitives", default=argparse.SUPPRESS,
-                        help="comma-separated primitives to fuse (default: all recorded ones)")
-    fusion.add_argument("--method", choices=("pf", "lsq", "nnls"), default=argparse.SUPPRESS,
-                        help=f"particle filter (the paper) or a least-squares baseline "
-                             f"({estimator})")
-    fusion.add_argument("--particles", dest="n_particles", type=int, metavar="N",
-                        default=argparse.SUPPRESS, help=f"particles per context ({estimator})")
-    fusion.add_argument("--likelihood", choices=("von-mises", "paper"),
-                        default=argparse.SUPPRESS,
-                        help=f"particle likelihood kernel ({estimator})")
-    fusion.add_argument("--seed", dest="random_state", type=int, metavar="SEED",
-                        default=argparse.SUPPRESS,
-                        help=f"seed of the particle filter (default: {api.DEFAULT_SEED})")
-    fusion.add_argument("--coverage-margin", type=_margin, metavar="DEG",
-                        default=argparse.SUPPRESS,
-                        help="drive a row with the default weights where a vote points more "
-                             "than DEG outside the cone its context was shown; off: every "
-                             f"context's weights wherever it comes up ({estimator})")
-    rec = learn_kind.add_parser("recognizer", help="behavior recognizer (features + SVM) from "
-                                "labelled manipulator demonstrations")
+    fusion.add_argument(
+        "--primitives",
+        default=argparse.SUPPRESS,
+        help="comma-separated primitives to fuse (default: all recorded ones)",
+    )
+    fusion.add_argument(
+        "--method",
+        choices=("pf", "lsq", "nnls"),
+        default=argparse.SUPPRESS,
+        help=f"particle filter (the paper) or a least-squares baseline ({estimator})",
+    )
+    fusion.add_argument(
+        "--particles",
+        dest="n_particles",
+        type=int,
+        metavar="N",
+        default=argparse.SUPPRESS,
+        help=f"particles per context ({estimator})",
+    )
+    fusion.add_argument(
+        "--likelihood",
+        choices=("von-mises", "paper"),
+        default=argparse.SUPPRESS,
+        help=f"particle likelihood kernel ({estimator})",
+    )
+    fusion.add_argument(
+        "--seed",
+        dest="random_state",
+        type=int,
+        metavar="SEED",
+        default=argparse.SUPPRESS,
+        help=f"seed of the particle filter (default: {api.DEFAULT_SEED})",
+    )
+    fusion.add_argument(
+        "--coverage-margin",
+        type=_margin,
+        metavar="DEG",
+        default=argparse.SUPPRESS,
+        help="drive a row with the default weights where a vote points more "
+        "than DEG outside the cone its context was shown; off: every "
+        f"context's weights wherever it comes up ({estimator})",
+    )
+    rec = learn_kind.add_parser(
+        "recognizer",
+        help="behavior recognizer (features + SVM) from labelled manipulator demonstrations",
+    )
     rec.add_argument("demos", nargs="*", type=Path, help="labelled demonstration Parquet files")
     rec.add_argument("--out", required=True, type=Path, help="model file to write (.model)")
     recognizer = "default: BehaviorRecognizer's"
-    rec.add_argument("--svm", choices=("linear", "rbf", "crammer-singer"),
-                     default=argparse.SUPPRESS,
-                     help=f"one-against-all linear or RBF, or the Crammer-Singer multi-class "
-                          f"SVM ({recognizer})")
-    rec.add_argument("--window", type=int, default=argparse.SUPPRESS,
-                     help=f"feature window [samples] ({recognizer})")
-    rec.add_argument("--seed", dest="random_state", type=int, metavar="SEED",
-                     default=argparse.SUPPRESS,
-                     help=f"random state of selection and cross-validation (default: "
-                          f"{api.DEFAULT_SEED})")
-    rec.add_argument("--add", nargs="+", type=Path, default=[],
-                     help="new demonstrations to add to the --base model (retrains on the "
-                          "merged data, so the old labels keep working)")
+    rec.add_argument(
+        "--svm",
+        choices=("linear", "rbf", "crammer-singer"),
+        default=argparse.SUPPRESS,
+        help=f"one-against-all linear or RBF, or the Crammer-Singer multi-class SVM ({recognizer})",
+    )
+    rec.add_argument(
+        "--window",
+        type=int,
+        default=argparse.SUPPRESS,
+        help=f"feature window [samples] ({recognizer})",
+    )
+    rec.add_argument(
+        "--seed",
+        dest="random_state",
+        type=int,
+        metavar="SEED",
+        default=argparse.SUPPRESS,
+        help=f"random state of selection and cross-validation (default: {api.DEFAULT_SEED})",
+    )
+    rec.add_argument(
+        "--add",
+        nargs="+",
+        type=Path,
+        default=[],
+        help="new demonstrations to add to the --base model (retrains on the "
+        "merged data, so the old labels keep working)",
+    )
     rec.add_argument("--base", type=Path, help="the model to extend with --add")
 
     recognize = sub.add_parser("recognize", help="recognise the behaviors of a demonstration")
     recognize.add_argument("model", type=Path, help="model from `repertoire learn recognizer`")
     recognize.add_argument("demo", type=Path, help="demonstration Parquet file")
-    recognize.add_argument("--window", type=int, default=_default(api.recognize, "window"),
-                           help="vote window [samples] (default: %(default)s)")
-    recognize.add_argument("--hits", type=int, default=_default(api.recognize, "hits"),
-                           help="votes a behavior needs in the window to take over "
-                                "(default: %(default)s)")
-    recognize.add_argument("--max-pause", type=float,
-                           default=_default(api.recognize, "max_pause"),
-                           help="join a stand-still shorter than this [s] between two segments "
-                                "of one behavior with them; 0 keeps every pause "
-                                "(default: %(default)s)")
+    recognize.add_argument(
+        "--window",
+        type=int,
+        default=_default(api.recognize, "window"),
+        help="vote window [samples] (default: %(default)s)",
+    )
+    recognize.add_argument(
+        "--hits",
+        type=int,
+        default=_default(api.recognize, "hits"),
+        help="votes a behavior needs in the window to take over (default: %(default)s)",
+    )
+    recognize.add_argument(
+        "--max-pause",
+        type=float,
+        default=_default(api.recognize, "max_pause"),
+        help="join a stand-still shorter than this [s] between two segments "
+        "of one behavior with them; 0 keeps every pause "
+        "(default: %(default)s)",
+    )
     recognize.add_argument("--json", action="store_true", help="print one JSON line")
     recognize.add_argument("--plot", type=Path, help="PNG of demonstrated, raw, final labels")
-    recognize.add_argument("--diagram", type=Path,
-                           help="write the diagram, with learned switching conditions, as XML")
+    recognize.add_argument(
+        "--diagram", type=Path, help="write the diagram, with learned switching conditions, as XML"
+    )
 
     show = sub.add_parser("show", help="draw a demonstration or run")
     show.add_argument("file", type=Path, help="demonstration Parquet file")
@@ -196,30 +300,58 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("--map", help="map to draw under the path (default: the recorded world)")
 
     experiment = sub.add_parser("experiment", help="reproduce one of the papers' experiments")
-    experiment.add_argument("name", help=f"{', '.join(api.EXPERIMENTS)}")
+    experiment.add_argument("name", help="scenario1, scenario2, scenario3 or recognition")
     experiment.add_argument("--out", type=Path, help="output folder (default runs/<name>-<stamp>/)")
-    experiment.add_argument("--seed", type=_seeds, default=[0], metavar="S[,S...]",
-                            help="seed of demonstrations, filter and starts; a list such as "
-                                 "0,1,2 repeats a scenario per seed and pools the runs")
-    experiment.add_argument("--method", choices=("pf", "lsq", "nnls"), default=argparse.SUPPRESS,
-                            help=f"scenarios: the fusion estimator ({estimator})")
-    experiment.add_argument("--particles", dest="n_particles", type=int, metavar="N",
-                            default=argparse.SUPPRESS,
-                            help=f"scenarios: particles per context ({estimator})")
+    experiment.add_argument(
+        "--seed",
+        type=_seeds,
+        default=[0],
+        metavar="S[,S...]",
+        help="seed of demonstrations, filter and starts; a list such as "
+        "0,1,2 repeats a scenario per seed and pools the runs",
+    )
+    experiment.add_argument(
+        "--method",
+        choices=("pf", "lsq", "nnls"),
+        default=argparse.SUPPRESS,
+        help=f"scenarios: the fusion estimator ({estimator})",
+    )
+    experiment.add_argument(
+        "--particles",
+        dest="n_particles",
+        type=int,
+        metavar="N",
+        default=argparse.SUPPRESS,
+        help=f"scenarios: particles per context ({estimator})",
+    )
     experiment.add_argument("--runs", type=int, help="runs per test (default: each test's own)")
-    experiment.add_argument("--coverage-margin", type=_margin, metavar="DEG",
-                            default=argparse.SUPPRESS,
-                            help=f"scenarios: the estimator's coverage margin, or off (see "
-                                 f"learn fusion; {estimator})")
+    experiment.add_argument(
+        "--coverage-margin",
+        type=_margin,
+        metavar="DEG",
+        default=argparse.SUPPRESS,
+        help=f"scenarios: the estimator's coverage margin, or off (see learn fusion; {estimator})",
+    )
 
     demo = sub.add_parser("demo", help="record, drive and report the whole pipeline")
     demo.add_argument("--out", type=Path, help="output folder (default runs/<timestamp>/)")
     demo.add_argument("--seed", type=int, default=_default(api.run_demo, "seed"))
-    demo.add_argument("--steps", type=int, default=_default(api.run_demo, "steps"),
-                      help="maximum steps per demonstration (default: %(default)s)")
-    demo.add_argument("--runs", type=int, default=_default(api.run_demo, "runs"),
-                      help="jittered runs per test drive (default: %(default)s)")
-    demo.add_argument("--map", type=Path,
-                      help="a real ROS map YAML to drive in too (default: willow_garage from "
-                           "../shared/data/maps when present)")
+    demo.add_argument(
+        "--steps",
+        type=int,
+        default=_default(api.run_demo, "steps"),
+        help="maximum steps per demonstration (default: %(default)s)",
+    )
+    demo.add_argument(
+        "--runs",
+        type=int,
+        default=_default(api.run_demo, "runs"),
+        help="jittered runs per test drive (default: %(default)s)",
+    )
+    demo.add_argument(
+        "--map",
+        type=Path,
+        help="a real ROS map YAML to drive in too (default: willow_garage from "
+        "../shared/data/maps when present)",
+    )
     return parser

@@ -1,1 +1,1 @@
-"""What a teacher shows: scripted demonstrators, the recorder and the demonstration format."""
+"""What a teacher shows: the teachers, the recorder and the demonstration format."""

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,8 +47,12 @@ METADATA_KEY = b"repertoire"
 def vote_columns(primitive: str) -> tuple[str, ...]:
     """The columns a primitive contributes (``NAV``'s primitive family): its vote's x and y,
     and its precondition."""
-    return tuple(name for group in NAV.groups(primitive=[primitive])
-                 if group.member == primitive for name in group.names)
+    return tuple(
+        name
+        for group in NAV.groups(primitive=[primitive])
+        if group.member == primitive
+        for name in group.names
+    )
 
 
 @dataclass
@@ -60,8 +65,9 @@ class Demonstration:
 
     # -- construction and IO -------------------------------------------------------------------
     @classmethod
-    def from_columns(cls, columns: Mapping[str, Any], meta: Mapping[str, Any],
-                     schema: Schema | None = None) -> Demonstration:
+    def from_columns(
+        cls, columns: Mapping[str, Any], meta: Mapping[str, Any], schema: Schema | None = None
+    ) -> Demonstration:
         """Build from a mapping of column name to array (or Arrow array) and metadata.
 
         A column the schemas declare (``schema``, else any kind's) gets its declared type;
@@ -81,7 +87,7 @@ class Demonstration:
         return cls(pa.Table.from_arrays(arrays, names=names), meta)
 
     @classmethod
-    def read(cls, path: str | Path) -> Demonstration:
+    def read(cls, path: str | os.PathLike[str]) -> Demonstration:
         """Read a demonstration Parquet file; a file without our metadata gets defaults.
 
         The table is checked against its kind's schema (``schema.check_table``): a missing
@@ -90,14 +96,16 @@ class Demonstration:
         path = Path(path)
         if not path.is_file():
             raise DemonstrationError(
-                f"demonstration file {path} does not exist; record one with `repertoire record`")
+                f"demonstration file {path} does not exist; record one with `repertoire record`"
+            )
         try:
             table = pq.read_table(path)
         except (pa.ArrowException, OSError) as err:
             reason = str(err).splitlines()[0] if str(err) else type(err).__name__
             raise DemonstrationError(
                 f"{path} is not a readable Parquet file ({reason}); pass a file written by "
-                "`repertoire record` or by pyarrow/pandas") from None
+                "`repertoire record` or by pyarrow/pandas"
+            ) from None
         raw = (table.schema.metadata or {}).get(METADATA_KEY)
         if raw is None:
             log.warning("%s has no 'repertoire' metadata; assuming 10 Hz and unknown sensors", path)
@@ -107,18 +115,21 @@ class Demonstration:
                 meta = json.loads(raw)
             except json.JSONDecodeError:
                 raise DemonstrationError(
-                    f"{path} has corrupt 'repertoire' metadata (not JSON); re-record it") from None
+                    f"{path} has corrupt 'repertoire' metadata (not JSON); re-record it"
+                ) from None
             if not isinstance(meta, dict):
                 raise DemonstrationError(
-                    f"{path} has 'repertoire' metadata that is not a JSON object; re-record it")
+                    f"{path} has 'repertoire' metadata that is not a JSON object; re-record it"
+                )
         check_table(table.schema, meta, str(path))
         return cls(table.replace_schema_metadata(None), meta, path)
 
     def validate(self) -> None:
-        """Check the table against its kind's schema, as ``read`` does; DemonstrationError if not."""
+        """Check the table against its kind's schema, as ``read`` does; DemonstrationError if
+        not."""
         check_table(self.table.schema, self.meta, self.name)
 
-    def write(self, path: str | Path) -> Path:
+    def write(self, path: str | os.PathLike[str]) -> Path:
         """Write atomically as Parquet with the metadata under the 'repertoire' key."""
         path = Path(path)
         table = self.table.replace_schema_metadata({METADATA_KEY: json.dumps(self.meta)})
@@ -156,14 +167,18 @@ class Demonstration:
             raise DemonstrationError(
                 f"{self.name} has no column {name!r}; re-record it with a repertoire that "
                 f"includes it (columns present: {', '.join(self.columns[:12])}"
-                f"{', ...' if len(self.columns) > 12 else ''})")
+                f"{', ...' if len(self.columns) > 12 else ''})"
+            )
         return self.table.column(name).to_numpy(zero_copy_only=False)
 
     @property
     def primitives(self) -> list[str]:
         """Primitives whose votes were recorded, in column order."""
-        return [c[len("vote."):-len(".x")] for c in self.table.column_names
-                if c.startswith("vote.") and c.endswith(".x")]
+        return [
+            c[len("vote.") : -len(".x")]
+            for c in self.table.column_names
+            if c.startswith("vote.") and c.endswith(".x")
+        ]
 
     def votes(self, primitive: str) -> np.ndarray:
         """The primitive's recorded votes, shape (T, 2)."""
@@ -206,7 +221,8 @@ class Demonstration:
         flat = chunked.flatten().to_numpy(zero_copy_only=False)
         if flat.size != len(chunked) * width:
             raise DemonstrationError(
-                f"{self.name}: column {name!r} has rows of different lengths; re-record it")
+                f"{self.name}: column {name!r} has rows of different lengths; re-record it"
+            )
         return flat.reshape(len(chunked), width).astype(float)
 
     def require_rows(self, minimum: int = 1) -> None:
@@ -214,7 +230,8 @@ class Demonstration:
         if len(self) < minimum:
             raise DemonstrationError(
                 f"{self.name} has {len(self)} rows, at least {minimum} needed; record a longer "
-                "run (--steps)")
+                "run (--steps)"
+            )
 
     def check_finite(self, names: list[str]) -> None:
         """Raise naming the first of ``names`` that holds a NaN or infinity."""
@@ -224,5 +241,5 @@ class Demonstration:
                 bad = int(np.argmax(~np.isfinite(values)))
                 raise DemonstrationError(
                     f"{self.name}: column {name!r} holds a non-finite value at row {bad}; "
-                    "re-record the demonstration or drop that row")
-
+                    "re-record the demonstration or drop that row"
+                )

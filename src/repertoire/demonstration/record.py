@@ -30,10 +30,10 @@ from repertoire.behaviors.primitive import Primitive, make, names
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.demonstration.recorder import Recorder, Recording
 from repertoire.demonstration.schema import NAV, Schema
-from repertoire.evaluation.trajectory import min_clearance, path_length
 from repertoire.world.base import describe_source
 from repertoire.world.mobile import DiffDriveRobot
 from repertoire.world.observation import Command, Observation
+from repertoire.world.trajectory import min_clearance, path_length
 
 __all__ = ["NavLog", "Recorder", "Run", "navigation_repertoire", "repertoire_for"]
 
@@ -80,8 +80,12 @@ class NavLog:
     ``heading_gain`` [1/s]: maps ``cmd.omega`` to the direction logged in ``cmd.x/y``.
     """
 
-    def __init__(self, repertoire: Sequence[Primitive], goal_radius: float = 0.5,
-                 heading_gain: float = HEADING_GAIN) -> None:
+    def __init__(
+        self,
+        repertoire: Sequence[Primitive],
+        goal_radius: float = 0.5,
+        heading_gain: float = HEADING_GAIN,
+    ) -> None:
         self.repertoire = list(repertoire)
         self.goal_radius = goal_radius
         self.heading_gain = heading_gain
@@ -89,9 +93,10 @@ class NavLog:
         self._pose = self._schema.group("pose")
         self._cmd = self._schema.group("cmd")
         self._direction = self._schema.group("cmd.direction")
-        self._primitives = [(p, self._schema.group("vote", p.name),
-                             self._schema.group("active", p.name).names[0])
-                            for p in self.repertoire]
+        self._primitives = [
+            (p, self._schema.group("vote", p.name), self._schema.group("active", p.name).names[0])
+            for p in self.repertoire
+        ]
 
     @property
     def schema(self) -> Schema:
@@ -104,18 +109,21 @@ class NavLog:
     def row(self, obs: Observation, command: Command | tuple[float, float]) -> dict[str, Any]:
         """Row i: the observation at pose i, every primitive's evaluation, the command issued."""
         v, omega = (float(c) for c in command)
-        row: dict[str, Any] = {"t": float(obs.t), **self._pose.values(obs.pose),
-                               **self._cmd.values((v, omega)),
-                               **self._direction.values(command_vector(Command(v, omega),
-                                                                       self.heading_gain))}
+        row: dict[str, Any] = {
+            "t": float(obs.t),
+            **self._pose.values(obs.pose),
+            **self._cmd.values((v, omega)),
+            **self._direction.values(command_vector(Command(v, omega), self.heading_gain)),
+        }
         for primitive, vote, active in self._primitives:
             holds, direction = primitive.evaluate(obs)
             row.update(vote.values(direction))
             row[active] = bool(holds)
         row["obs.laser"] = np.asarray(obs.laser, dtype=np.float32)
         row["obs.sonar"] = np.asarray(obs.sonar, dtype=np.float32)
-        row["obs.blobs"] = [{"color": b.color, "bearing": b.bearing, "range": b.range}
-                            for b in obs.blobs]
+        row["obs.blobs"] = [
+            {"color": b.color, "bearing": b.bearing, "range": b.range} for b in obs.blobs
+        ]
         row["collision"] = bool(obs.collision)
         return row
 
@@ -123,8 +131,7 @@ class NavLog:
         """Whether the robot is within ``goal_radius`` of a goal target."""
         return any(robot.distance_to(t.x, t.y) <= self.goal_radius for t in robot.world.targets)
 
-    def metadata(self, robot: DiffDriveRobot, source: Any, demo: Demonstration
-                 ) -> dict[str, Any]:
+    def metadata(self, robot: DiffDriveRobot, source: Any, demo: Demonstration) -> dict[str, Any]:
         """World, targets, teacher, sensors, primitives and the pose after the last command."""
         world = robot.world
         return {
@@ -143,13 +150,17 @@ class NavLog:
             "final_pose": [float(v) for v in robot.pose],  # the pose after the last command
         }
 
-    def result(self, demo: Demonstration, robot: DiffDriveRobot, source: Any,
-               obs: Observation) -> Run:
+    def result(
+        self, demo: Demonstration, robot: DiffDriveRobot, source: Any, obs: Observation
+    ) -> Run:
         """The run's figures: goal reached, collisions, path length and clearance."""
         final = np.vstack((demo.poses(), robot.pose[None, :]))
         return Run(
-            demonstration=demo, steps=len(demo), reached_goal=self.done(robot, source, obs),
-            collisions=robot.collisions, path_length_m=path_length(final),
+            demonstration=demo,
+            steps=len(demo),
+            reached_goal=self.done(robot, source, obs),
+            collisions=robot.collisions,
+            path_length_m=path_length(final),
             min_clearance_m=min_clearance(robot.world.grid, final, robot.spec),
             final_pose=[float(v) for v in robot.pose],
         )

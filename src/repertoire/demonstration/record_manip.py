@@ -38,9 +38,22 @@ if TYPE_CHECKING:  # the simulator is only needed to run, not to read the schema
     from repertoire.world.manipulator.observation import ManipAction, ManipObservation
     from repertoire.world.manipulator.robot import MobileManipulator
 
-__all__ = ["MANIP", "PANELS", "SENSORS", "ManipLog", "ManipRun", "Recorder", "check_rates",
-           "control_rate", "label_sequence", "label_spans", "manip_metadata", "physics_rate",
-           "plot_channels", "steps_for"]
+__all__ = [
+    "MANIP",
+    "PANELS",
+    "SENSORS",
+    "ManipLog",
+    "ManipRun",
+    "Recorder",
+    "check_rates",
+    "control_rate",
+    "label_sequence",
+    "label_spans",
+    "manip_metadata",
+    "physics_rate",
+    "plot_channels",
+    "steps_for",
+]
 
 log = logging.getLogger(__name__)
 
@@ -62,11 +75,17 @@ PANELS: tuple[tuple[str, tuple[str, ...]], ...] = (
 
 #: What the wrist sensor measures, for the metadata.
 SENSORS: dict[str, Any] = {
-    "wrist_ft": {"frame": "tool", "quantity": "wrench the environment exerts on the tool",
-                 "gravity_compensated": True,
-                 "columns": MANIP.names(group="wrench.force") + MANIP.names(group="wrench.torque")},
-    "twist": {"frame": "world", "point": "tool point",
-              "columns": MANIP.names(group="ee.velocity") + MANIP.names(group="ee.angular")},
+    "wrist_ft": {
+        "frame": "tool",
+        "quantity": "wrench the environment exerts on the tool",
+        "gravity_compensated": True,
+        "columns": MANIP.names(group="wrench.force") + MANIP.names(group="wrench.torque"),
+    },
+    "twist": {
+        "frame": "world",
+        "point": "tool point",
+        "columns": MANIP.names(group="ee.velocity") + MANIP.names(group="ee.angular"),
+    },
     "operator": {"device": "spacemouse", "frame": "world"},
 }
 
@@ -89,10 +108,14 @@ class ManipRun(Recording):
     def figures(self) -> dict[str, Any]:
         """Duration, task state, wrench extremes and the label sequence, rounded."""
         return {
-            "steps": self.steps, "seconds": round(self.seconds, 3),
-            "door_angle": round(self.door_angle, 4), "handle_angle": round(self.handle_angle, 4),
-            "window_wiped": round(self.wiped, 4), "max_force_N": round(self.max_force, 3),
-            "max_torque_Nm": round(self.max_torque, 3), "wrench_finite": self.finite,
+            "steps": self.steps,
+            "seconds": round(self.seconds, 3),
+            "door_angle": round(self.door_angle, 4),
+            "handle_angle": round(self.handle_angle, 4),
+            "window_wiped": round(self.wiped, 4),
+            "max_force_N": round(self.max_force, 3),
+            "max_torque_Nm": round(self.max_torque, 3),
+            "wrench_finite": self.finite,
             "labels": self.labels,
         }
 
@@ -104,20 +127,26 @@ MIN_CONTROL_RATE = 25.0
 def check_rates(rate: float, physics: float) -> None:
     """Raise ParameterError unless the controller can hold ``rate`` on ``physics`` steps."""
     if not (math.isfinite(rate) and rate >= MIN_CONTROL_RATE):
-        raise ParameterError(f"control rate {rate:g} Hz is too slow for the force loops; use "
-                             f"{MIN_CONTROL_RATE:g} Hz or more (50 Hz is the default)")
+        raise ParameterError(
+            f"control rate {rate:g} Hz is too slow for the force loops; use "
+            f"{MIN_CONTROL_RATE:g} Hz or more (50 Hz is the default)"
+        )
     if not (math.isfinite(physics) and physics > 0):
         raise ParameterError(f"physics rate must be a positive number, got {physics:g}")
     if rate > physics:
-        raise ParameterError(f"control rate {rate:g} Hz is above the physics rate {physics:g} "
-                             "Hz; lower --rate or raise --physics-rate")
+        raise ParameterError(
+            f"control rate {rate:g} Hz is above the physics rate {physics:g} "
+            "Hz; lower --rate or raise --physics-rate"
+        )
     ratio = physics / rate
     if abs(ratio - round(ratio)) > 1e-6:
         fits = [physics / k for k in range(1, int(physics // MIN_CONTROL_RATE) + 1)]
         nice = [f for f in fits if abs(f - round(f)) < 1e-9] or fits
         near = min(nice, key=lambda f: abs(f - rate))
-        raise ParameterError(f"control rate {rate:g} Hz does not divide the physics rate "
-                             f"{physics:g} Hz; pick one that does (e.g. {near:g} Hz)")
+        raise ParameterError(
+            f"control rate {rate:g} Hz does not divide the physics rate "
+            f"{physics:g} Hz; pick one that does (e.g. {near:g} Hz)"
+        )
 
 
 def control_rate(robot: Any) -> float:
@@ -157,9 +186,15 @@ def label_spans(labels: np.ndarray | Sequence[str | None]) -> list[tuple[str, in
     return spans
 
 
-def manip_metadata(robot: MobileManipulator, demo: Demonstration, *, teacher: dict[str, Any],
-                   behaviors: dict[str, Any], fixtures: dict[str, Any],
-                   **extra: Any) -> dict[str, Any]:
+def manip_metadata(
+    robot: MobileManipulator,
+    demo: Demonstration,
+    *,
+    teacher: dict[str, Any],
+    behaviors: dict[str, Any],
+    fixtures: dict[str, Any],
+    **extra: Any,
+) -> dict[str, Any]:
     """The metadata of a manipulator table: the one rule for recordings and executions.
 
     ``teacher`` describes what drove (the scripted person, or the diagram executor),
@@ -197,8 +232,10 @@ class ManipLog:
         schema = MANIP
         self._twist = schema.names(group="ee.velocity") + schema.names(group="ee.angular")
         self._wrench = schema.names(group="wrench.force") + schema.names(group="wrench.torque")
-        self._groups = {key: schema.group(key) for key in
-                        ("ee.position", "ee.orientation", "cmd", "joints", "base")}
+        self._groups = {
+            key: schema.group(key)
+            for key in ("ee.position", "ee.orientation", "cmd", "joints", "base")
+        }
         self._task = schema.names(group="task")
         self.fixtures: dict[str, Any] = {}
 
@@ -236,35 +273,47 @@ class ManipLog:
         runs for all the steps)."""
         return bool(getattr(source, "done", False))
 
-    def metadata(self, robot: MobileManipulator, source: Any, demo: Demonstration
-                 ) -> dict[str, Any]:
+    def metadata(
+        self, robot: MobileManipulator, source: Any, demo: Demonstration
+    ) -> dict[str, Any]:
         """``manip_metadata`` with the teacher's description and behaviors."""
         describe = getattr(source, "describe", None)
         behaviors = getattr(source, "behaviors", None)
         return manip_metadata(
-            robot, demo,
+            robot,
+            demo,
             teacher=describe() if callable(describe) else {"name": describe_source(source)},
-            behaviors=behaviors() if callable(behaviors) else {}, fixtures=self.fixtures)
+            behaviors=behaviors() if callable(behaviors) else {},
+            fixtures=self.fixtures,
+        )
 
-    def result(self, demo: Demonstration, robot: MobileManipulator, source: Any,
-               obs: ManipObservation) -> ManipRun:
+    def result(
+        self, demo: Demonstration, robot: MobileManipulator, source: Any, obs: ManipObservation
+    ) -> ManipRun:
         """Final door and window state, the largest wrist force and torque, the labels."""
         finished = self.done(robot, source, obs)
         if not finished:
             labels = demo.column("label")
-            log.warning("%s stopped after %.0f s before finishing its sequence (phase %s)",
-                        describe_source(source), len(demo) * float(robot.dt),
-                        labels[-1] if len(labels) else "-")
+            log.warning(
+                "%s stopped after %.0f s before finishing its sequence (phase %s)",
+                describe_source(source),
+                len(demo) * float(robot.dt),
+                labels[-1] if len(labels) else "-",
+            )
         force, torque = wrench_extremes(demo)
         handle = demo.column("handle.angle")
         return ManipRun(
-            demonstration=demo, steps=len(demo), seconds=len(demo) * float(robot.dt),
+            demonstration=demo,
+            steps=len(demo),
+            seconds=len(demo) * float(robot.dt),
             door_angle=float(obs.task.get("door.angle", math.nan)),
             handle_angle=float(np.nanmax(np.abs(handle))) if len(handle) else 0.0,
             wiped=float(obs.task.get("window.wiped", math.nan)),
-            max_force=force, max_torque=torque,
+            max_force=force,
+            max_torque=torque,
             finite=bool(np.all(np.isfinite(_matrix(demo, self._wrench)))),
-            labels=demo.meta["labels"], extra={"finished": finished},
+            labels=demo.meta["labels"],
+            extra={"finished": finished},
         )
 
 
@@ -288,8 +337,9 @@ def _spread(names: Sequence[str], vector: np.ndarray) -> dict[str, float]:
 
 
 def _matrix(demo: Demonstration, names: Sequence[str]) -> np.ndarray:
-    return np.column_stack([demo.column(n) for n in names]) if len(demo) else \
-        np.zeros((0, len(names)))
+    return (
+        np.column_stack([demo.column(n) for n in names]) if len(demo) else np.zeros((0, len(names)))
+    )
 
 
 def plot_channels(demo: Demonstration, out: Any) -> Any:
@@ -308,8 +358,9 @@ def plot_channels(demo: Demonstration, out: Any) -> Any:
     colour = {name: colours(k % 10) for k, name in enumerate(names)}
     panels = [(title, [c for c in cols if demo.has(c)]) for title, cols in PANELS]
     panels = [(title, cols) for title, cols in panels if cols]
-    fig, axes = plt.subplots(len(panels), 1, figsize=(11, 1.9 * len(panels) + 1), sharex=True,
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        len(panels), 1, figsize=(11, 1.9 * len(panels) + 1), sharex=True, squeeze=False
+    )
     edges = np.append(t, t[-1] + (t[-1] - t[-2] if len(t) > 1 else 1.0 / demo.rate))
     for ax, (title, cols) in zip(axes[:, 0], panels, strict=True):
         for label, start, stop in label_spans(labels):
@@ -322,11 +373,20 @@ def plot_channels(demo: Demonstration, out: Any) -> Any:
         ax.legend(fontsize=7, loc="upper left", ncol=6, frameon=False)
         ax.tick_params(labelsize=7)
     handles = [plt.Rectangle((0, 0), 1, 1, color=colour[n], alpha=0.4) for n in names]
-    fig.legend(handles, names, loc="upper center", bbox_to_anchor=(0.5, 0.975),
-               ncol=len(names), fontsize=8, frameon=False)
+    fig.legend(
+        handles,
+        names,
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.975),
+        ncol=len(names),
+        fontsize=8,
+        frameon=False,
+    )
     axes[-1, 0].set_xlabel("t [s]")
-    title = (f"{demo.meta.get('task', '?')} demonstration, seed {demo.meta.get('seed', '?')}: "
-             f"{' -> '.join(demo.meta.get('labels', []))}")
+    title = (
+        f"{demo.meta.get('task', '?')} demonstration, seed {demo.meta.get('seed', '?')}: "
+        f"{' -> '.join(demo.meta.get('labels', []))}"
+    )
     fig.suptitle(title, y=0.995, fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.955))
     with atomic_path(out) as tmp:

@@ -86,8 +86,7 @@ class StepLog(Protocol[ObsT_contra, ActT_contra, RunT_co]):
         """The kind's metadata for the finished table (``kind``, ``rate``, robot, ...)."""
         ...
 
-    def result(self, demo: Demonstration, robot: Any, source: Any,
-               obs: ObsT_contra) -> RunT_co:
+    def result(self, demo: Demonstration, robot: Any, source: Any, obs: ObsT_contra) -> RunT_co:
         """The finished run: the demonstration and the figures a user checks first."""
         ...
 
@@ -145,8 +144,10 @@ class Rows:
         if row.keys() != self._keys:
             missing = [n for n in self._names if n not in row]
             unknown = [n for n in row if n not in self._keys]
-            raise KeyError(f"a {self.schema.kind} row must hold exactly the schema's columns; "
-                           f"missing: {missing or 'none'}, unknown: {unknown or 'none'}")
+            raise KeyError(
+                f"a {self.schema.kind} row must hold exactly the schema's columns; "
+                f"missing: {missing or 'none'}, unknown: {unknown or 'none'}"
+            )
         for name in self._names:
             self._buffers[name].append(row[name])
         if len(self._buffers[self._names[0]]) >= self.chunk:
@@ -167,8 +168,9 @@ class Rows:
         arrays = []
         for column in self._columns:
             chunks = self._chunks[column.name]
-            arrays.append(pa.chunked_array(chunks, type=column.dtype) if chunks
-                          else column.to_arrow([]))
+            arrays.append(
+                pa.chunked_array(chunks, type=column.dtype) if chunks else column.to_arrow([])
+            )
         return pa.Table.from_arrays(arrays, names=self._names)
 
 
@@ -182,10 +184,16 @@ class Recorder(Generic[RunT]):
         self.robot = robot
         self.log = log
 
-    def record(self, source: CommandSource[Any, Any], *, steps: int, seed: int | None = None,
-               meta: Mapping[str, Any] | None = None,
-               on_step: Callable[[int, int], None] | None = None,
-               **reset_options: Any) -> RunT:
+    def record(
+        self,
+        source: CommandSource[Any, Any],
+        *,
+        steps: int,
+        seed: int | None = None,
+        meta: Mapping[str, Any] | None = None,
+        on_step: Callable[[int, int], None] | None = None,
+        **reset_options: Any,
+    ) -> RunT:
         """Reset robot and source with ``seed``, then run at most ``steps`` control steps.
 
         ``reset_options`` go to ``robot.reset`` (the mobile robot's ``start`` pose); ``meta``
@@ -207,7 +215,12 @@ class Recorder(Generic[RunT]):
             if step_log.done(robot, source, obs):
                 break
         demo = Demonstration(rows.table(), {})
-        demo.meta = {"format": FORMAT, "seed": seed, **step_log.metadata(robot, source, demo),
-                     **provenance(), **dict(meta or {})}
+        demo.meta = {
+            "format": FORMAT,
+            "seed": seed,
+            **step_log.metadata(robot, source, demo),
+            **provenance(),
+            **dict(meta or {}),
+        }
         log.debug("recorded %d rows of %s", len(demo), step_log.schema.kind)
         return step_log.result(demo, robot, source, obs)

@@ -90,12 +90,17 @@ class Column:
         dtype = self.dtype
         if pa.types.is_floating(dtype) or pa.types.is_integer(dtype) or pa.types.is_boolean(dtype):
             return pa.array(np.asarray(values, dtype=dtype.to_pandas_dtype()), type=dtype)
-        if pa.types.is_list(dtype) and _is_number(dtype.value_type) and self.shape \
-                and self.shape[0] is not None:
+        if (
+            pa.types.is_list(dtype)
+            and _is_number(dtype.value_type)
+            and self.shape
+            and self.shape[0] is not None
+        ):
             matrix = np.asarray(values, dtype=dtype.value_type.to_pandas_dtype())
             width = self.shape[0] if isinstance(self.shape[0], int) else -1
-            return list_array(matrix.reshape(len(values), width if len(values) else 0),
-                              dtype.value_type)
+            return list_array(
+                matrix.reshape(len(values), width if len(values) else 0), dtype.value_type
+            )
         return pa.array(list(values), type=dtype)
 
 
@@ -122,8 +127,10 @@ class Group:
         """A row's entries of this group from a vector of its parts, in declaration order."""
         vector = np.asarray(vector, dtype=float).reshape(-1)
         if len(vector) != len(self.columns):
-            raise ValueError(f"group {self.key} has {len(self.columns)} columns "
-                             f"({', '.join(self.names)}), got a vector of {len(vector)}")
+            raise ValueError(
+                f"group {self.key} has {len(self.columns)} columns "
+                f"({', '.join(self.names)}), got a vector of {len(vector)}"
+            )
         return {c.name: float(v) for c, v in zip(self.columns, vector, strict=True)}
 
 
@@ -140,8 +147,10 @@ class Family:
         out = []
         for member in members:
             for group in self.groups:
-                columns = tuple(dataclasses.replace(c, name=c.name.format(**{self.key: member}))
-                                for c in group.columns)
+                columns = tuple(
+                    dataclasses.replace(c, name=c.name.format(**{self.key: member}))
+                    for c in group.columns
+                )
                 out.append(dataclasses.replace(group, columns=columns, member=member))
         return out
 
@@ -215,28 +224,42 @@ class Schema:
         """Every concrete column in table order."""
         return [c for g in self.groups(**members) for c in g.columns]
 
-    def names(self, *, group: str | None = None, unit: str | None = None,
-              prefix: str | None = None, required: bool | None = None,
-              **members: Sequence[str]) -> list[str]:
+    def names(
+        self,
+        *,
+        group: str | None = None,
+        unit: str | None = None,
+        prefix: str | None = None,
+        required: bool | None = None,
+        **members: Sequence[str],
+    ) -> list[str]:
         """Column names in table order, optionally only those of a group, unit or prefix.
 
         >>> MANIP.names(group="cmd", unit="rad/s")     # ['cmd.wx', 'cmd.wy', 'cmd.wz']
         """
         if group is not None and group not in {g.key for g in self.template_groups()}:
-            raise KeyError(f"the {self.kind} schema has no group {group!r}; groups: "
-                           f"{', '.join(g.key for g in self.template_groups())}")
-        return [c.name for g in self.groups(**members) for c in g.columns
-                if (group is None or g.key == group) and (unit is None or c.unit == unit)
-                and (prefix is None or c.name.startswith(prefix))
-                and (required is None or c.required == required)]
+            raise KeyError(
+                f"the {self.kind} schema has no group {group!r}; groups: "
+                f"{', '.join(g.key for g in self.template_groups())}"
+            )
+        return [
+            c.name
+            for g in self.groups(**members)
+            for c in g.columns
+            if (group is None or g.key == group)
+            and (unit is None or c.unit == unit)
+            and (prefix is None or c.name.startswith(prefix))
+            and (required is None or c.required == required)
+        ]
 
     def group(self, key: str, member: str | None = None) -> Group:
         """The concrete group ``key`` (of ``member``, for a family's group)."""
         for g in self.groups(**({} if member is None else self._member_of(key, member))):
             if g.key == key and g.member == member:
                 return g
-        raise KeyError(f"the {self.kind} schema has no group {key!r}"
-                       + (f" of {member!r}" if member else ""))
+        raise KeyError(
+            f"the {self.kind} schema has no group {key!r}" + (f" of {member!r}" if member else "")
+        )
 
     def template_groups(self) -> list[Group]:
         """Every declared group, family groups with their placeholders (for documentation)."""
@@ -287,13 +310,15 @@ class Schema:
                     raise DemonstrationError(
                         f"{where}: a {self.kind} demonstration needs the column {column.name!r} "
                         f"({column.meaning}), which is missing; re-record it with `repertoire "
-                        f"record {self.kind}`, or add the column to the table")
+                        f"record {self.kind}`, or add the column to the table"
+                    )
                 continue
             if not column.accepts(dtype):
                 raise DemonstrationError(
                     f"{where}: column {column.name!r} holds {_type_name(dtype)}, but a "
                     f"{self.kind} demonstration stores it as {column.type_name}; write it with "
-                    f"that type (pyarrow: pa.array(values, type=pa.{_factory(column.dtype)}))")
+                    f"that type (pyarrow: pa.array(values, type=pa.{_factory(column.dtype)}))"
+                )
 
     # -- documentation -----------------------------------------------------------------------
     def markdown(self) -> str:
@@ -315,10 +340,10 @@ class Schema:
         if notes:
             lines += ["", notes.strip()]
         if self.metadata:
-            lines += ["", f"### Metadata of a {self.name}", "",
-                      "| key | meaning |", "|---|---|"]
-            lines += [f"| {', '.join(f'`{k}`' for k in m.keys)} | {m.meaning} |"
-                      for m in self.metadata]
+            lines += ["", f"### Metadata of a {self.name}", "", "| key | meaning |", "|---|---|"]
+            lines += [
+                f"| {', '.join(f'`{k}`' for k in m.keys)} | {m.meaning} |" for m in self.metadata
+            ]
         return "\n".join(lines) + "\n"
 
 
@@ -347,8 +372,9 @@ def _compatible(want: pa.DataType, got: pa.DataType) -> bool:
     if pa.types.is_string(want) or pa.types.is_large_string(want):
         return pa.types.is_string(got) or pa.types.is_large_string(got)
     if pa.types.is_list(want):
-        if not (pa.types.is_list(got) or pa.types.is_large_list(got)
-                or pa.types.is_fixed_size_list(got)):
+        if not (
+            pa.types.is_list(got) or pa.types.is_large_list(got) or pa.types.is_fixed_size_list(got)
+        ):
             return False
         return _compatible(want.value_type, got.value_type)
     if pa.types.is_struct(want):
@@ -357,13 +383,21 @@ def _compatible(want: pa.DataType, got: pa.DataType) -> bool:
     return False
 
 
-_NAMES = {pa.float64(): "float64", pa.float32(): "float32", pa.float16(): "float16",
-          pa.bool_(): "bool", pa.string(): "string"}
+_NAMES = {
+    pa.float64(): "float64",
+    pa.float32(): "float32",
+    pa.float16(): "float16",
+    pa.bool_(): "bool",
+    pa.string(): "string",
+}
 
 
 def _type_name(dtype: pa.DataType) -> str:
-    if pa.types.is_list(dtype) or pa.types.is_large_list(dtype) \
-            or pa.types.is_fixed_size_list(dtype):
+    if (
+        pa.types.is_list(dtype)
+        or pa.types.is_large_list(dtype)
+        or pa.types.is_fixed_size_list(dtype)
+    ):
         return f"list<{_type_name(dtype.value_type)}>"
     if pa.types.is_struct(dtype):
         return "struct<" + ", ".join(f"{f.name}: {_type_name(f.type)}" for f in dtype) + ">"
@@ -376,8 +410,12 @@ def _factory(dtype: pa.DataType) -> str:
         return f"list_(pa.{_factory(dtype.value_type)})"
     if pa.types.is_struct(dtype):
         return "struct([...])"
-    return {"double": "float64()", "float": "float32()", "bool": "bool_()",
-            "string": "string()"}.get(str(dtype), f"{dtype}()")
+    return {
+        "double": "float64()",
+        "float": "float32()",
+        "bool": "bool_()",
+        "string": "string()",
+    }.get(str(dtype), f"{dtype}()")
 
 
 def _template(name: str) -> re.Pattern[str]:
@@ -395,31 +433,56 @@ def _join_same(values: Iterable[str]) -> str:
     (``m/s, rad/s`` for a twist); else one per column."""
     values = list(values)
     runs = [v for k, v in enumerate(values) if k == 0 or values[k - 1] != v]
-    if len(runs) < len(values) and len(values) % len(runs) == 0 \
-            and values == [v for v in runs for _ in range(len(values) // len(runs))]:
+    if (
+        len(runs) < len(values)
+        and len(values) % len(runs) == 0
+        and values == [v for v in runs for _ in range(len(values) // len(runs))]
+    ):
         return ", ".join(runs)
     return ", ".join(values)
 
 
-def _group(key: str, prefix: str, parts: Sequence[str], units: str | Sequence[str],
-           meaning: str, doc: str = "", dtype: pa.DataType = _F64, required: bool = True) -> Group:
+def _group(
+    key: str,
+    prefix: str,
+    parts: Sequence[str],
+    units: str | Sequence[str],
+    meaning: str,
+    doc: str = "",
+    dtype: pa.DataType = _F64,
+    required: bool = True,
+) -> Group:
     """A group of float columns ``prefix + part``; ``meaning`` may use ``{part}``."""
     units = [units] * len(parts) if isinstance(units, str) else list(units)
-    return Group(key, tuple(Column(f"{prefix}{p}", dtype, u, meaning.format(part=p),
-                                   required=required)
-                            for p, u in zip(parts, units, strict=True)), doc)
+    return Group(
+        key,
+        tuple(
+            Column(f"{prefix}{p}", dtype, u, meaning.format(part=p), required=required)
+            for p, u in zip(parts, units, strict=True)
+        ),
+        doc,
+    )
 
 
-def _one(name: str, dtype: pa.DataType, unit: str, meaning: str, doc: str = "", *,
-         key: str | None = None, shape: tuple[Size, ...] = (), nullable: bool = False,
-         required: bool = True) -> Group:
-    return Group(key or name, (Column(name, dtype, unit, meaning, shape, nullable, required),),
-                 doc)
+def _one(
+    name: str,
+    dtype: pa.DataType,
+    unit: str,
+    meaning: str,
+    doc: str = "",
+    *,
+    key: str | None = None,
+    shape: tuple[Size, ...] = (),
+    nullable: bool = False,
+    required: bool = True,
+) -> Group:
+    return Group(key or name, (Column(name, dtype, unit, meaning, shape, nullable, required),), doc)
 
 
 _XYZ = ("x", "y", "z")
-_PROVENANCE = MetaKey(("software", "command"),
-                      "the software version and the command line that wrote the file")
+_PROVENANCE = MetaKey(
+    ("software", "command"), "the software version and the command line that wrote the file"
+)
 
 # -- navigation ---------------------------------------------------------------------------------
 BLOB = pa.struct([("color", _STR), ("bearing", _F32), ("range", _F32)])
@@ -437,40 +500,95 @@ others out.
 """,
     entries=(
         _one("t", _F64, "s", "time since the start of the run"),
-        _group("pose", "pose.", ("x", "y", "theta"), ("m", "m", "rad"),
-               "robot pose {part} in the world frame",
-               "robot pose in the world frame (for evaluation; primitives never see it)"),
-        Group("cmd", (Column("cmd.v", _F64, "m/s", "forward speed issued from this row"),
-                      Column("cmd.omega", _F64, "rad/s", "turn rate issued from this row")),
-              "the command issued from this row: forward speed and turn rate"),
-        _group("cmd.direction", "cmd.", ("x", "y"), "1",
-               "the command as a unit direction, {part} component",
-               "the same command as a unit 2-D direction in the voting convention: "
-               "phi = clip(omega / heading_gain, -pi, pi), (cos phi, sin phi)"),
-        Family("primitive", (
-            _group("vote", "vote.{primitive}.", ("x", "y"), "1",
-                   "the primitive's vote in the robot frame, {part} component",
-                   "the primitive's vote in the robot frame: direction where it pulls, length "
-                   "in [0, 1] how hard (the strength of its potential field, e.g. `avoid` grows "
-                   "as an obstacle comes closer; `attract` is always 1); zero when inactive or "
-                   "without a direction; for every primitive of the repertoire, active or not"),
-            _one("active.{primitive}", _BOOL, "", "whether the primitive's precondition held",
-                 key="active"),
-        ), doc="Primitive names contain hyphens (`wall-attract-left`), so the vote of that "
-               "primitive is `vote.wall-attract-left.x`. The vote and precondition columns "
-               "come primitive by primitive, in the order of the metadata's `primitives`."),
-        _one("obs.laser", pa.list_(_F32), "m", "laser ranges, one per beam",
-             "laser ranges, one per beam; the beam angles are in the metadata "
-             "(`sensors.laser.angles`)", shape=("beams",), required=False),
-        _one("obs.sonar", pa.list_(_F32), "m", "sonar ranges",
-             "sonar ranges, front ring then rear ring (16 on the Pioneer 3DX: 0-7 front, "
-             "8-15 rear); angles in the metadata", shape=("sonars",), required=False),
-        _one("obs.blobs", pa.list_(BLOB), "", "colour blobs the camera saw",
-             "colour blobs the camera saw (bearing [rad] in the robot frame from the camera, "
-             "range [m])", shape=(None,), required=False),
-        _one("collision", _BOOL, "", "whether the step that led to this row hit an obstacle",
-             "whether the step that led to this row hit an obstacle (the robot stopped)",
-             required=False),
+        _group(
+            "pose",
+            "pose.",
+            ("x", "y", "theta"),
+            ("m", "m", "rad"),
+            "robot pose {part} in the world frame",
+            "robot pose in the world frame (for evaluation; primitives never see it)",
+        ),
+        Group(
+            "cmd",
+            (
+                Column("cmd.v", _F64, "m/s", "forward speed issued from this row"),
+                Column("cmd.omega", _F64, "rad/s", "turn rate issued from this row"),
+            ),
+            "the command issued from this row: forward speed and turn rate",
+        ),
+        _group(
+            "cmd.direction",
+            "cmd.",
+            ("x", "y"),
+            "1",
+            "the command as a unit direction, {part} component",
+            "the same command as a unit 2-D direction in the voting convention: "
+            "phi = clip(omega / heading_gain, -pi, pi), (cos phi, sin phi)",
+        ),
+        Family(
+            "primitive",
+            (
+                _group(
+                    "vote",
+                    "vote.{primitive}.",
+                    ("x", "y"),
+                    "1",
+                    "the primitive's vote in the robot frame, {part} component",
+                    "the primitive's vote in the robot frame: direction where it pulls, length "
+                    "in [0, 1] how hard (the strength of its potential field, e.g. `avoid` grows "
+                    "as an obstacle comes closer; `attract` is always 1); zero when inactive or "
+                    "without a direction; for every primitive of the repertoire, active or not",
+                ),
+                _one(
+                    "active.{primitive}",
+                    _BOOL,
+                    "",
+                    "whether the primitive's precondition held",
+                    key="active",
+                ),
+            ),
+            doc="Primitive names contain hyphens (`wall-attract-left`), so the vote of that "
+            "primitive is `vote.wall-attract-left.x`. The vote and precondition columns "
+            "come primitive by primitive, in the order of the metadata's `primitives`.",
+        ),
+        _one(
+            "obs.laser",
+            pa.list_(_F32),
+            "m",
+            "laser ranges, one per beam",
+            "laser ranges, one per beam; the beam angles are in the metadata "
+            "(`sensors.laser.angles`)",
+            shape=("beams",),
+            required=False,
+        ),
+        _one(
+            "obs.sonar",
+            pa.list_(_F32),
+            "m",
+            "sonar ranges",
+            "sonar ranges, front ring then rear ring (16 on the Pioneer 3DX: 0-7 front, "
+            "8-15 rear); angles in the metadata",
+            shape=("sonars",),
+            required=False,
+        ),
+        _one(
+            "obs.blobs",
+            pa.list_(BLOB),
+            "",
+            "colour blobs the camera saw",
+            "colour blobs the camera saw (bearing [rad] in the robot frame from the camera, "
+            "range [m])",
+            shape=(None,),
+            required=False,
+        ),
+        _one(
+            "collision",
+            _BOOL,
+            "",
+            "whether the step that led to this row hit an obstacle",
+            "whether the step that led to this row hit an obstacle (the robot stopped)",
+            required=False,
+        ),
     ),
     metadata=(
         MetaKey(("format", "kind"), f'`"{FORMAT}"`, `"nav"`'),
@@ -478,22 +596,29 @@ others out.
         MetaKey(("robot",), 'robot model, e.g. `"pioneer-3dx"`'),
         MetaKey(("world", "world_source"), 'world name, and `"built-in"` or the map YAML path'),
         MetaKey(("targets",), "goal targets placed in the world: `[{x, y, color}]`"),
-        MetaKey(("teacher",), "what drove: `keep-right`, `fusion:policy.json`, `policy:NAME`, "
-                              "..."),
-        MetaKey(("seed", "sensor_noise"), "seed of the start pose and sensor noise, and the "
-                                          "noise scale"),
-        MetaKey(("heading_gain",), "the gain [1/s] that maps `cmd.omega` to the direction in "
-                                   "`cmd.x/y`"),
+        MetaKey(("teacher",), "what drove: `keep-right`, `fusion:policy.json`, `policy:NAME`, ..."),
+        MetaKey(
+            ("seed", "sensor_noise"), "seed of the start pose and sensor noise, and the noise scale"
+        ),
+        MetaKey(
+            ("heading_gain",), "the gain [1/s] that maps `cmd.omega` to the direction in `cmd.x/y`"
+        ),
         MetaKey(("primitives",), "the repertoire whose votes are logged: `[{name, params}]`"),
-        MetaKey(("sensors",), "each sensor's mounting pose in the robot frame and geometry: "
-                              "`laser: {origin, angles, max_range}`, `sonar: {origins, angles, "
-                              "cone, min_range, max_range}`, `camera: {origin, fov, max_range}`"),
+        MetaKey(
+            ("sensors",),
+            "each sensor's mounting pose in the robot frame and geometry: "
+            "`laser: {origin, angles, max_range}`, `sonar: {origins, angles, "
+            "cone, min_range, max_range}`, `camera: {origin, fov, max_range}`",
+        ),
         MetaKey(("units",), "`{length: m, angle: rad, time: s}`"),
-        MetaKey(("final_pose",), "the pose reached by the last row's command (x, y, theta), "
-                                 "which no row holds"),
+        MetaKey(
+            ("final_pose",),
+            "the pose reached by the last row's command (x, y, theta), which no row holds",
+        ),
         _PROVENANCE,
     ),
 )
+
 
 def _label_notes() -> str:
     """The label paragraph and the paper's sequences (imported only to render the doc)."""
@@ -531,78 +656,171 @@ gripper, into the door handle or the pane), y along the finger opening, x = y ×
 """,
     entries=(
         _one("t", _F64, "s", "time since the start of the run"),
-        _group("ee.position", "ee.", _XYZ, "m", "tool point {part} in the world frame",
-               "tool point (between the fingertips) in the world frame"),
-        _group("ee.orientation", "ee.q", ("w", "x", "y", "z"), "1",
-               "tool orientation quaternion {part} (world <- tool, w first)",
-               "tool orientation, unit quaternion of world <- tool, w first"),
-        _group("ee.velocity", "ee.v", _XYZ, "m/s", "measured tool velocity along world {part}",
-               "measured tool-point velocity, world frame"),
-        _group("ee.angular", "ee.w", _XYZ, "rad/s",
-               "measured tool angular velocity about world {part}",
-               "measured tool angular velocity, world frame"),
-        Group("cmd", (
-            *_group("", "cmd.v", _XYZ, "m/s",
-                    "operator command: velocity along world {part}").columns,
-            *_group("", "cmd.w", _XYZ, "rad/s",
-                    "operator command: angular velocity about world {part}").columns),
+        _group(
+            "ee.position",
+            "ee.",
+            _XYZ,
+            "m",
+            "tool point {part} in the world frame",
+            "tool point (between the fingertips) in the world frame",
+        ),
+        _group(
+            "ee.orientation",
+            "ee.q",
+            ("w", "x", "y", "z"),
+            "1",
+            "tool orientation quaternion {part} (world <- tool, w first)",
+            "tool orientation, unit quaternion of world <- tool, w first",
+        ),
+        _group(
+            "ee.velocity",
+            "ee.v",
+            _XYZ,
+            "m/s",
+            "measured tool velocity along world {part}",
+            "measured tool-point velocity, world frame",
+        ),
+        _group(
+            "ee.angular",
+            "ee.w",
+            _XYZ,
+            "rad/s",
+            "measured tool angular velocity about world {part}",
+            "measured tool angular velocity, world frame",
+        ),
+        Group(
+            "cmd",
+            (
+                *_group(
+                    "", "cmd.v", _XYZ, "m/s", "operator command: velocity along world {part}"
+                ).columns,
+                *_group(
+                    "",
+                    "cmd.w",
+                    _XYZ,
+                    "rad/s",
+                    "operator command: angular velocity about world {part}",
+                ).columns,
+            ),
             "the operator's command (spacemouse twist after its dead zone and scaling), world "
             "frame; the behavior replaces its constrained axes, so this is the intention, not "
-            "what the robot did (a command source without an operator logs the twist it sent)"),
-        _group("wrench.force", "wrench.f", _XYZ, "N", "wrist force along tool {part}, on the tool",
-               "wrist force in the **tool** frame: what the environment (a handle, the pane, a "
-               "person's hand) exerts **on** the tool, gravity compensated"),
-        _group("wrench.torque", "wrench.t", _XYZ, "N m",
-               "wrist torque about tool {part}, on the tool",
-               "wrist torque about the tool point, tool frame, same sign convention"),
-        _group("joints", "joint.", [str(k) for k in range(6)], "rad", "arm joint {part} position",
-               "arm joint positions, shoulder pan to wrist 3", required=False),
-        Group("base", (Column("base.x", _F64, "m", "mobile base x in the world frame", (),
-                              False, False),
-                       Column("base.y", _F64, "m", "mobile base y in the world frame", (),
-                              False, False),
-                       Column("base.yaw", _F64, "rad", "mobile base heading", (), False, False)),
-              "mobile base pose (its planar joints) in the world frame"),
+            "what the robot did (a command source without an operator logs the twist it sent)",
+        ),
+        _group(
+            "wrench.force",
+            "wrench.f",
+            _XYZ,
+            "N",
+            "wrist force along tool {part}, on the tool",
+            "wrist force in the **tool** frame: what the environment (a handle, the pane, a "
+            "person's hand) exerts **on** the tool, gravity compensated",
+        ),
+        _group(
+            "wrench.torque",
+            "wrench.t",
+            _XYZ,
+            "N m",
+            "wrist torque about tool {part}, on the tool",
+            "wrist torque about the tool point, tool frame, same sign convention",
+        ),
+        _group(
+            "joints",
+            "joint.",
+            [str(k) for k in range(6)],
+            "rad",
+            "arm joint {part} position",
+            "arm joint positions, shoulder pan to wrist 3",
+            required=False,
+        ),
+        Group(
+            "base",
+            (
+                Column("base.x", _F64, "m", "mobile base x in the world frame", (), False, False),
+                Column("base.y", _F64, "m", "mobile base y in the world frame", (), False, False),
+                Column("base.yaw", _F64, "rad", "mobile base heading", (), False, False),
+            ),
+            "mobile base pose (its planar joints) in the world frame",
+        ),
         _one("gripper", _F64, "1", "gripper opening, 1 open, 0 closed", required=False),
-        _one("grasped", _STR, "", "name of the grasped object, null when nothing is held",
-             "what the gripper holds (`handle`), null when nothing", nullable=True,
-             required=False),
-        _one("label", _STR, "", "the behavior being demonstrated (the operator's selection)",
-             "the behavior being demonstrated: `stand-still`, `force-following`, `turning`, "
-             "`pulling`, `plane-move`, `moving-back` (the paper's B1-B6); null where the command "
-             "source selected none", nullable=True, required=False),
-        Group("task", (
-            Column("door.angle", _F64, "rad", "door leaf angle from closed", required=False),
-            Column("handle.angle", _F64, "rad", "door handle angle from rest", required=False),
-            Column("window.wiped", _F64, "1", "fraction of the window's wipe region wiped so far",
-                   required=False)),
+        _one(
+            "grasped",
+            _STR,
+            "",
+            "name of the grasped object, null when nothing is held",
+            "what the gripper holds (`handle`), null when nothing",
+            nullable=True,
+            required=False,
+        ),
+        _one(
+            "label",
+            _STR,
+            "",
+            "the behavior being demonstrated (the operator's selection)",
+            "the behavior being demonstrated: `stand-still`, `force-following`, `turning`, "
+            "`pulling`, `plane-move`, `moving-back` (the paper's B1-B6); null where the command "
+            "source selected none",
+            nullable=True,
+            required=False,
+        ),
+        Group(
+            "task",
+            (
+                Column("door.angle", _F64, "rad", "door leaf angle from closed", required=False),
+                Column("handle.angle", _F64, "rad", "door handle angle from rest", required=False),
+                Column(
+                    "window.wiped",
+                    _F64,
+                    "1",
+                    "fraction of the window's wipe region wiped so far",
+                    required=False,
+                ),
+            ),
             "task state: door leaf angle from closed, lever angle from rest (positive pressed "
             "down), fraction of the window's wipe region wiped so far in [0, 1]; 0 in a scene "
-            "without that fixture"),
+            "without that fixture",
+        ),
     ),
     notes=_label_notes,
     metadata=(
         MetaKey(("format", "kind"), f'`"{FORMAT}"`, `"manip"`'),
         MetaKey(("rate", "physics_rate"), "control rate and MuJoCo physics rate [Hz]"),
-        MetaKey(("robot", "task", "seed"), "robot model, task (`door`, `window`, `household`) "
-                                           "and the seed of the scene layout and of the "
-                                           "teacher's style"),
-        MetaKey(("teacher",), "`{name, seed, sequence, style}`: the scripted person and its "
-                              "drawn style (speed scale, tremor, spacemouse jitter, hesitation "
-                              "rate and pause lengths, reaction times, grasp offset, press force, "
-                              "door target angle, stand-still times); for a diagram execution "
-                              "`{name: diagram-executor, seed, sequence, diagram}`"),
+        MetaKey(
+            ("robot", "task", "seed"),
+            "robot model, task (`door`, `window`, `household`) "
+            "and the seed of the scene layout and of the "
+            "teacher's style",
+        ),
+        MetaKey(
+            ("teacher",),
+            "`{name, seed, sequence, style}`: the scripted person and its "
+            "drawn style (speed scale, tremor, spacemouse jitter, hesitation "
+            "rate and pause lengths, reaction times, grasp offset, press force, "
+            "door target angle, stand-still times); for a diagram execution "
+            "`{name: diagram-executor, seed, sequence, diagram}`",
+        ),
         MetaKey(("labels",), "the recorded label sequence"),
-        MetaKey(("behaviors",), "each behavior used: its frame, the paper's constraint formula, "
-                                "the constrained axes with set points, and its parameters "
-                                "(gains, dead bands)"),
-        MetaKey(("fixtures",), "the scene's fixtures as the robot placed them (JSON-ready "
-                               "poses: door handle and hinge, window region, ...), so a learner "
-                               "needs no simulator to recover them"),
-        MetaKey(("execution",), "a diagram execution only: each segment's `{label, start, end, "
-                                "ended_by}`", required=False),
-        MetaKey(("sensors",), "`wrist_ft` (tool frame, on the tool, gravity compensated), "
-                              "`twist` (world frame), `operator` (spacemouse, world frame)"),
+        MetaKey(
+            ("behaviors",),
+            "each behavior used: its frame, the paper's constraint formula, "
+            "the constrained axes with set points, and its parameters "
+            "(gains, dead bands)",
+        ),
+        MetaKey(
+            ("fixtures",),
+            "the scene's fixtures as the robot placed them (JSON-ready "
+            "poses: door handle and hinge, window region, ...), so a learner "
+            "needs no simulator to recover them",
+        ),
+        MetaKey(
+            ("execution",),
+            "a diagram execution only: each segment's `{label, start, end, ended_by}`",
+            required=False,
+        ),
+        MetaKey(
+            ("sensors",),
+            "`wrist_ft` (tool frame, on the tool, gravity compensated), "
+            "`twist` (world frame), `operator` (spacemouse, world frame)",
+        ),
         MetaKey(("columns",), "unit and meaning of every column"),
         MetaKey(("units",), "`{length: m, angle: rad, time: s, force: N, torque: N m}`"),
         _PROVENANCE,
@@ -660,7 +878,8 @@ def check_table(schema: pa.Schema, meta: Mapping[str, Any], where: str) -> None:
             raise DemonstrationError(
                 f"{where}: column {f.name!r} holds {_type_name(f.type)}, but the demonstration "
                 f"format stores it as {column.type_name}; write it with that type or rename "
-                "the column")
+                "the column"
+            )
 
 
 # -- the documentation --------------------------------------------------------------------------
@@ -726,10 +945,13 @@ def markdown() -> str:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Print the format documentation, or write it atomically with ``--out``."""
-    parser = argparse.ArgumentParser(prog="python -m repertoire.demonstration.schema",
-                                     description="Render docs/demonstration-format.md.")
-    parser.add_argument("--out", help="write the documentation here (atomically) instead of "
-                                      "printing it")
+    parser = argparse.ArgumentParser(
+        prog="python -m repertoire.demonstration.schema",
+        description="Render docs/demonstration-format.md.",
+    )
+    parser.add_argument(
+        "--out", help="write the documentation here (atomically) instead of printing it"
+    )
     args = parser.parse_args(argv)
     text = markdown()
     if args.out:

@@ -6,7 +6,7 @@
     >>> keys.read().twist                  # x forward and yaw left at the keyboard's speeds
 
 Every device reads as a ``TwistReading``: a 6-D world-frame twist (vx, vy, vz [m/s], wx, wy,
-wz [rad/s]) and the set of buttons held. The paper's demonstrator drove the robot with a 6-DOF
+wz [rad/s]) and the set of buttons held. The paper's teacher drove the robot with a 6-DOF
 spacemouse whose commands became velocity commands of the end-effector; the behavior fusion
 (``behaviors.constraints.fuse``) passes this twist to the axes a behavior leaves free.
 
@@ -36,12 +36,25 @@ SPACEMOUSE_FULL_SCALE = 350.0
 
 #: Keys of the keyboard mapping: key -> (axis index 0..5, sign).
 KEYMAP: dict[str, tuple[int, float]] = {
-    "w": (0, 1.0), "s": (0, -1.0), "a": (1, 1.0), "d": (1, -1.0), "r": (2, 1.0), "f": (2, -1.0),
-    "i": (3, 1.0), "k": (3, -1.0), "j": (4, 1.0), "l": (4, -1.0), "u": (5, 1.0), "o": (5, -1.0),
+    "w": (0, 1.0),
+    "s": (0, -1.0),
+    "a": (1, 1.0),
+    "d": (1, -1.0),
+    "r": (2, 1.0),
+    "f": (2, -1.0),
+    "i": (3, 1.0),
+    "k": (3, -1.0),
+    "j": (4, 1.0),
+    "l": (4, -1.0),
+    "u": (5, 1.0),
+    "o": (5, -1.0),
 }
 #: Keys that are buttons rather than axes: key -> button name.
-KEY_BUTTONS: dict[str, str] = {" ": "gripper", "space": "gripper",
-                               **{str(n): str(n) for n in range(1, 7)}}
+KEY_BUTTONS: dict[str, str] = {
+    " ": "gripper",
+    "space": "gripper",
+    **{str(n): str(n) for n in range(1, 7)},
+}
 
 
 @dataclass(frozen=True)
@@ -63,8 +76,9 @@ def _twist6(values: Sequence[float] | np.ndarray, what: str) -> np.ndarray:
     """``values`` as a finite (6,) float array, or a ParameterError naming ``what``."""
     array = np.asarray(values, dtype=float)
     if array.shape != (6,) or not np.all(np.isfinite(array)):
-        raise ParameterError(f"{what} must be 6 finite numbers (x, y, z, rx, ry, rz), "
-                             f"got {values!r}")
+        raise ParameterError(
+            f"{what} must be 6 finite numbers (x, y, z, rx, ry, rz), got {values!r}"
+        )
     return array
 
 
@@ -83,10 +97,13 @@ class SpaceMouse:
     def __post_init__(self) -> None:
         if not 0.0 <= self.dead_zone < 1.0:
             raise ParameterError(f"dead_zone must be in [0, 1), got {self.dead_zone}")
-        if not (self.full_scale > 0 and self.exponent > 0 and self.max_linear >= 0
-                and self.max_angular >= 0):
-            raise ParameterError("full_scale and exponent must be > 0 and the maximum speeds "
-                                 ">= 0")
+        if not (
+            self.full_scale > 0
+            and self.exponent > 0
+            and self.max_linear >= 0
+            and self.max_angular >= 0
+        ):
+            raise ParameterError("full_scale and exponent must be > 0 and the maximum speeds >= 0")
 
     def feed(self, raw: Sequence[float] | np.ndarray, buttons: Iterable[str] = ()) -> None:
         """Take one raw report: six axis counts and the buttons held."""
@@ -97,7 +114,7 @@ class SpaceMouse:
         """Raw counts to a twist: normalise, clip, cut the dead zone, shape and scale."""
         x = np.clip(np.asarray(raw, dtype=float) / self.full_scale, -1.0, 1.0)
         magnitude = np.maximum(np.abs(x) - self.dead_zone, 0.0) / (1.0 - self.dead_zone)
-        shaped = np.sign(x) * magnitude ** self.exponent
+        shaped = np.sign(x) * magnitude**self.exponent
         return shaped * np.array([self.max_linear] * 3 + [self.max_angular] * 3)
 
     def counts(self, twist: np.ndarray) -> np.ndarray:

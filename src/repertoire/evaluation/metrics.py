@@ -37,10 +37,10 @@ import numpy as np
 from repertoire.behaviors.policy import FusionPolicy
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.errors import ParameterError
-from repertoire.evaluation.trajectory import goal_distance, min_clearance, path_length
 from repertoire.world.geometry import wrap_angle
 from repertoire.world.grid import OccupancyGrid
 from repertoire.world.mobile import PIONEER_3DX, RobotSpec
+from repertoire.world.trajectory import goal_distance, min_clearance, path_length
 from repertoire.world.worlds import World
 
 log = logging.getLogger(__name__)
@@ -48,18 +48,24 @@ log = logging.getLogger(__name__)
 # Rays across the corridor fan out this far either side of the perpendicular; the nearest hit
 # on each side is the perpendicular wall distance even when the travel direction is this skewed.
 _FAN = np.radians(np.arange(-25.0, 25.1, 5.0))
-_TANGENT_SPAN = 0.5          # [m] of path either side of a pose that set its direction of travel
-_STRAIGHT = math.radians(45.0)   # |turn| up to this is "straight"
-_BACK = math.radians(135.0)      # |turn| beyond this is "back" (the robot turned round)
-_JUNCTION_RADIUS = 1.5       # [m] circle around a junction centre that counts as in it
+_TANGENT_SPAN = 0.5  # [m] of path either side of a pose that set its direction of travel
+_STRAIGHT = math.radians(45.0)  # |turn| up to this is "straight"
+_BACK = math.radians(135.0)  # |turn| beyond this is "back" (the robot turned round)
+_JUNCTION_RADIUS = 1.5  # [m] circle around a junction centre that counts as in it
 _FIRST_TURN = math.radians(30.0)  # a heading change this large is a decision, not a weave
 _SIDE_BEAM = math.radians(60.0)  # laser beams at least this far off the axis look at side walls
 _ZERO = 1e-9
 
 
 # -- side of the corridor --------------------------------------------------------------------------
-def lateral_offset(grid: OccupancyGrid, poses: np.ndarray, *, max_width: float = 4.0,
-                   probe: float = 0.6, width_tolerance: float = 0.1) -> np.ndarray:
+def lateral_offset(
+    grid: OccupancyGrid,
+    poses: np.ndarray,
+    *,
+    max_width: float = 4.0,
+    probe: float = 0.6,
+    width_tolerance: float = 0.1,
+) -> np.ndarray:
     """Per pose, the signed offset [m] from the corridor centre line (+ left), NaN off corridors.
 
     Across the direction of travel (the path's chord over 0.5 m either side of the pose, theta
@@ -78,20 +84,25 @@ def lateral_offset(grid: OccupancyGrid, poses: np.ndarray, *, max_width: float =
     heading = _travel_heading(poses)
     along = np.column_stack((np.cos(heading), np.sin(heading)))
     shifts = np.array([0.0, probe, -probe])
-    origins = poses[None, :, :2] + shifts[:, None, None] * along[None]              # (3, T, 2)
+    origins = poses[None, :, :2] + shifts[:, None, None] * along[None]  # (3, T, 2)
     sides = np.array([np.pi / 2, -np.pi / 2])
-    angles = heading[:, None, None] + sides[None, :, None] + _FAN[None, None, :]     # (T, 2, F)
-    ranges = grid.raycast(origins[:, :, None, None, :], angles[None], max_width)     # (3, T, 2, F)
+    angles = heading[:, None, None] + sides[None, :, None] + _FAN[None, None, :]  # (T, 2, F)
+    ranges = grid.raycast(origins[:, :, None, None, :], angles[None], max_width)  # (3, T, 2, F)
     nearest = ranges.min(axis=-1)
     d_left, d_right = nearest[..., 0], nearest[..., 1]
     width = d_left + d_right
-    corridor = ((width[0] < max_width) & (d_left[0] > 0.0) & (d_right[0] > 0.0)
-                & (np.ptp(width, axis=0) <= width_tolerance))
+    corridor = (
+        (width[0] < max_width)
+        & (d_left[0] > 0.0)
+        & (d_right[0] > 0.0)
+        & (np.ptp(width, axis=0) <= width_tolerance)
+    )
     return np.where(corridor, (d_right[0] - d_left[0]) / 2, np.nan)
 
 
-def side_preference(grid: OccupancyGrid, poses: np.ndarray, *, deadband: float = 0.1,
-                    max_width: float = 4.0) -> dict[str, Any]:
+def side_preference(
+    grid: OccupancyGrid, poses: np.ndarray, *, deadband: float = 0.1, max_width: float = 4.0
+) -> dict[str, Any]:
     """Which side of the corridor a run keeps to, from its corridor samples (JSON-ready).
 
     Returns the median ``lateral_offset`` (``median_offset_m``), the fraction of samples right
@@ -105,14 +116,22 @@ def side_preference(grid: OccupancyGrid, poses: np.ndarray, *, deadband: float =
         return {"side": "none", "median_offset_m": None, "right_fraction": None, "samples": 0}
     median = float(np.median(offsets))
     side = "right" if median < -deadband else "left" if median > deadband else "center"
-    return {"side": side, "median_offset_m": median,
-            "right_fraction": float(np.mean(offsets < 0.0)), "samples": len(offsets)}
+    return {
+        "side": side,
+        "median_offset_m": median,
+        "right_fraction": float(np.mean(offsets < 0.0)),
+        "samples": len(offsets),
+    }
 
 
 # -- junctions -------------------------------------------------------------------------------------
-def turn_choice(poses: np.ndarray, junction: tuple[float, float], *,
-                radius: float = _JUNCTION_RADIUS,
-                approach_heading: float | None = None) -> str:
+def turn_choice(
+    poses: np.ndarray,
+    junction: tuple[float, float],
+    *,
+    radius: float = _JUNCTION_RADIUS,
+    approach_heading: float | None = None,
+) -> str:
     """The branch a run took at ``junction``: "left", "right", "straight", "back" or "none".
 
     On the first visit to the circle of ``radius`` around the junction, the approach heading
@@ -126,8 +145,10 @@ def turn_choice(poses: np.ndarray, junction: tuple[float, float], *,
     poses = _poses(poses)
     centre = np.asarray(junction, dtype=float)
     if not (radius > 0.0 and math.isfinite(radius)) or centre.shape != (2,):
-        raise ParameterError(f"turn_choice needs a junction (x, y) and a radius > 0 m, got "
-                             f"{junction!r} and {radius!r}")
+        raise ParameterError(
+            f"turn_choice needs a junction (x, y) and a radius > 0 m, got "
+            f"{junction!r} and {radius!r}"
+        )
     distance = np.hypot(poses[:, 0] - centre[0], poses[:, 1] - centre[1])
     inside = distance <= radius
     if not inside.any():
@@ -177,9 +198,14 @@ def goal_reached(poses: np.ndarray, goal: tuple[float, float], radius: float = 0
     return bool(np.any(goal_distance(poses.reshape(-1, poses.shape[-1]), goal) <= radius))
 
 
-def pulls_toward_goal(demo: Demonstration, goal_color: str = "green", *,
-                      window: float = 2.0, margin: float = 0.05,
-                      near: float = 4.0) -> dict[str, Any]:
+def pulls_toward_goal(
+    demo: Demonstration,
+    goal_color: str = "green",
+    *,
+    window: float = 2.0,
+    margin: float = 0.05,
+    near: float = 4.0,
+) -> dict[str, Any]:
     """Whether the robot leaves the wall and turns to the goal once it sees it (paper Fig. 2).
 
     At the first row whose camera sees a ``goal_color`` blob (time t0), compares the wall
@@ -193,10 +219,15 @@ def pulls_toward_goal(demo: Demonstration, goal_color: str = "green", *,
     ``margin`` [m]; None when the goal is seen from the first row (no "before").
     """
     empty: dict[str, Any] = {
-        "detected": False, "t_detect_s": None, "wall_clearance_before_m": None,
-        "wall_clearance_after_m": None, "clearance_gain_m": None,
-        "heading_error_at_detection_rad": None, "heading_error_after_rad": None,
-        "pulls_away": None, "turns_toward_goal": None,
+        "detected": False,
+        "t_detect_s": None,
+        "wall_clearance_before_m": None,
+        "wall_clearance_after_m": None,
+        "clearance_gain_m": None,
+        "heading_error_at_detection_rad": None,
+        "heading_error_after_rad": None,
+        "pulls_away": None,
+        "turns_toward_goal": None,
     }
     blobs = demo.blobs()
     seen = [next((b for b in row if b["color"] == goal_color), None) for row in blobs]
@@ -206,7 +237,9 @@ def pulls_toward_goal(demo: Demonstration, goal_color: str = "green", *,
     t = demo.column("t")
     poses = demo.poses()
     t0 = float(t[first])
-    goal = _goal_position(demo, goal_color, poses[first], seen[first])
+    blob = seen[first]
+    assert blob is not None  # ``first`` is the first row whose camera sees the goal
+    goal = _goal_position(demo, goal_color, poses[first], blob)
     distance = np.hypot(poses[:, 0] - goal[0], poses[:, 1] - goal[1])
     close = np.flatnonzero((t > t0) & (distance <= near))
     t1 = float(t[close[0]]) if len(close) else t0 + window
@@ -215,24 +248,37 @@ def pulls_toward_goal(demo: Demonstration, goal_color: str = "green", *,
     after = side[(t > max(t0, t1 - window)) & (t <= t1)]
     clearance_before = float(before.mean()) if len(before) else None
     clearance_after = float(after.mean()) if len(after) else None
-    gain = (clearance_after - clearance_before
-            if clearance_before is not None and clearance_after is not None else None)
+    gain = (
+        clearance_after - clearance_before
+        if clearance_before is not None and clearance_after is not None
+        else None
+    )
     later = int(np.flatnonzero(t <= t1)[-1])
     error_at = _heading_error(poses[first], goal)
     error_after = _heading_error(poses[later], goal) if later > first else None
     return {
-        "detected": True, "t_detect_s": t0,
-        "wall_clearance_before_m": clearance_before, "wall_clearance_after_m": clearance_after,
+        "detected": True,
+        "t_detect_s": t0,
+        "wall_clearance_before_m": clearance_before,
+        "wall_clearance_after_m": clearance_after,
         "clearance_gain_m": gain,
-        "heading_error_at_detection_rad": error_at, "heading_error_after_rad": error_after,
+        "heading_error_at_detection_rad": error_at,
+        "heading_error_after_rad": error_after,
         "pulls_away": None if gain is None else bool(gain > margin),
         "turns_toward_goal": None if error_after is None else bool(error_after < error_at),
     }
 
 
-def goal_pull_over_control(grid: OccupancyGrid, run: Demonstration, control: Demonstration,
-                           goal_color: str = "green", *, window: float | None = None,
-                           near: float = 2.0, margin: float = 0.1) -> dict[str, Any]:
+def goal_pull_over_control(
+    grid: OccupancyGrid,
+    run: Demonstration,
+    control: Demonstration,
+    goal_color: str = "green",
+    *,
+    window: float | None = None,
+    near: float = 2.0,
+    margin: float = 0.1,
+) -> dict[str, Any]:
     """How far from the walls the goal draws the robot, against the same run without the goal.
 
     ``control`` is ``run`` repeated with the goal taken out of the world (same start, same
@@ -248,13 +294,19 @@ def goal_pull_over_control(grid: OccupancyGrid, run: Demonstration, control: Dem
     for the comparison to mean anything.
     """
     result: dict[str, Any] = {
-        "detected": False, "t_detect_s": None, "paired": None, "clearance_at_detection_m": None,
-        "clearance_with_goal_m": None, "clearance_without_goal_m": None, "pull_m": None,
+        "detected": False,
+        "t_detect_s": None,
+        "paired": None,
+        "clearance_at_detection_m": None,
+        "clearance_with_goal_m": None,
+        "clearance_without_goal_m": None,
+        "pull_m": None,
         "pulls_away": None,
     }
     blobs = run.blobs()
-    first = next((i for i, row in enumerate(blobs) if any(b["color"] == goal_color for b in row)),
-                 None)
+    first = next(
+        (i for i, row in enumerate(blobs) if any(b["color"] == goal_color for b in row)), None
+    )
     if first is None:
         return result
     t = run.column("t")
@@ -264,21 +316,27 @@ def goal_pull_over_control(grid: OccupancyGrid, run: Demonstration, control: Dem
         return result
     poses, others = run.poses(), control.poses()
     result["paired"] = bool(np.hypot(*(poses[first, :2] - others[first, :2])) <= 0.01)
-    result["clearance_at_detection_m"] = float(grid.clearance(poses[first:first + 1, :2])[0])
-    goal = _goal_position(run, goal_color, poses[first],
-                          next(b for b in blobs[first] if b["color"] == goal_color))
+    result["clearance_at_detection_m"] = float(grid.clearance(poses[first : first + 1, :2])[0])
+    goal = _goal_position(
+        run, goal_color, poses[first], next(b for b in blobs[first] if b["color"] == goal_color)
+    )
     distance = np.hypot(poses[:, 0] - goal[0], poses[:, 1] - goal[1])
     close = np.flatnonzero((t > t0) & (distance <= near))
-    t1 = min(math.inf if window is None else t0 + window,
-             float(t[close[0]]) if len(close) else math.inf)
+    t1 = min(
+        math.inf if window is None else t0 + window, float(t[close[0]]) if len(close) else math.inf
+    )
     rows = np.flatnonzero((t > t0) & (t <= t1))
     rows = rows[rows < len(control)]
     if not len(rows):
         return result
     with_goal = float(grid.clearance(poses[rows, :2]).mean())
     without = float(grid.clearance(others[rows, :2]).mean())
-    result.update(clearance_with_goal_m=with_goal, clearance_without_goal_m=without,
-                  pull_m=with_goal - without, pulls_away=bool(with_goal - without > margin))
+    result.update(
+        clearance_with_goal_m=with_goal,
+        clearance_without_goal_m=without,
+        pull_m=with_goal - without,
+        pulls_away=bool(with_goal - without > margin),
+    )
     return result
 
 
@@ -304,14 +362,15 @@ def command_agreement(policy: FusionPolicy, demo: Demonstration) -> float:
     """Mean cosine between the policy's fused direction and the demonstrated one, over the run.
 
     The policy fuses the demonstration's recorded votes and preconditions of its primitives
-    (``FusionPolicy.weights_table``, as ``fuse_votes`` does row by row); the demonstrated direction is (cmd.x, cmd.y).
-    Rows where the fused vector is zero or the teacher stood still (v = omega = 0) have no
-    direction and are skipped; NaN when no row is left. 1 means the policy would have steered
-    exactly like the teacher. The votes are the ones recorded, so they were made with the
-    recording's primitive parameters; a mismatch with the policy's is logged as a warning.
+    (``FusionPolicy.weights_table``, as ``fuse_votes`` does row by row); the demonstrated
+    direction is (cmd.x, cmd.y). Rows where the fused vector is zero or the teacher stood still
+    (v = omega = 0) have no direction and are skipped; NaN when no row is left. 1 means the
+    policy would have steered exactly like the teacher. The votes are the ones recorded, so they
+    were made with the recording's primitive parameters; a mismatch with the policy's is logged
+    as a warning.
     """
     names = policy.names
-    votes = np.stack([demo.votes(name) for name in names], axis=1)                 # (T, N, 2)
+    votes = np.stack([demo.votes(name) for name in names], axis=1)  # (T, N, 2)
     active = np.column_stack([demo.active(name) for name in names]).reshape(len(demo), len(names))
     shown = np.column_stack((demo.column("cmd.x"), demo.column("cmd.y")))
     moving = np.any(demo.commands() != 0.0, axis=1)
@@ -323,18 +382,28 @@ def command_agreement(policy: FusionPolicy, demo: Demonstration) -> float:
     shown_norm = np.hypot(shown[:, 0], shown[:, 1])
     valid = (fused_norm > _ZERO) & (shown_norm > _ZERO) & moving & np.isfinite(fused_norm)
     if not valid.any():
-        log.warning("%s: no row where both the policy and the teacher give a direction; "
-                    "command agreement is NaN", demo.name)
+        log.warning(
+            "%s: no row where both the policy and the teacher give a direction; "
+            "command agreement is NaN",
+            demo.name,
+        )
         return float("nan")
     cosine = np.sum(fused[valid] * shown[valid], axis=1) / (fused_norm[valid] * shown_norm[valid])
     return float(np.mean(cosine))
 
 
 # -- everything at once ----------------------------------------------------------------------------
-def score_run(world: World, demo: Demonstration, *, junction: tuple[float, float] | None = None,
-              goal: tuple[float, float] | None = None, policy: FusionPolicy | None = None,
-              control: Demonstration | None = None, spec: RobotSpec = PIONEER_3DX,
-              goal_radius: float = 0.5) -> dict[str, Any]:
+def score_run(
+    world: World,
+    demo: Demonstration,
+    *,
+    junction: tuple[float, float] | None = None,
+    goal: tuple[float, float] | None = None,
+    policy: FusionPolicy | None = None,
+    control: Demonstration | None = None,
+    spec: RobotSpec = PIONEER_3DX,
+    goal_radius: float = 0.5,
+) -> dict[str, Any]:
     """Every metric of one run in a JSON-ready dict (floats rounded to mm / mrad, NaN as None).
 
     The goal is ``goal``, else the world's targets (reached: any of them); ``reached_goal``
@@ -350,14 +419,15 @@ def score_run(world: World, demo: Demonstration, *, junction: tuple[float, float
     demo.require_rows(1)
     poses = demo.poses()
     path = np.vstack((poses, _end_pose(demo)[None]))
-    goals = [tuple(goal)] if goal is not None else [(t.x, t.y) for t in world.targets]
+    goals = [(goal[0], goal[1])] if goal is not None else [(t.x, t.y) for t in world.targets]
     side = side_preference(world.grid, poses)
     score: dict[str, Any] = {
         "world": world.name,
         "steps": len(demo),
         "reached_goal": any(goal_reached(path, g, goal_radius) for g in goals) if goals else None,
-        "final_goal_distance_m": (min(float(goal_distance(path[-1:], g)[0]) for g in goals)
-                                  if goals else None),
+        "final_goal_distance_m": (
+            min(float(goal_distance(path[-1:], g)[0]) for g in goals) if goals else None
+        ),
         "collisions": collisions(demo) if demo.has("collision") else None,
         "collision_steps": collision_steps(demo) if demo.has("collision") else None,
         "path_length_m": path_length(path),
@@ -377,7 +447,8 @@ def score_run(world: World, demo: Demonstration, *, junction: tuple[float, float
         score["goal_pull"] = pulls_toward_goal(demo, _goal_color(world, demo))
     if control is not None and demo.has("obs.blobs") and demo.has("t"):
         score["goal_pull_over_control"] = goal_pull_over_control(
-            world.grid, demo, control, _goal_color(world, demo))
+            world.grid, demo, control, _goal_color(world, demo)
+        )
     return _json_ready(score)
 
 
@@ -386,8 +457,10 @@ def _poses(poses: np.ndarray | Sequence[Sequence[float]]) -> np.ndarray:
     """``poses`` as a (T, 3) float array, or ParameterError saying what shape is needed."""
     array = np.asarray(poses, dtype=float)
     if array.ndim != 2 or array.shape[1] != 3:
-        raise ParameterError(f"poses must be a (T, 3) array of x, y, theta rows, got shape "
-                             f"{array.shape}; pass demo.poses()")
+        raise ParameterError(
+            f"poses must be a (T, 3) array of x, y, theta rows, got shape "
+            f"{array.shape}; pass demo.poses()"
+        )
     return array
 
 
@@ -422,14 +495,15 @@ def _side_clearance(demo: Demonstration) -> np.ndarray:
     laser = demo.laser()
     angles = demo.meta.get("sensors", {}).get("laser", {}).get("angles")
     if angles is None or len(angles) != laser.shape[1]:
-        angles = np.linspace(-np.pi / 2, np.pi / 2, laser.shape[1])   # the SICK's 180 deg fan
+        angles = np.linspace(-np.pi / 2, np.pi / 2, laser.shape[1])  # the SICK's 180 deg fan
     angles = np.asarray(angles, dtype=float)
     side = np.abs(angles) >= _SIDE_BEAM
     return laser[:, side].min(axis=1) if side.any() else laser.min(axis=1)
 
 
-def _goal_position(demo: Demonstration, color: str, pose: np.ndarray,
-                   blob: dict[str, Any]) -> np.ndarray:
+def _goal_position(
+    demo: Demonstration, color: str, pose: np.ndarray, blob: dict[str, Any]
+) -> np.ndarray:
     """The goal: the metadata's ``color`` target nearest ``pose``, else where ``blob`` puts it."""
     targets = [(t["x"], t["y"]) for t in demo.meta.get("targets", []) if t.get("color") == color]
     if targets:
@@ -465,8 +539,13 @@ def _end_pose(demo: Demonstration) -> np.ndarray:
     if abs(w) < _ZERO:
         return np.array([x + v * dt * math.cos(th), y + v * dt * math.sin(th), th])
     th1 = th + w * dt
-    return np.array([x + v / w * (math.sin(th1) - math.sin(th)),
-                     y - v / w * (math.cos(th1) - math.cos(th)), wrap_angle(th1)])
+    return np.array(
+        [
+            x + v / w * (math.sin(th1) - math.sin(th)),
+            y - v / w * (math.cos(th1) - math.cos(th)),
+            wrap_angle(th1),
+        ]
+    )
 
 
 def _warn_on_parameter_mismatch(policy: FusionPolicy, demo: Demonstration) -> None:
@@ -475,9 +554,14 @@ def _warn_on_parameter_mismatch(policy: FusionPolicy, demo: Demonstration) -> No
     for primitive in policy.primitives:
         params = recorded.get(primitive.name)
         if params is not None and params != primitive.params():
-            log.warning("%s: primitive %r was recorded with parameters %s, the policy uses %s; "
-                        "its recorded votes may differ from the policy's", demo.name,
-                        primitive.name, params, primitive.params())
+            log.warning(
+                "%s: primitive %r was recorded with parameters %s, the policy uses %s; "
+                "its recorded votes may differ from the policy's",
+                demo.name,
+                primitive.name,
+                params,
+                primitive.params(),
+            )
 
 
 def _json_ready(value: Any) -> Any:

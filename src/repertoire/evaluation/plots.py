@@ -8,6 +8,7 @@ detections in green, the start as a triangle.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -26,8 +27,15 @@ def draw_map(ax: plt.Axes, grid: OccupancyGrid) -> None:
     """Draw the occupancy grid: obstacles dark, unknown light grey, free white."""
     image = np.where(grid.occupied, 0.15, np.where(grid.unknown, 0.8, 1.0))
     xmin, ymin, xmax, ymax = grid.bounds
-    ax.imshow(image, cmap="gray", vmin=0.0, vmax=1.0, origin="lower",
-              extent=(xmin, xmax, ymin, ymax), interpolation="nearest")
+    ax.imshow(
+        image,
+        cmap="gray",
+        vmin=0.0,
+        vmax=1.0,
+        origin="lower",
+        extent=(xmin, xmax, ymin, ymax),
+        interpolation="nearest",
+    )
 
 
 def laser_world_points(demo: Demonstration, rows: np.ndarray) -> np.ndarray:
@@ -62,9 +70,15 @@ def blob_world_points(demo: Demonstration) -> np.ndarray:
     return np.asarray(points, dtype=float).reshape(-1, 2)
 
 
-def plot_run(demo: Demonstration, grid: OccupancyGrid | None, out: str | Path, *,
-             title: str | None = None, laser_every: int | None = None,
-             targets: Sequence[tuple[float, float]] = ()) -> Path:
+def plot_run(
+    demo: Demonstration,
+    grid: OccupancyGrid | None,
+    out: str | os.PathLike[str],
+    *,
+    title: str | None = None,
+    laser_every: int | None = None,
+    targets: Sequence[tuple[float, float]] = (),
+) -> Path:
     """Draw one demonstration or run over its map and write a PNG atomically."""
     poses = demo.poses()
     fig, ax = plt.subplots(figsize=(8, 6), dpi=110)
@@ -74,20 +88,21 @@ def plot_run(demo: Demonstration, grid: OccupancyGrid | None, out: str | Path, *
         every = laser_every or max(1, len(poses) // 60)
         if demo.has("obs.laser"):
             hits = laser_world_points(demo, np.arange(0, len(poses), every))
-            ax.scatter(hits[:, 0], hits[:, 1], s=0.6, c="tab:blue", alpha=0.5, lw=0,
-                       label="laser")
+            ax.scatter(hits[:, 0], hits[:, 1], s=0.6, c="tab:blue", alpha=0.5, lw=0, label="laser")
         if demo.has("obs.blobs"):
             seen = blob_world_points(demo)
             if len(seen):
-                ax.scatter(seen[:, 0], seen[:, 1], s=6, c="limegreen", lw=0,
-                           label="goal detections")
+                ax.scatter(
+                    seen[:, 0], seen[:, 1], s=6, c="limegreen", lw=0, label="goal detections"
+                )
         ax.plot(poses[:, 0], poses[:, 1], color="red", lw=1.4, label="path")
         ax.plot(*poses[0, :2], marker=(3, 0, np.degrees(poses[0, 2]) - 90), color="red", ms=9)
         if demo.has("collision"):
             hit = demo.column("collision")
             if hit.any():
-                ax.scatter(poses[hit, 0], poses[hit, 1], marker="x", c="black", s=25,
-                           label="collision")
+                ax.scatter(
+                    poses[hit, 0], poses[hit, 1], marker="x", c="black", s=25, label="collision"
+                )
     for x, y in targets:
         ax.plot(x, y, marker="*", color="green", ms=12, mec="black", mew=0.5)
     if grid is not None:
@@ -98,8 +113,10 @@ def plot_run(demo: Demonstration, grid: OccupancyGrid | None, out: str | Path, *
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     meta = demo.meta
-    ax.set_title(title or f"{meta.get('teacher', '')} in {meta.get('world', '?')}  "
-                 f"({len(poses)} steps)", fontsize=10)
+    ax.set_title(
+        title or f"{meta.get('teacher', '')} in {meta.get('world', '?')}  ({len(poses)} steps)",
+        fontsize=10,
+    )
     ax.legend(loc="upper right", fontsize=7, markerscale=3)
     fig.tight_layout()
     out = Path(out)

@@ -7,7 +7,7 @@
 What it does, in the paper's order:
 
 1. records training demonstrations of the door and window tasks (seeds ``seed``..``seed+n-1``;
-   the seed draws both the scene layout and the demonstrator's style), and held-out test
+   the seed draws both the scene layout and the teacher's style), and held-out test
    demonstrations (household, door, window) with seeds 100 and up, so the test people and rooms
    were never seen;
 2. trains the recognizer once per SVM flag (rbf, linear, crammer-singer) and two baselines from
@@ -67,8 +67,7 @@ def boundaries(t: np.ndarray, labels: np.ndarray) -> list[tuple[str, str, float]
     return [(labels[i - 1], labels[i], float(t[i])) for i in change]
 
 
-def boundary_errors(t: np.ndarray, truth: np.ndarray, found: np.ndarray) -> tuple[list[float],
-                                                                                  int]:
+def boundary_errors(t: np.ndarray, truth: np.ndarray, found: np.ndarray) -> tuple[list[float], int]:
     """|time error| of each true boundary to the nearest found one of the same pair; unmatched."""
     found_b = boundaries(t, found)
     errors, unmatched = [], 0
@@ -81,8 +80,7 @@ def boundary_errors(t: np.ndarray, truth: np.ndarray, found: np.ndarray) -> tupl
     return errors, unmatched
 
 
-def score(t: np.ndarray, truth: np.ndarray, raw: np.ndarray, final: np.ndarray
-          ) -> dict[str, Any]:
+def score(t: np.ndarray, truth: np.ndarray, raw: np.ndarray, final: np.ndarray) -> dict[str, Any]:
     """Frame accuracies, exact sequence, edit distance and boundary errors of one test.
 
     The first three are ``learning.recognition.label_scores`` (what ``repertoire recognize``
@@ -94,18 +92,23 @@ def score(t: np.ndarray, truth: np.ndarray, raw: np.ndarray, final: np.ndarray
     truth, final = np.asarray(truth).astype(str), np.asarray(final).astype(str)
     labels = label_scores(truth, raw, final)
     errors, unmatched = boundary_errors(t, truth, final)
-    return {"frame_accuracy_raw": labels["frame_accuracy_raw"],
-            "frame_accuracy_final": labels["frame_accuracy_final"],
-            "exact_sequence": labels["segment_edit_distance"] == 0,
-            "edit_distance": labels["segment_edit_distance"],
-            "boundary_errors": errors, "unmatched_boundaries": unmatched}
+    return {
+        "frame_accuracy_raw": labels["frame_accuracy_raw"],
+        "frame_accuracy_final": labels["frame_accuracy_final"],
+        "exact_sequence": labels["segment_edit_distance"] == 0,
+        "edit_distance": labels["segment_edit_distance"],
+        "boundary_errors": errors,
+        "unmatched_boundaries": unmatched,
+    }
 
 
 def _summarise(method: str, test: str, scores: list[dict[str, Any]]) -> dict[str, Any]:
     """One table row: means over the test demonstrations of one kind."""
     errors = [e for s in scores for e in s["boundary_errors"]]
     return {
-        "method": method, "test": test, "demos": len(scores),
+        "method": method,
+        "test": test,
+        "demos": len(scores),
         "frame_accuracy_raw": float(np.mean([s["frame_accuracy_raw"] for s in scores])),
         "frame_accuracy_final": float(np.mean([s["frame_accuracy_final"] for s in scores])),
         "exact_sequence_rate": float(np.mean([s["exact_sequence"] for s in scores])),
@@ -130,8 +133,15 @@ def plot_confusions(matrices: dict[str, tuple[np.ndarray, list[str]]], out: Path
         ax.imshow(norm, vmin=0, vmax=1, cmap="Blues")
         for i in range(len(labels)):
             for j in range(len(labels)):
-                ax.text(j, i, f"{norm[i, j]:.2f}", ha="center", va="center", fontsize=7,
-                        color="white" if norm[i, j] > 0.6 else "black")
+                ax.text(
+                    j,
+                    i,
+                    f"{norm[i, j]:.2f}",
+                    ha="center",
+                    va="center",
+                    fontsize=7,
+                    color="white" if norm[i, j] > 0.6 else "black",
+                )
         ax.set_xticks(range(len(labels)), labels, rotation=45, ha="right", fontsize=7)
         ax.set_yticks(range(len(labels)), labels, fontsize=7)
         ax.set_title(name, fontsize=9)
@@ -166,9 +176,9 @@ def plot_importances(per_behavior: dict[str, list[tuple[str, float]]], out: Path
     return out
 
 
-def per_behavior_importances(demos: Sequence[Any], columns: Sequence[str], window: int,
-                             top: int = 5, random_state: int = 0
-                             ) -> dict[str, list[tuple[str, float]]]:
+def per_behavior_importances(
+    demos: Sequence[Any], columns: Sequence[str], window: int, top: int = 5, random_state: int = 0
+) -> dict[str, list[tuple[str, float]]]:
     """For each behavior, the columns a one-against-rest decision tree splits on most."""
     from sklearn.tree import DecisionTreeClassifier
 
@@ -179,8 +189,13 @@ def per_behavior_importances(demos: Sequence[Any], columns: Sequence[str], windo
     y = np.concatenate([np.asarray(d.column("label")).astype(str) for d in demos])
     out = {}
     for label in dict.fromkeys(y.tolist()):
-        tree = DecisionTreeClassifier(criterion="entropy", max_depth=6, min_samples_leaf=5,
-                                      class_weight="balanced", random_state=random_state)
+        tree = DecisionTreeClassifier(
+            criterion="entropy",
+            max_depth=6,
+            min_samples_leaf=5,
+            class_weight="balanced",
+            random_state=random_state,
+        )
         tree.fit(X, y == label)
         order = np.argsort(tree.feature_importances_)[::-1][:top]
         out[label] = [(str(columns[k]), float(tree.feature_importances_[k])) for k in order]
@@ -195,14 +210,22 @@ def _record(task: str, seed: int) -> Any:
     from repertoire.world.manipulator.robot import MobileManipulator
 
     robot = MobileManipulator(task=task, seed=seed)
-    run = Recorder(robot, ManipLog()).record(make_teacher(task, seed=seed), seed=seed,
-                                             steps=steps_for(robot, 240.0))
+    run = Recorder(robot, ManipLog()).record(
+        make_teacher(task, seed=seed), seed=seed, steps=steps_for(robot, 240.0)
+    )
     return run.demonstration
 
 
-def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per_task: int = 3,
-                    household_tests: int = 10, runs: int = 5, svms: Sequence[str] = SVMS,
-                    progress: Callable[[int, int], None] | None = None) -> RecognitionResult:
+def run_recognition(
+    out: Path,
+    seed: int = 0,
+    train_per_task: int = 10,
+    test_per_task: int = 3,
+    household_tests: int = 10,
+    runs: int = 5,
+    svms: Sequence[str] = SVMS,
+    progress: Callable[[int, int], None] | None = None,
+) -> RecognitionResult:
     """Record, train, test, execute, and write the report to ``out``."""
     from repertoire.evaluation.report import HtmlReport
     from repertoire.learning.baselines import SupervisedHMM, WindowedForest
@@ -214,14 +237,20 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     train_spec = [(task, seed + k) for task in ("door", "window") for k in range(train_per_task)]
-    test_spec = [("household", 100 + seed + k) for k in range(household_tests)] + \
-        [(task, 100 + seed + k) for task in ("door", "window") for k in range(test_per_task)]
-    exec_spec = [("door", 11 + seed + k) for k in range(runs)] + \
-        [("window", 21 + seed + k) for k in range(max(1, runs // 2))] + \
-        [("household", 31 + seed + k) for k in range(max(1, runs // 3))]
-    methods = [f"svm {s}" for s in svms] + [f"svm {svms[0]}, vote only"] + \
-        [f"svm {s}, vote {WIDE_WINDOW}/{WIDE_HITS}" for s in svms] + \
-        ["forest", "forest + vote", "hmm"]
+    test_spec = [("household", 100 + seed + k) for k in range(household_tests)] + [
+        (task, 100 + seed + k) for task in ("door", "window") for k in range(test_per_task)
+    ]
+    exec_spec = (
+        [("door", 11 + seed + k) for k in range(runs)]
+        + [("window", 21 + seed + k) for k in range(max(1, runs // 2))]
+        + [("household", 31 + seed + k) for k in range(max(1, runs // 3))]
+    )
+    methods = (
+        [f"svm {s}" for s in svms]
+        + [f"svm {svms[0]}, vote only"]
+        + [f"svm {s}, vote {WIDE_WINDOW}/{WIDE_HITS}" for s in svms]
+        + ["forest", "forest + vote", "hmm"]
+    )
     total = len(train_spec) + len(test_spec) + len(methods) + len(exec_spec) + 1
     done = 0
 
@@ -261,14 +290,26 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
             truth = np.asarray(demo.column("label")).astype(str)
             if method.startswith("svm"):
                 name, _, variant = method.partition(", vote ")
-                window, hits = ((WIDE_WINDOW, WIDE_HITS) if variant and variant != "only"
-                                else (VOTE_WINDOW, VOTE_HITS))
-                rec = predictors[name].recognize(demo, window=window, hits=hits,
-                                                 max_pause=0.0 if variant == "only" else MAX_PAUSE)
+                window, hits = (
+                    (WIDE_WINDOW, WIDE_HITS)
+                    if variant and variant != "only"
+                    else (VOTE_WINDOW, VOTE_HITS)
+                )
+                rec = predictors[name].recognize(
+                    demo,
+                    window=window,
+                    hits=hits,
+                    max_pause=0.0 if variant == "only" else MAX_PAUSE,
+                )
                 raw, final = rec.raw, rec.final
                 if task == "household" and s == test_spec[0][1] and method == f"svm {svms[0]}":
-                    path = rec.diagram.plot(out / "household_recognition.png", t,
-                                            demonstrated=truth, raw=raw, final=final)
+                    path = rec.diagram.plot(
+                        out / "household_recognition.png",
+                        t,
+                        demonstrated=truth,
+                        raw=raw,
+                        final=final,
+                    )
                     figures.append(Path(path))
             elif method == "hmm":
                 raw = final = hmm.predict(demo)
@@ -286,17 +327,23 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
         for task, scores in per_kind.items():
             rows.append(_summarise(method, task, scores))
         confusions[method] = (matrix, labels)
-    figures.insert(0, plot_confusions({m: confusions[m] for m in
-                                       (*[f"svm {s}" for s in svms], "forest + vote", "hmm")},
-                                      out / "confusion.png"))
+    figures.insert(
+        0,
+        plot_confusions(
+            {m: confusions[m] for m in (*[f"svm {s}" for s in svms], "forest + vote", "hmm")},
+            out / "confusion.png",
+        ),
+    )
 
     best = predictors[f"svm {svms[0]}"]
-    importances = per_behavior_importances(train, best.features_, int(best.window),
-                                           random_state=seed)
+    importances = per_behavior_importances(
+        train, best.features_, int(best.window), random_state=seed
+    )
     figures.append(plot_importances(importances, out / "importances.png"))
-    importance_rows = [{"behavior": lab, **{f"top {k + 1}": f"{c} ({v:.2f})"
-                                           for k, (c, v) in enumerate(top)}}
-                       for lab, top in importances.items()]
+    importance_rows = [
+        {"behavior": lab, **{f"top {k + 1}": f"{c} ({v:.2f})" for k, (c, v) in enumerate(top)}}
+        for lab, top in importances.items()
+    ]
 
     execution: list[dict[str, Any]] = []
     diagrams: dict[str, Any] = {}
@@ -307,28 +354,39 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
         diagrams[task].to_xml(out / f"{task}.xml")
     for task, s in exec_spec:
         run = DiagramExecutor(diagrams[task], MobileManipulator(task=task, seed=s)).run()
-        execution.append({
-            "diagram": f"{task} (recognised from seed {next(x for k, x, _ in test if k == task)})",
-            "seed": s, "sequence": " > ".join(diagrams[task].sequence),
-            "completed": run.completed, "door_angle": run.door_angle if task != "window"
-            else None, "window_wiped": run.wiped if task != "door" else None,
-            "seconds": run.seconds,
-            "timeouts": ", ".join(x["label"] for x in run.segments if x["ended_by"] != "condition")
-            or "-"})
+        execution.append(
+            {
+                "diagram": (
+                    f"{task} (recognised from seed {next(x for k, x, _ in test if k == task)})"
+                ),
+                "seed": s,
+                "sequence": " > ".join(diagrams[task].sequence),
+                "completed": run.completed,
+                "door_angle": run.door_angle if task != "window" else None,
+                "window_wiped": run.wiped if task != "door" else None,
+                "seconds": run.seconds,
+                "timeouts": ", ".join(
+                    x["label"] for x in run.segments if x["ended_by"] != "condition"
+                )
+                or "-",
+            }
+        )
         tick()
 
     report = HtmlReport("Behavior recognition and execution (mobile manipulator)")
-    report.paragraph(f"Training: {', '.join(f'{t} seed {s}' for t, s in train_spec)}. "
-                     f"Held-out tests: {', '.join(f'{t} seed {s}' for t, s in test_spec)} "
-                     "(new scene layouts and new demonstrator styles). Final labels: vote window "
-                     f"{VOTE_WINDOW}, hits {VOTE_HITS} (the paper's), then stand-stills shorter "
-                     "than 1 s inside one behavior joined with it (hesitations; 'vote only' "
-                     f"leaves them), or a vote of {WIDE_WINDOW} / "
-                     f"{WIDE_HITS} where the method says so (0.6 s at 50 Hz, chosen on validation "
-                     "seeds 200-202); the executed diagrams are recognised with the latter. "
-                     "The HMM's raw and final labels are both "
-                     "its Viterbi path. Boundary error: each true boundary to the nearest "
-                     "recognised boundary between the same two behaviors.")
+    report.paragraph(
+        f"Training: {', '.join(f'{t} seed {s}' for t, s in train_spec)}. "
+        f"Held-out tests: {', '.join(f'{t} seed {s}' for t, s in test_spec)} "
+        "(new scene layouts and new teacher styles). Final labels: vote window "
+        f"{VOTE_WINDOW}, hits {VOTE_HITS} (the paper's), then stand-stills shorter "
+        "than 1 s inside one behavior joined with it (hesitations; 'vote only' "
+        f"leaves them), or a vote of {WIDE_WINDOW} / "
+        f"{WIDE_HITS} where the method says so (0.6 s at 50 Hz, chosen on validation "
+        "seeds 200-202); the executed diagrams are recognised with the latter. "
+        "The HMM's raw and final labels are both "
+        "its Viterbi path. Boundary error: each true boundary to the nearest "
+        "recognised boundary between the same two behaviors."
+    )
     report.heading("Recognition on held-out demonstrations")
     report.table(rows)
     report.figure(figures[0], "confusion of the final labels on the household tests")
@@ -339,15 +397,21 @@ def run_recognition(out: Path, seed: int = 0, train_per_task: int = 10, test_per
     report.heading("Executing recognised diagrams on new seeds")
     door_runs = [r for r in execution if r["diagram"].startswith("door")]
     opened = sum(1 for r in door_runs if (r["door_angle"] or 0) >= 1.0)
-    report.paragraph(f"Door diagram: opened beyond 1 rad on {opened} of {len(door_runs)} new "
-                     "seeds.")
+    report.paragraph(
+        f"Door diagram: opened beyond 1 rad on {opened} of {len(door_runs)} new seeds."
+    )
     report.table(execution)
     path = report.write(out / "report.html")
-    summary = {"recognition": rows, "execution": execution, "importances": importances,
-               "door_opened": f"{opened}/{len(door_runs)}",
-               "cv_scores": {m: p.cv_score_ for m, p in predictors.items()},
-               "features": {m: p.features_ for m, p in predictors.items()}}
+    summary = {
+        "recognition": rows,
+        "execution": execution,
+        "importances": importances,
+        "door_opened": f"{opened}/{len(door_runs)}",
+        "cv_scores": {m: p.cv_score_ for m, p in predictors.items()},
+        "features": {m: p.features_ for m, p in predictors.items()},
+    }
     write_text(out / "summary.json", json.dumps(summary, indent=1, default=str))
     tick()
-    return RecognitionResult(rows=rows, execution=execution, importances=importance_rows,
-                             report=path, figures=figures)
+    return RecognitionResult(
+        rows=rows, execution=execution, importances=importance_rows, report=path, figures=figures
+    )

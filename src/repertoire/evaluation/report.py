@@ -76,7 +76,8 @@ class HtmlReport:
     def __init__(self, title: str) -> None:
         self.title = title
         self._parts: list[str | tuple[Path, str] | tuple[str, Path, str]] = [
-            f"<h1>{html.escape(title)}</h1>"]
+            f"<h1>{html.escape(title)}</h1>"
+        ]
 
     def heading(self, text: str, level: int = 2) -> None:
         """Start a section."""
@@ -93,17 +94,20 @@ class HtmlReport:
             return
         columns = columns_of(rows)
         head = "".join(f"<th>{html.escape(c)}</th>" for c in columns)
-        body = "".join("<tr>" + "".join(f"<td>{html.escape(cell(r.get(c)))}</td>"
-                                        for c in columns) + "</tr>" for r in rows)
+        body = "".join(
+            "<tr>" + "".join(f"<td>{html.escape(cell(r.get(c)))}</td>" for c in columns) + "</tr>"
+            for r in rows
+        )
         cap = f"<caption>{html.escape(caption)}</caption>" if caption else ""
-        self._parts.append(f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}"
-                           "</tbody></table>")
+        self._parts.append(
+            f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+        )
 
-    def link(self, path: str | Path, text: str) -> None:
+    def link(self, path: str | os.PathLike[str], text: str) -> None:
         """A paragraph linking another file (such as a sub-report), relative to the page."""
         self._parts.append(("link", Path(path), text))
 
-    def figure(self, path: str | Path, caption: str) -> None:
+    def figure(self, path: str | os.PathLike[str], caption: str) -> None:
         """An image with a caption; consecutive figures sit side by side."""
         self._parts.append((Path(path), caption))
 
@@ -118,18 +122,24 @@ class HtmlReport:
             elif isinstance(part, tuple):
                 path, caption = part
                 src = os.path.relpath(path, base)
-                body.append(f'<figure><img src="{html.escape(src)}" alt="{html.escape(caption)}">'
-                            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+                body.append(
+                    f'<figure><img src="{html.escape(src)}" alt="{html.escape(caption)}">'
+                    f"<figcaption>{html.escape(caption)}</figcaption></figure>"
+                )
             else:
                 body.append(part)
         made = provenance()
-        footer = (f"<footer>{html.escape(made['software'])} &middot; "
-                  f"<code>{html.escape(made['command'])}</code></footer>")
-        return (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
-                f"<title>{html.escape(self.title)}</title><style>{_STYLE}</style></head>"
-                f"<body>{''.join(body)}{footer}</body></html>\n")
+        footer = (
+            f"<footer>{html.escape(made['software'])} &middot; "
+            f"<code>{html.escape(made['command'])}</code></footer>"
+        )
+        return (
+            f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+            f"<title>{html.escape(self.title)}</title><style>{_STYLE}</style></head>"
+            f"<body>{''.join(body)}{footer}</body></html>\n"
+        )
 
-    def write(self, path: str | Path) -> Path:
+    def write(self, path: str | os.PathLike[str]) -> Path:
         """Write the page atomically."""
         path = Path(path)
         write_text(path, self.render(path.parent))

@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import logging
+import os
 import re
 import zlib
 from collections.abc import Callable, Sequence
@@ -55,10 +56,10 @@ from repertoire.world.worlds import World, load_world
 
 log = logging.getLogger(__name__)
 
-T_JUNCTION = (8.0, 9.2)          # centre of the t-junction world's junction
+T_JUNCTION = (8.0, 9.2)  # centre of the t-junction world's junction
 T_JUNCTION_MIRRORED = (16.0, 9.2)  # and of its mirror image
-FLOOR_T_NORTH = (20.0, 19.0)     # corridor-floor: the cross corridor leaves the north corridor
-JITTER = (0.25, 0.25, 0.12)      # start jitter: x, y [m], theta [rad], uniform +-
+FLOOR_T_NORTH = (20.0, 19.0)  # corridor-floor: the cross corridor leaves the north corridor
+JITTER = (0.25, 0.25, 0.12)  # start jitter: x, y [m], theta [rad], uniform +-
 
 
 @dataclass(frozen=True)
@@ -79,7 +80,7 @@ class TestSpec:
 
     name: str
     world: str
-    start: tuple[float, float, float] | None      # None: a free pose drawn from each run's seed
+    start: tuple[float, float, float] | None  # None: a free pose drawn from each run's seed
     steps: int
     runs: int = 10
     junction: tuple[float, float] | None = None
@@ -107,8 +108,8 @@ _FLOOR_GOAL = (34.0, 12.5)
 FLOOR_T_APPROACH = (17.3, 19.0, 0.0)
 # The same corridor heading west, east of the T-junction: the branch is then on the left.
 FLOOR_T_APPROACH_WEST = (22.7, 19.0, np.pi)
-_STEM = (8.0, 1.5, np.pi / 2)              # foot of the t-junction stem, heading north
-_STEM_MIRRORED = (16.0, 1.5, np.pi / 2)    # and of t-junction-mirrored's
+_STEM = (8.0, 1.5, np.pi / 2)  # foot of the t-junction stem, heading north
+_STEM_MIRRORED = (16.0, 1.5, np.pi / 2)  # and of t-junction-mirrored's
 # Scenario 1 demonstration starts: each style's tour ends at the goal, as the paper's did (the
 # teacher sees the goal and drives to it), so attract is active in the last ~150 rows. A wall
 # follower enters every door on its side, so it starts where its wall leads to the east
@@ -130,76 +131,166 @@ _S1_STARTS: dict[str, tuple[float, float, float]] = {
 _S2_STEPS = 400
 
 _SIDE_TESTS = (
-    TestSpec("floor T-junction (straight or right)", "corridor-floor", FLOOR_T_APPROACH, 450,
-             junction=FLOOR_T_NORTH),
-    TestSpec("floor T-junction (straight or left)", "corridor-floor", FLOOR_T_APPROACH_WEST, 450,
-             junction=FLOOR_T_NORTH),
+    TestSpec(
+        "floor T-junction (straight or right)",
+        "corridor-floor",
+        FLOOR_T_APPROACH,
+        450,
+        junction=FLOOR_T_NORTH,
+    ),
+    TestSpec(
+        "floor T-junction (straight or left)",
+        "corridor-floor",
+        FLOOR_T_APPROACH_WEST,
+        450,
+        junction=FLOOR_T_NORTH,
+    ),
     TestSpec("t-junction (left or right)", "t-junction", _STEM, 450, junction=T_JUNCTION),
     TestSpec("floor tour", "corridor-floor", None, 1200, runs=20),
 )
 
 SCENARIOS: dict[str, Scenario] = {
     "scenario1": Scenario(
-        "scenario1", "Scenario 1: one wall-attract, tours of the office floor",
+        "scenario1",
+        "Scenario 1: one wall-attract, tours of the office floor",
         ("avoid", "attract", "wander", "wall-attract", "sonar-avoid"),
-        tuple(DemoSpec(t, t, "corridor-floor", start, _FLOOR_GOAL, steps=3000)
-              for t, start in _S1_STARTS.items()),
-        (TestSpec("floor tour to the goal", "corridor-floor", _FLOOR_START, 2500, runs=10,
-                  keep_targets=True),
-         TestSpec("goal in view down the corridor", "corridor-floor", (34.0, 6.5, np.pi / 2),
-                  300, runs=10, goal=(34.0, 12.5)),
-         TestSpec("goal seen through a door", "goal-corridor", (1.5, 3.0, 0.0), 600, runs=10,
-                  keep_targets=True),
-         TestSpec("goal ahead, wide corridor", "two-corridors", (3.0, 2.5, 0.0), 500, runs=10,
-                  goal=(18.0, 2.5), control=True),
-         TestSpec("floor tour", "corridor-floor", None, 1200, runs=20)),
+        tuple(
+            DemoSpec(t, t, "corridor-floor", start, _FLOOR_GOAL, steps=3000)
+            for t, start in _S1_STARTS.items()
+        ),
+        (
+            TestSpec(
+                "floor tour to the goal",
+                "corridor-floor",
+                _FLOOR_START,
+                2500,
+                runs=10,
+                keep_targets=True,
+            ),
+            TestSpec(
+                "goal in view down the corridor",
+                "corridor-floor",
+                (34.0, 6.5, np.pi / 2),
+                300,
+                runs=10,
+                goal=(34.0, 12.5),
+            ),
+            TestSpec(
+                "goal seen through a door",
+                "goal-corridor",
+                (1.5, 3.0, 0.0),
+                600,
+                runs=10,
+                keep_targets=True,
+            ),
+            TestSpec(
+                "goal ahead, wide corridor",
+                "two-corridors",
+                (3.0, 2.5, 0.0),
+                500,
+                runs=10,
+                goal=(18.0, 2.5),
+                control=True,
+            ),
+            TestSpec("floor tour", "corridor-floor", None, 1200, runs=20),
+        ),
         "the robot navigates safely, reaches the goal when it sees it and pulls away from the "
-        "wall toward it; with one wall-attract it stays near walls whatever the demonstration"),
+        "wall toward it; with one wall-attract it stays near walls whatever the demonstration",
+    ),
     "scenario2": Scenario(
-        "scenario2", "Scenario 2: wall-attract split into left and right, two corridors",
+        "scenario2",
+        "Scenario 2: wall-attract split into left and right, two corridors",
         ("avoid", "attract", "wander", "wall-attract-left", "wall-attract-right", "sonar-avoid"),
-        tuple(DemoSpec(f"{corridor} {style}", style, "two-corridors", (4.0, y, 0.0), None,
-                       steps=_S2_STEPS)
-              for corridor, y in (("upper", 7.75), ("lower", 2.5))
-              for style in ("keep-left", "keep-right")),
+        tuple(
+            DemoSpec(
+                f"{corridor} {style}", style, "two-corridors", (4.0, y, 0.0), None, steps=_S2_STEPS
+            )
+            for corridor, y in (("upper", 7.75), ("lower", 2.5))
+            for style in ("keep-left", "keep-right")
+        ),
         _SIDE_TESTS,
         "right-keeping weights keep to the right wall and turn right at T-junctions (from "
         "'right or straight' too) and go straight given 'straight or left'; left-keeping "
-        "weights do the mirror image"),
+        "weights do the mirror image",
+    ),
     "scenario3": Scenario(
-        "scenario3", "Scenario 3: wander also split into left and right, office floor tours",
-        ("avoid", "attract", "wander-left", "wander-right", "wall-attract-left",
-         "wall-attract-right", "sonar-avoid"),
-        tuple(DemoSpec(t, t, "corridor-floor", _FLOOR_START, _FLOOR_GOAL)
-              for t in ("keep-right", "center", "keep-left")),
-        (TestSpec("middle of the T, more space right", "t-junction", (8.0, 8.6, np.pi / 2), 250,
-                  junction=T_JUNCTION),
-         TestSpec("middle of the T, more space left", "t-junction-mirrored",
-                  (16.0, 8.6, np.pi / 2), 250, junction=T_JUNCTION_MIRRORED),
-         TestSpec("middle of the T, facing right (stricter)", "t-junction",
-                  (8.0, 8.6, np.pi / 2 - 0.35), 250, junction=T_JUNCTION),
-         TestSpec("middle of the T, facing left (stricter)", "t-junction",
-                  (8.0, 8.6, np.pi / 2 + 0.35), 250, junction=T_JUNCTION),
-         TestSpec("middle of the mirrored T, facing left (stricter)", "t-junction-mirrored",
-                  (16.0, 8.6, np.pi / 2 + 0.35), 250, junction=T_JUNCTION_MIRRORED),
-         TestSpec("mirrored t-junction (left or right)", "t-junction-mirrored",
-                  _STEM_MIRRORED, 450, junction=T_JUNCTION_MIRRORED),
-         *_SIDE_TESTS),
+        "scenario3",
+        "Scenario 3: wander also split into left and right, office floor tours",
+        (
+            "avoid",
+            "attract",
+            "wander-left",
+            "wander-right",
+            "wall-attract-left",
+            "wall-attract-right",
+            "sonar-avoid",
+        ),
+        tuple(
+            DemoSpec(t, t, "corridor-floor", _FLOOR_START, _FLOOR_GOAL)
+            for t in ("keep-right", "center", "keep-left")
+        ),
+        (
+            TestSpec(
+                "middle of the T, more space right",
+                "t-junction",
+                (8.0, 8.6, np.pi / 2),
+                250,
+                junction=T_JUNCTION,
+            ),
+            TestSpec(
+                "middle of the T, more space left",
+                "t-junction-mirrored",
+                (16.0, 8.6, np.pi / 2),
+                250,
+                junction=T_JUNCTION_MIRRORED,
+            ),
+            TestSpec(
+                "middle of the T, facing right (stricter)",
+                "t-junction",
+                (8.0, 8.6, np.pi / 2 - 0.35),
+                250,
+                junction=T_JUNCTION,
+            ),
+            TestSpec(
+                "middle of the T, facing left (stricter)",
+                "t-junction",
+                (8.0, 8.6, np.pi / 2 + 0.35),
+                250,
+                junction=T_JUNCTION,
+            ),
+            TestSpec(
+                "middle of the mirrored T, facing left (stricter)",
+                "t-junction-mirrored",
+                (16.0, 8.6, np.pi / 2 + 0.35),
+                250,
+                junction=T_JUNCTION_MIRRORED,
+            ),
+            TestSpec(
+                "mirrored t-junction (left or right)",
+                "t-junction-mirrored",
+                _STEM_MIRRORED,
+                450,
+                junction=T_JUNCTION_MIRRORED,
+            ),
+            *_SIDE_TESTS,
+        ),
         "in the middle of a T-junction the learned wander-left/right preference picks the "
         "demonstrated side even when the other side has more open space, where equal weights "
         "would follow the larger space: driving into the T from its stem (t-junction's right "
         "branch is the more open one, its mirror image's left), and starting in the middle of "
         "the T (our stricter tests also turn the robot 20 deg toward the other side, as in the "
         "paper's Fig. 4: keep-left facing t-junction's more open right branch, keep-right its "
-        "mirror image's more open left)"),
+        "mirror image's more open left)",
+    ),
 }
 
 
 def scenario(name: str) -> Scenario:
     """The scenario called ``name``."""
     if name not in SCENARIOS:
-        raise UnknownNameError(f"unknown experiment {name!r}; choose one of: "
-                               f"{', '.join(SCENARIOS)}")
+        raise UnknownNameError(
+            f"unknown experiment {name!r}; choose one of: {', '.join(SCENARIOS)}"
+        )
     return SCENARIOS[name]
 
 
@@ -220,18 +311,26 @@ def jittered(start: Sequence[float], rng: np.random.Generator) -> np.ndarray:
     return np.asarray(start, dtype=float) + rng.uniform(-1.0, 1.0, 3) * np.asarray(JITTER)
 
 
-def record_demonstration(spec: DemoSpec, primitives: Sequence[str], seed: int,
-                         sensor_noise: float = 0.01) -> Demonstration:
+def record_demonstration(
+    spec: DemoSpec, primitives: Sequence[str], seed: int, sensor_noise: float = 0.01
+) -> Demonstration:
     """Record one demonstration of ``spec`` with every primitive's votes logged."""
     world = load_world(spec.world)
-    world = (world.with_goal(*spec.goal) if spec.goal is not None
-             else dataclasses.replace(world, targets=[]))
+    world = (
+        world.with_goal(*spec.goal)
+        if spec.goal is not None
+        else dataclasses.replace(world, targets=[])
+    )
     robot = DiffDriveRobot(world, sensor_noise=sensor_noise)
     names = list(dict.fromkeys([*primitives, *(p.name for p in navigation_repertoire())]))
     recorder = Recorder(robot, NavLog(navigation_repertoire(names)))
-    run = recorder.record(make_teacher(spec.teacher), steps=spec.steps, seed=seed,
-                          start=np.asarray(spec.start), meta={"teacher": spec.teacher,
-                                                              "label": spec.label})
+    run = recorder.record(
+        make_teacher(spec.teacher),
+        steps=spec.steps,
+        seed=seed,
+        start=np.asarray(spec.start),
+        meta={"teacher": spec.teacher, "label": spec.label},
+    )
     return run.demonstration
 
 
@@ -248,14 +347,21 @@ class TestResult:
         """One table row: counts over runs."""
         n = len(self.scores)
         turns = [s.get("turn") for s in self.scores if "turn" in s]
-        offsets = [s["median_lateral_offset_m"] for s in self.scores
-                   if s.get("median_lateral_offset_m") is not None]
+        offsets = [
+            s["median_lateral_offset_m"]
+            for s in self.scores
+            if s.get("median_lateral_offset_m") is not None
+        ]
         reached = [s["reached_goal"] for s in self.scores if s.get("reached_goal") is not None]
-        pulls = [s["goal_pull"].get("pulls_away") for s in self.scores
-                 if isinstance(s.get("goal_pull"), dict)
-                 and s["goal_pull"].get("pulls_away") is not None]
+        pulls = [
+            s["goal_pull"].get("pulls_away")
+            for s in self.scores
+            if isinstance(s.get("goal_pull"), dict) and s["goal_pull"].get("pulls_away") is not None
+        ]
         row: dict[str, Any] = {
-            "policy": self.policy, "test": self.test, "runs": n,
+            "policy": self.policy,
+            "test": self.test,
+            "runs": n,
             "collisions": sum(int(s.get("collisions") or 0) for s in self.scores),
             "runs_with_collision": sum(1 for s in self.scores if s.get("collisions")),
         }
@@ -274,20 +380,29 @@ class TestResult:
             row["reached_goal"] = sum(reached)
         if pulls:
             row["pulls_toward_goal"] = sum(bool(p) for p in pulls)
-        paired = [s["goal_pull_over_control"] for s in self.scores
-                  if isinstance(s.get("goal_pull_over_control"), dict)
-                  and s["goal_pull_over_control"].get("pull_m") is not None]
+        paired = [
+            s["goal_pull_over_control"]
+            for s in self.scores
+            if isinstance(s.get("goal_pull_over_control"), dict)
+            and s["goal_pull_over_control"].get("pull_m") is not None
+        ]
         if paired:
             row["goal_seen_runs"] = len(paired)
             row["pulls_off_wall_vs_no_goal"] = sum(bool(p["pulls_away"]) for p in paired)
             row["median_pull_m"] = float(np.median([p["pull_m"] for p in paired]))
-            row["median_clearance_at_detection_m"] = float(np.median(
-                [p["clearance_at_detection_m"] for p in paired]))
+            row["median_clearance_at_detection_m"] = float(
+                np.median([p["clearance_at_detection_m"] for p in paired])
+            )
         return row
 
 
-def run_test(policy: FusionPolicy, label: str, spec: TestSpec, seed: int,
-             on_run: Callable[[], None] | None = None) -> TestResult:
+def run_test(
+    policy: FusionPolicy,
+    label: str,
+    spec: TestSpec,
+    seed: int,
+    on_run: Callable[[], None] | None = None,
+) -> TestResult:
     """Drive ``policy`` through ``spec.runs`` jittered runs and score each."""
     world = _test_world(spec)
     rng = np.random.default_rng([seed, zlib.crc32(spec.name.encode())])
@@ -296,18 +411,29 @@ def run_test(policy: FusionPolicy, label: str, spec: TestSpec, seed: int,
         robot = DiffDriveRobot(world, sensor_noise=0.01)
         start = "random" if spec.start is None else jittered(spec.start, rng)
         recorder = Recorder(robot, NavLog(list(policy.primitives)))
-        run = recorder.record(policy, steps=spec.steps, seed=seed * 1000 + k, start=start,
-                              meta={"teacher": f"policy:{label}"})
+        run = recorder.record(
+            policy,
+            steps=spec.steps,
+            seed=seed * 1000 + k,
+            start=start,
+            meta={"teacher": f"policy:{label}"},
+        )
         control = None
         if spec.control:  # the same run with the goal taken out of the world
-            recorder = Recorder(DiffDriveRobot(dataclasses.replace(world, targets=[]),
-                                               sensor_noise=0.01),
-                                NavLog(list(policy.primitives)))
-            control = recorder.record(policy, steps=spec.steps, seed=seed * 1000 + k,
-                                      start=start, meta={"teacher": f"policy:{label}",
-                                                         "control": "no goal"}).demonstration
-        score = metrics.score_run(world, run.demonstration, junction=spec.junction,
-                                  goal=spec.goal, control=control)
+            recorder = Recorder(
+                DiffDriveRobot(dataclasses.replace(world, targets=[]), sensor_noise=0.01),
+                NavLog(list(policy.primitives)),
+            )
+            control = recorder.record(
+                policy,
+                steps=spec.steps,
+                seed=seed * 1000 + k,
+                start=start,
+                meta={"teacher": f"policy:{label}", "control": "no goal"},
+            ).demonstration
+        score = metrics.score_run(
+            world, run.demonstration, junction=spec.junction, goal=spec.goal, control=control
+        )
         result.scores.append(score)
         result.demos.append(run.demonstration)
         if on_run is not None:
@@ -318,9 +444,13 @@ def run_test(policy: FusionPolicy, label: str, spec: TestSpec, seed: int,
 def plot_test(result: TestResult, spec: TestSpec, out: Path) -> Path:
     """Draw the first run of a test the way the paper's figures do."""
     world = _test_world(spec)
-    return plot_run(result.demos[0], world.grid, out,
-                    targets=[(t.x, t.y) for t in world.targets],
-                    title=f"{result.policy}: {result.test} ({world.name})")
+    return plot_run(
+        result.demos[0],
+        world.grid,
+        out,
+        targets=[(t.x, t.y) for t in world.targets],
+        title=f"{result.policy}: {result.test} ({world.name})",
+    )
 
 
 @dataclass
@@ -363,10 +493,17 @@ def pooled_rows(results: Sequence[Sequence[TestResult]]) -> list[dict[str, Any]]
     return rows
 
 
-def run_scenario(name: str | Scenario, out: str | Path, *, seed: int = 0, method: str = "pf",
-                 n_particles: int = 1000, runs: int | None = None,
-                 coverage_margin: float | None = COVERAGE_MARGIN,
-                 progress: Callable[[int, int], None] | None = None) -> ScenarioResult:
+def run_scenario(
+    name: str | Scenario,
+    out: str | os.PathLike[str],
+    *,
+    seed: int = 0,
+    method: str = "pf",
+    n_particles: int = 1000,
+    runs: int | None = None,
+    coverage_margin: float | None = COVERAGE_MARGIN,
+    progress: Callable[[int, int], None] | None = None,
+) -> ScenarioResult:
     """Record, learn and test one scenario; writes demos, policies, figures and report.html.
 
     ``runs`` overrides every test's number of runs (for quick looks); ``coverage_margin`` is
@@ -396,18 +533,32 @@ def run_scenario(name: str | Scenario, out: str | Path, *, seed: int = 0, method
         name = slug(demo_spec.label)
         demo.write(out / "demos" / f"{name}.parquet")
         world = load_world(demo_spec.world)
-        plot_run(demo, world.grid, out / "figures" / f"demo-{name}.png",
-                 targets=[demo_spec.goal] if demo_spec.goal else [],
-                 title=f"demonstration: {demo_spec.label} ({demo_spec.world})")
-        estimator = FusionEstimator(primitives=list(spec.primitives), method=method,
-                                    n_particles=n_particles, coverage_margin=coverage_margin,
-                                    random_state=seed).fit([demo])
+        plot_run(
+            demo,
+            world.grid,
+            out / "figures" / f"demo-{name}.png",
+            targets=[demo_spec.goal] if demo_spec.goal else [],
+            title=f"demonstration: {demo_spec.label} ({demo_spec.world})",
+        )
+        estimator = FusionEstimator(
+            primitives=list(spec.primitives),
+            method=method,
+            n_particles=n_particles,
+            coverage_margin=coverage_margin,
+            random_state=seed,
+        ).fit([demo])
         policy = estimator.policy_
         policy.save(out / "policies" / f"{name}.json")
         demos[demo_spec.label], policies[demo_spec.label] = demo, policy
-        training.append({"demonstration": demo_spec.label, "world": demo_spec.world,
-                         "rows": len(demo), "contexts": len(estimator.contexts_),
-                         "agreement": estimator.score(demo)})
+        training.append(
+            {
+                "demonstration": demo_spec.label,
+                "world": demo_spec.world,
+                "rows": len(demo),
+                "contexts": len(estimator.contexts_),
+                "agreement": estimator.score(demo),
+            }
+        )
         tick()
 
     rows: list[dict[str, Any]] = []
@@ -418,13 +569,13 @@ def run_scenario(name: str | Scenario, out: str | Path, *, seed: int = 0, method
             result = run_test(policy, label, test, seed, on_run=tick)
             results.append(result)
             rows.append(result.row())
-            figure = plot_test(result, test,
-                               out / "figures" / f"test-{slug(label)}-{slug(test.name)}.png")
+            figure = plot_test(
+                result, test, out / "figures" / f"test-{slug(label)}-{slug(test.name)}.png"
+            )
             figures.append((figure, f"{label}: {test.name}"))
 
     report = HtmlReport(spec.title)
-    report.paragraph(f"Primitives: {', '.join(spec.primitives)}. The paper's claim: "
-                     f"{spec.claim}.")
+    report.paragraph(f"Primitives: {', '.join(spec.primitives)}. The paper's claim: {spec.claim}.")
     report.heading("Demonstrations and learning")
     report.table(training, caption=f"one policy per demonstration ({method})")
     for label in demos:
@@ -434,15 +585,24 @@ def run_scenario(name: str | Scenario, out: str | Path, *, seed: int = 0, method
     for figure, caption in figures:
         report.figure(figure, caption)
     page = report.write(out / "report.html")
-    write_text(out / "results.json", json.dumps({"scenario": spec.name, "training": training,
-                                                 "tests": rows}, indent=2) + "\n")
+    write_text(
+        out / "results.json",
+        json.dumps({"scenario": spec.name, "training": training, "tests": rows}, indent=2) + "\n",
+    )
     return ScenarioResult(spec, demos, policies, rows, training, page, results)
 
 
-def run_scenario_seeds(name: str, out: str | Path, seeds: Sequence[int], *, method: str = "pf",
-                       n_particles: int = 1000, runs: int | None = None,
-                       coverage_margin: float | None = COVERAGE_MARGIN,
-                       progress: Callable[[int, int], None] | None = None) -> SeedsResult:
+def run_scenario_seeds(
+    name: str,
+    out: str | os.PathLike[str],
+    seeds: Sequence[int],
+    *,
+    method: str = "pf",
+    n_particles: int = 1000,
+    runs: int | None = None,
+    coverage_margin: float | None = COVERAGE_MARGIN,
+    progress: Callable[[int, int], None] | None = None,
+) -> SeedsResult:
     """``run_scenario`` once per seed (new demonstrations, filter and starts), pooled.
 
     Each seed's output goes to ``out/seed-<s>/``; ``out`` gets report.html and results.json
@@ -456,24 +616,48 @@ def run_scenario_seeds(name: str, out: str | Path, seeds: Sequence[int], *, meth
     out = Path(out)
     per_seed: list[ScenarioResult] = []
     for k, seed in enumerate(seeds):
+
         def seed_progress(done: int, total: int, k: int = k) -> None:
             if progress is not None:
                 progress(k * total + done, len(seeds) * total)
 
-        per_seed.append(run_scenario(name, out / f"seed-{seed}", seed=seed, method=method,
-                                     n_particles=n_particles, runs=runs,
-                                     coverage_margin=coverage_margin, progress=seed_progress))
+        per_seed.append(
+            run_scenario(
+                name,
+                out / f"seed-{seed}",
+                seed=seed,
+                method=method,
+                n_particles=n_particles,
+                runs=runs,
+                coverage_margin=coverage_margin,
+                progress=seed_progress,
+            )
+        )
     rows = pooled_rows([r.results for r in per_seed])
     report = HtmlReport(f"{spec.title}, seeds {', '.join(map(str, seeds))}")
-    report.paragraph(f"Primitives: {', '.join(spec.primitives)}. The paper's claim: "
-                     f"{spec.claim}. Every seed records its own demonstrations, learns its own "
-                     "policies and draws its own starts; the table pools the runs of all seeds.")
+    report.paragraph(
+        f"Primitives: {', '.join(spec.primitives)}. The paper's claim: "
+        f"{spec.claim}. Every seed records its own demonstrations, learns its own "
+        "policies and draws its own starts; the table pools the runs of all seeds."
+    )
     report.table(rows, caption=f"counts over the jittered runs of {len(seeds)} seeds")
     for seed, result in zip(seeds, per_seed):
         report.link(result.report, f"seed {seed}: demonstrations, policies, figures and table")
     page = report.write(out / "report.html")
-    write_text(out / "results.json", json.dumps(
-        {"scenario": name, "seeds": seeds, "tests": rows,
-         "per_seed": {str(seed): {"training": r.training, "tests": r.rows}
-                      for seed, r in zip(seeds, per_seed)}}, indent=2) + "\n")
+    write_text(
+        out / "results.json",
+        json.dumps(
+            {
+                "scenario": name,
+                "seeds": seeds,
+                "tests": rows,
+                "per_seed": {
+                    str(seed): {"training": r.training, "tests": r.rows}
+                    for seed, r in zip(seeds, per_seed)
+                },
+            },
+            indent=2,
+        )
+        + "\n",
+    )
     return SeedsResult(spec, seeds, per_seed, rows, page)

@@ -34,8 +34,9 @@ from repertoire.errors import DemonstrationError, NotFittedError, ParameterError
 log = logging.getLogger(__name__)
 
 
-def _labelled(demos: Sequence[Any], window: int
-              ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list[str]]:
+def _labelled(
+    demos: Sequence[Any], window: int
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list[str]]:
     """Stacked features X and labels y of ``demos`` on the feature columns all of them have.
 
     Also returns the label sequence of each demonstration (the HMM counts its transitions in
@@ -48,17 +49,21 @@ def _labelled(demos: Sequence[Any], window: int
     tables, labels = [], []
     for demo in demos:
         if not demo.has("label"):
-            raise DemonstrationError(f"{demo.name} has no 'label' column; a baseline learns "
-                                     "from labelled demonstrations")
+            raise DemonstrationError(
+                f"{demo.name} has no 'label' column; a baseline learns from labelled demonstrations"
+            )
         tables.append(extract(demo, window=window))
         labels.append(np.asarray(demo.column("label")).astype(str))
     common = [c for c in tables[0].columns if all(c in t.columns for t in tables[1:])]
     if not common:
-        raise DemonstrationError("the demonstrations share no feature; record them with "
-                                 "`repertoire record manip`")
+        raise DemonstrationError(
+            "the demonstrations share no feature; record them with `repertoire record manip`"
+        )
     if len(set(np.concatenate(labels))) < 2:
-        raise DemonstrationError("the label column holds a single behavior; a classifier needs "
-                                 "demonstrations of at least two behaviors")
+        raise DemonstrationError(
+            "the label column holds a single behavior; a classifier needs "
+            "demonstrations of at least two behaviors"
+        )
     X = np.vstack([t.select(common) for t in tables])
     return X, np.concatenate(labels), labels, common
 
@@ -77,14 +82,17 @@ class _Baseline(BaseEstimator):
         try:
             check_is_fitted(self, "columns_")
         except SklearnNotFittedError:
-            raise NotFittedError(f"this {type(self).__name__} is not trained; call "
-                                 "fit(demos) first") from None
+            raise NotFittedError(
+                f"this {type(self).__name__} is not trained; call fit(demos) first"
+            ) from None
 
         table = extract(demo, window=self.window)
         lacking = [c for c in self.columns_ if c not in table.columns]
         if lacking:
-            raise DemonstrationError(f"{demo.name} lacks the features {', '.join(lacking[:4])} "
-                                     "the baseline was trained on; record its channels")
+            raise DemonstrationError(
+                f"{demo.name} lacks the features {', '.join(lacking[:4])} "
+                "the baseline was trained on; record its channels"
+            )
         return table.select(self.columns_)
 
     columns_: list[str]  # the feature columns of the training data, set by fit
@@ -93,8 +101,13 @@ class _Baseline(BaseEstimator):
 class WindowedForest(_Baseline):
     """A random forest over the windowed features, one decision per sample."""
 
-    def __init__(self, window: int = 10, n_estimators: int = 150, max_depth: int | None = 12,
-                 random_state: int | None = None) -> None:
+    def __init__(
+        self,
+        window: int = 10,
+        n_estimators: int = 150,
+        max_depth: int | None = 12,
+        random_state: int | None = None,
+    ) -> None:
         super().__init__(window, random_state)
         self.n_estimators = n_estimators
         self.max_depth = max_depth
@@ -105,11 +118,16 @@ class WindowedForest(_Baseline):
 
         X, y, _, self.columns_ = _labelled(demos, self.window)
         self.model_ = RandomForestClassifier(
-            n_estimators=self.n_estimators, max_depth=self.max_depth, n_jobs=1,
-            class_weight="balanced", random_state=self.random_state).fit(X, y)
+            n_estimators=self.n_estimators,
+            max_depth=self.max_depth,
+            n_jobs=1,
+            class_weight="balanced",
+            random_state=self.random_state,
+        ).fit(X, y)
         self.labels_ = [str(c) for c in self.model_.classes_]
-        self.importances_ = dict(zip(self.columns_, map(float, self.model_.feature_importances_),
-                                     strict=True))
+        self.importances_ = dict(
+            zip(self.columns_, map(float, self.model_.feature_importances_), strict=True)
+        )
         return self
 
     def predict(self, demo: Any) -> np.ndarray:
@@ -120,8 +138,13 @@ class WindowedForest(_Baseline):
 class SupervisedHMM(_Baseline):
     """An HMM with one state per behavior, fitted from labels and decoded by Viterbi."""
 
-    def __init__(self, window: int = 10, components: int = 12, min_var: float = 1e-2,
-                 random_state: int | None = None) -> None:
+    def __init__(
+        self,
+        window: int = 10,
+        components: int = 12,
+        min_var: float = 1e-2,
+        random_state: int | None = None,
+    ) -> None:
         super().__init__(window, random_state)
         self.components = components
         self.min_var = min_var
@@ -147,7 +170,7 @@ class SupervisedHMM(_Baseline):
             start[s[0]] += 10.0
         seen = counts > 0
         counts = counts + seen  # add-one smoothing over the transitions ever seen
-        counts[~seen] = 1e-6   # never seen: all but impossible (not forbidden)
+        counts[~seen] = 1e-6  # never seen: all but impossible (not forbidden)
         self.transmat_ = counts / counts.sum(axis=1, keepdims=True)
         self.startprob_ = start / start.sum()
         return self
@@ -155,8 +178,10 @@ class SupervisedHMM(_Baseline):
     def _log_emission(self, P: np.ndarray) -> np.ndarray:
         """(T, K) Gaussian log densities of each sample under each behavior."""
         diff = P[:, None, :] - self.means_[None]
-        return -0.5 * (np.sum(diff ** 2 / self.vars_[None], axis=2)
-                       + np.sum(np.log(2 * np.pi * self.vars_), axis=1)[None])
+        return -0.5 * (
+            np.sum(diff**2 / self.vars_[None], axis=2)
+            + np.sum(np.log(2 * np.pi * self.vars_), axis=1)[None]
+        )
 
     def predict(self, demo: Any) -> np.ndarray:
         """The Viterbi path of behaviors over the whole demonstration."""

@@ -28,8 +28,9 @@ COVERAGE_SKIP = ("attract",)  # contexts with these active get no cones (the doc
 _NO_DIRECTION = 1e-12  # votes shorter than this have no bearing
 
 
-def vote_cones(votes: np.ndarray, context: Collection[str],
-               names: Sequence[str]) -> dict[str, tuple[float, float]]:
+def vote_cones(
+    votes: np.ndarray, context: Collection[str], names: Sequence[str]
+) -> dict[str, tuple[float, float]]:
     """Per active primitive of ``context``, the cone (centre bearing, half width) [rad] of its
     votes (R, N, 2), columns in the order of ``names``: the circular mean of the bearings, and
     the largest bearing off it. Votes without a direction (a slack spring) are left out; so is a

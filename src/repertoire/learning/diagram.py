@@ -27,6 +27,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -73,28 +74,35 @@ class BehaviorDiagram:
         return len(self.segments)
 
     @classmethod
-    def from_labels(cls, t: Sequence[float] | np.ndarray, labels: Sequence[str] | np.ndarray,
-                    task: str | None = None) -> BehaviorDiagram:
+    def from_labels(
+        cls,
+        t: Sequence[float] | np.ndarray,
+        labels: Sequence[str] | np.ndarray,
+        task: str | None = None,
+    ) -> BehaviorDiagram:
         """Collapse per-sample labels into segments; a segment ends where the next starts."""
         t = np.asarray(t, dtype=float)
         labels = np.asarray(labels).astype(str)
         if len(t) != len(labels):
-            raise ParameterError(f"t has {len(t)} samples but labels {len(labels)}; pass one "
-                                 "label per sample")
+            raise ParameterError(
+                f"t has {len(t)} samples but labels {len(labels)}; pass one label per sample"
+            )
         if len(t) == 0:
             return cls([], task)
         change = np.flatnonzero(labels[1:] != labels[:-1]) + 1
         starts = np.concatenate([[0], change])
         step = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
         ends_t = np.concatenate([t[change], [t[-1] + step]])
-        segments = [DiagramSegment(str(labels[s]), float(t[s]), float(e))
-                    for s, e in zip(starts, ends_t, strict=True)]
+        segments = [
+            DiagramSegment(str(labels[s]), float(t[s]), float(e))
+            for s, e in zip(starts, ends_t, strict=True)
+        ]
         return cls(segments, task)
 
     def without_pauses(self, max_pause: float, pause: str = "stand-still") -> BehaviorDiagram:
         """The diagram with every short ``pause`` between two segments of one behavior removed.
 
-        A demonstrator who hesitates for a moment while dragging the arm does not start a new
+        A teacher who hesitates for a moment while dragging the arm does not start a new
         task step: a ``pause`` segment shorter than ``max_pause`` [s] with the same behavior on
         both sides is joined with them into one segment (the first one's conditions are kept,
         the end is the last one's). Pauses at the start or end, or between different
@@ -107,9 +115,12 @@ class BehaviorDiagram:
         segments = self.segments
         while k < len(segments):
             current = segments[k]
-            while (k + 2 < len(segments) and segments[k + 1].label == pause
-                   and segments[k + 1].duration < max_pause
-                   and segments[k + 2].label == current.label):
+            while (
+                k + 2 < len(segments)
+                and segments[k + 1].label == pause
+                and segments[k + 1].duration < max_pause
+                and segments[k + 2].label == current.label
+            ):
                 current = dataclasses.replace(current, end=segments[k + 2].end)
                 k += 2
             merged.append(current)
@@ -129,8 +140,9 @@ class BehaviorDiagram:
     def to_element(self) -> ET.Element:
         """The diagram as a ``<BEHAVIORS>`` element of the behavior-database family."""
         root = ET.Element("BEHAVIORS", {"format": FORMAT, **provenance()})
-        task = ET.SubElement(root, "BEHAVIOR", {"name": self.task or "demonstrated-task",
-                                               "type": "sequence"})
+        task = ET.SubElement(
+            root, "BEHAVIOR", {"name": self.task or "demonstrated-task", "type": "sequence"}
+        )
         ET.SubElement(task, "VARIABLES")
         ET.SubElement(task, "PRECOND").text = self.sequence[0] if self.segments else ""
         ET.SubElement(task, "EFFECT").text = self.sequence[-1] if self.segments else ""
@@ -138,67 +150,88 @@ class BehaviorDiagram:
             ET.SubElement(task, "META").text = json.dumps(self.meta, default=str)
         sequence = ET.SubElement(task, "SEQUENCE")
         for k, segment in enumerate(self.segments):
-            node = ET.SubElement(sequence, "BEHAVIOR", {
-                "name": segment.label, "index": str(k), "start": repr(float(segment.start)),
-                "end": repr(float(segment.end))})
+            node = ET.SubElement(
+                sequence,
+                "BEHAVIOR",
+                {
+                    "name": segment.label,
+                    "index": str(k),
+                    "start": repr(float(segment.start)),
+                    "end": repr(float(segment.end)),
+                },
+            )
             for name, value in segment.conditions.items():
                 ET.SubElement(node, "CONDITION", {"name": str(name), "value": repr(float(value))})
         ET.indent(root)
         return root
 
-    def to_xml(self, path: str | Path) -> Path:
+    def to_xml(self, path: str | os.PathLike[str]) -> Path:
         """Write the diagram as XML, atomically."""
         text = ET.tostring(self.to_element(), encoding="unicode", xml_declaration=True)
         return write_text(path, text + "\n")
 
     @classmethod
-    def from_xml(cls, path: str | Path) -> BehaviorDiagram:
+    def from_xml(cls, path: str | os.PathLike[str]) -> BehaviorDiagram:
         """Read a diagram written by ``to_xml``; DiagramError names what is wrong."""
         path = Path(path)
         if not path.is_file():
-            raise DiagramError(f"behavior diagram {path} does not exist; write one with "
-                               "BehaviorDiagram.to_xml")
+            raise DiagramError(
+                f"behavior diagram {path} does not exist; write one with BehaviorDiagram.to_xml"
+            )
         try:
             root = ET.parse(path).getroot()
         except ET.ParseError as err:
-            raise DiagramError(f"{path} is not well-formed XML ({err}); re-write it with "
-                               "BehaviorDiagram.to_xml") from None
+            raise DiagramError(
+                f"{path} is not well-formed XML ({err}); re-write it with BehaviorDiagram.to_xml"
+            ) from None
         task = root.find("BEHAVIOR") if root.tag == "BEHAVIORS" else None
         sequence = task.find("SEQUENCE") if task is not None else None
-        if sequence is None:
-            raise DiagramError(f"{path} is not a behavior diagram (no <BEHAVIORS><BEHAVIOR>"
-                               "<SEQUENCE>); re-write it with BehaviorDiagram.to_xml")
+        if task is None or sequence is None:
+            raise DiagramError(
+                f"{path} is not a behavior diagram (no <BEHAVIORS><BEHAVIOR>"
+                "<SEQUENCE>); re-write it with BehaviorDiagram.to_xml"
+            )
         segments = []
         for k, node in enumerate(sequence.findall("BEHAVIOR")):
             name = node.get("name")
             try:
                 start, end = float(node.get("start", "")), float(node.get("end", ""))
-                conditions = {c.get("name", ""): float(c.get("value", ""))
-                              for c in node.findall("CONDITION")}
+                conditions = {
+                    c.get("name", ""): float(c.get("value", "")) for c in node.findall("CONDITION")
+                }
             except ValueError:
-                raise DiagramError(f"{path}: segment {k} has a start, end or condition value "
-                                   "that is not a number; fix or re-write the file") from None
+                raise DiagramError(
+                    f"{path}: segment {k} has a start, end or condition value "
+                    "that is not a number; fix or re-write the file"
+                ) from None
             if not name or not (math.isfinite(start) and math.isfinite(end)) or end < start:
-                raise DiagramError(f"{path}: segment {k} needs a name and finite start <= end; "
-                                   "fix or re-write the file")
+                raise DiagramError(
+                    f"{path}: segment {k} needs a name and finite start <= end; "
+                    "fix or re-write the file"
+                )
             segments.append(DiagramSegment(name, start, end, conditions))
-        meta_node = task.find("META")  # type: ignore[union-attr]
+        meta_node = task.find("META")
         meta: dict[str, Any] = {}
         if meta_node is not None and meta_node.text:
             try:
                 meta = json.loads(meta_node.text)
             except json.JSONDecodeError:
-                raise DiagramError(f"{path}: <META> is not JSON; fix or re-write the "
-                                   "file") from None
-        name = task.get("name")  # type: ignore[union-attr]
+                raise DiagramError(
+                    f"{path}: <META> is not JSON; fix or re-write the file"
+                ) from None
+        name = task.get("name")
         return cls(segments, None if name == "demonstrated-task" else name, meta)
 
     # -- figure ----------------------------------------------------------------------------------
-    def plot(self, path: str | Path, t: Sequence[float] | np.ndarray,
-             demonstrated: Sequence[str] | np.ndarray | None = None,
-             raw: Sequence[str] | np.ndarray | None = None,
-             final: Sequence[str] | np.ndarray | None = None,
-             labels: Sequence[str] | None = None) -> Path:
+    def plot(
+        self,
+        path: str | os.PathLike[str],
+        t: Sequence[float] | np.ndarray,
+        demonstrated: Sequence[str] | np.ndarray | None = None,
+        raw: Sequence[str] | np.ndarray | None = None,
+        final: Sequence[str] | np.ndarray | None = None,
+        labels: Sequence[str] | None = None,
+    ) -> Path:
         """Draw like the paper's Fig. 3: demonstrated, raw and final behavior index over time.
 
         Behavior k is B<k> in ``labels`` order, else the recognizer's label order kept in the
@@ -212,17 +245,24 @@ class BehaviorDiagram:
         t = np.asarray(t, dtype=float)
         if final is None:
             final = self.labels_at(t)
-        rows = [(title, np.asarray(v).astype(str)) for title, v in
-                (("demonstrated behavior", demonstrated), ("raw classification", raw),
-                 ("final classification", final)) if v is not None]
+        rows = [
+            (title, np.asarray(v).astype(str))
+            for title, v in (
+                ("demonstrated behavior", demonstrated),
+                ("raw classification", raw),
+                ("final classification", final),
+            )
+            if v is not None
+        ]
         if labels is None:
             labels = self.meta.get("labels")
         order = list(labels) if labels is not None else []
         for _, values in rows:
             order += [v for v in dict.fromkeys(values) if v not in order]
         index = {name: k + 1 for k, name in enumerate(order)}
-        fig, axes = plt.subplots(len(rows), 1, figsize=(10, 1.9 * len(rows) + 0.6), sharex=True,
-                                 squeeze=False)
+        fig, axes = plt.subplots(
+            len(rows), 1, figsize=(10, 1.9 * len(rows) + 0.6), sharex=True, squeeze=False
+        )
         for ax, (title, values) in zip(axes[:, 0], rows, strict=True):
             ax.step(t, [index[v] for v in values], where="post", lw=1.2)
             ax.set_title(title, fontsize=9)
@@ -240,8 +280,9 @@ class BehaviorDiagram:
         return path
 
 
-def segment_edit_distance(a: BehaviorDiagram | Sequence[str],
-                          b: BehaviorDiagram | Sequence[str]) -> int:
+def segment_edit_distance(
+    a: BehaviorDiagram | Sequence[str], b: BehaviorDiagram | Sequence[str]
+) -> int:
     """Levenshtein distance between two behavior sequences (insert, delete, substitute)."""
     x = a.sequence if isinstance(a, BehaviorDiagram) else list(a)
     y = b.sequence if isinstance(b, BehaviorDiagram) else list(b)
@@ -249,7 +290,6 @@ def segment_edit_distance(a: BehaviorDiagram | Sequence[str],
     for i, xi in enumerate(x, 1):
         current = [i]
         for j, yj in enumerate(y, 1):
-            current.append(min(previous[j] + 1, current[j - 1] + 1,
-                               previous[j - 1] + (xi != yj)))
+            current.append(min(previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (xi != yj)))
         previous = current
     return previous[-1]

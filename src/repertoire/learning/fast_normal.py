@@ -44,8 +44,7 @@ def _rotl(x: np.uint32, k: int) -> np.uint32:
 
 
 @numba.njit(inline="always", fastmath=True, error_model="numpy")
-def _next(s0: np.ndarray, s1: np.ndarray, s2: np.ndarray, s3: np.ndarray,
-          lane: int) -> np.uint32:
+def _next(s0: np.ndarray, s1: np.ndarray, s2: np.ndarray, s3: np.ndarray, lane: int) -> np.uint32:
     """The next 32 bits of stream ``lane`` of the state words (s0, s1, s2, s3), advanced."""
     a, b, c, d = s0[lane], s1[lane], s2[lane], s3[lane]
     result = U(_rotl(U(a + d), 7) + a)
@@ -60,8 +59,9 @@ def _next(s0: np.ndarray, s1: np.ndarray, s2: np.ndarray, s3: np.ndarray,
 
 
 @numba.njit(inline="always", fastmath=True, error_model="numpy")
-def normal_pair(s0: np.ndarray, s1: np.ndarray, s2: np.ndarray, s3: np.ndarray,
-                lane: int) -> tuple[np.float32, np.float32]:
+def normal_pair(
+    s0: np.ndarray, s1: np.ndarray, s2: np.ndarray, s3: np.ndarray, lane: int
+) -> tuple[np.float32, np.float32]:
     """Two independent float32 N(0, 1) draws from stream ``lane`` of the state words."""
     radius_bits = _next(s0, s1, s2, s3, lane)
     angle_bits = _next(s0, s1, s2, s3, lane)
@@ -97,8 +97,9 @@ def fill_normal(streams: np.ndarray, out: np.ndarray) -> None:
     if out.dtype != np.float32 or not out.flags.c_contiguous:
         raise ValueError("out must be a C-contiguous float32 array")
     if streams.dtype != np.uint32 or streams.ndim != 2 or streams.shape[0] != 4:
-        raise ValueError(f"streams must be a (4, lanes) uint32 array, got {streams.dtype} "
-                         f"{streams.shape}")
+        raise ValueError(
+            f"streams must be a (4, lanes) uint32 array, got {streams.dtype} {streams.shape}"
+        )
     lanes = streams.shape[1]
     if out.size % lanes:
         raise ValueError(f"out has {out.size} elements, not a multiple of the {lanes} lanes")

@@ -205,11 +205,13 @@ def _force_velocity_cosine(data: Channels, window: int) -> np.ndarray:
     return np.where(scale > 1e-9, dot / np.maximum(scale, 1e-12), 0.0)[:, None]
 
 
-def _gap(command: tuple[str, ...],
-         measured: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
+def _gap(
+    command: tuple[str, ...], measured: tuple[str, ...]
+) -> Callable[[Channels, int], np.ndarray]:
     def compute(data: Channels, window: int) -> np.ndarray:
         diff = _stack(data, command) - _stack(data, measured)
         return _window_mean(np.linalg.norm(diff, axis=1), window)
+
     return compute
 
 
@@ -239,12 +241,14 @@ def _tool(names: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
 
 def _axial_lateral(names: tuple[str, ...], tool: bool) -> Callable[[Channels, int], np.ndarray]:
     """Window mean of the tool-z component (signed) and of the tool-xy magnitude."""
+
     def compute(data: Channels, window: int) -> np.ndarray:
         vectors = _stack(data, names)
         if tool:
             vectors = _to_tool(data, vectors)
         pair = np.column_stack([vectors[:, 2], np.hypot(vectors[:, 0], vectors[:, 1])])
         return _window_mean(pair, window)
+
     return compute
 
 
@@ -286,19 +290,46 @@ def _last_motion(data: Channels, window: int) -> np.ndarray:
 
 def _pool() -> dict[str, Feature]:
     f = [
-        Feature("plane", POSITION, 1, _plane,
-                doc="eq. 2: |cos| between successive normals of the window's best-fit plane"),
-        Feature("line", POSITION, 1, _line,
-                doc="eq. 3: |cos| between successive directions of the window's best-fit line"),
-        Feature("flatness", POSITION, 2, _flatness, ("plane", "line"),
-                doc="singular value ratios s_min/s_max and s_mid/s_max of the window"),
-        Feature("extent", POSITION, 1, _extent,
-                doc="RMS spread of the window's points along its main direction [m]"),
+        Feature(
+            "plane",
+            POSITION,
+            1,
+            _plane,
+            doc="eq. 2: |cos| between successive normals of the window's best-fit plane",
+        ),
+        Feature(
+            "line",
+            POSITION,
+            1,
+            _line,
+            doc="eq. 3: |cos| between successive directions of the window's best-fit line",
+        ),
+        Feature(
+            "flatness",
+            POSITION,
+            2,
+            _flatness,
+            ("plane", "line"),
+            doc="singular value ratios s_min/s_max and s_mid/s_max of the window",
+        ),
+        Feature(
+            "extent",
+            POSITION,
+            1,
+            _extent,
+            doc="RMS spread of the window's points along its main direction [m]",
+        ),
         Feature("velocity", VELOCITY, 3, _plain(VELOCITY), XYZ, doc="eq. 4: tool velocity"),
         Feature("force", FORCE, 3, _plain(FORCE), XYZ, doc="eq. 5: wrist force, tool frame"),
         Feature("torque", TORQUE, 3, _plain(TORQUE), XYZ, doc="wrist torque, tool frame"),
-        Feature("angular-velocity", ANGULAR, 3, _plain(ANGULAR), XYZ,
-                doc="tool angular velocity, world frame"),
+        Feature(
+            "angular-velocity",
+            ANGULAR,
+            3,
+            _plain(ANGULAR),
+            XYZ,
+            doc="tool angular velocity, world frame",
+        ),
         Feature("speed", VELOCITY, 1, _plain_norm(VELOCITY), doc="|v|"),
         Feature("force-norm", FORCE, 1, _plain_norm(FORCE), doc="|f|"),
         Feature("torque-norm", TORQUE, 1, _plain_norm(TORQUE), doc="|tau|"),
@@ -306,46 +337,126 @@ def _pool() -> dict[str, Feature]:
         Feature("speed-mean", VELOCITY, 1, _mean_norm(VELOCITY), doc="window mean of |v|"),
         Feature("force-mean", FORCE, 1, _mean_norm(FORCE), doc="window mean of |f|"),
         Feature("torque-mean", TORQUE, 1, _mean_norm(TORQUE), doc="window mean of |tau|"),
-        Feature("angular-speed-mean", ANGULAR, 1, _mean_norm(ANGULAR),
-                doc="window mean of |omega|"),
+        Feature(
+            "angular-speed-mean", ANGULAR, 1, _mean_norm(ANGULAR), doc="window mean of |omega|"
+        ),
         Feature("force-spread", FORCE, 1, _std_norm(FORCE), doc="window std of |f|"),
-        Feature("velocity-mean", VELOCITY, 3, _mean_of(VELOCITY), XYZ,
-                doc="window mean of the velocity"),
+        Feature(
+            "velocity-mean", VELOCITY, 3, _mean_of(VELOCITY), XYZ, doc="window mean of the velocity"
+        ),
         Feature("force-window", FORCE, 3, _mean_of(FORCE), XYZ, doc="window mean of the force"),
-        Feature("torque-window", TORQUE, 3, _mean_of(TORQUE), XYZ,
-                doc="window mean of the torque"),
-        Feature("tool-velocity", VELOCITY + QUATERNION, 3, _tool(VELOCITY), XYZ,
-                doc="window mean of the velocity in the tool frame (the constraint frame)"),
-        Feature("tool-angular-velocity", ANGULAR + QUATERNION, 3, _tool(ANGULAR), XYZ,
-                doc="window mean of the angular velocity in the tool frame"),
-        Feature("power", FORCE + VELOCITY + QUATERNION, 1, _power,
-                doc="f . v: power the environment puts into the tool [W]"),
-        Feature("force-velocity-cosine", FORCE + VELOCITY + QUATERNION, 1,
-                _force_velocity_cosine, doc="cosine between window-mean force and velocity"),
-        Feature("command", COMMAND, 3, _plain(COMMAND), XYZ,
-                doc="the operator's velocity command (the intention)"),
-        Feature("command-gap", COMMAND + VELOCITY, 1, _gap(COMMAND, VELOCITY),
-                doc="window mean of |v_cmd - v|: how much a constraint overrides the operator"),
-        Feature("command-angular-gap", COMMAND_ANGULAR + ANGULAR, 1,
-                _gap(COMMAND_ANGULAR, ANGULAR), doc="window mean of |omega_cmd - omega|"),
-        Feature("force-axial", FORCE, 2, _axial_lateral(FORCE, tool=False),
-                ("axial", "lateral"), doc="window mean of tool-z force and of |tool-xy force|: "
-                "invariant to the direction of travel"),
-        Feature("torque-axial", TORQUE, 2, _axial_lateral(TORQUE, tool=False),
-                ("axial", "lateral"), doc="window mean of tool-z torque and of |tool-xy torque|"),
-        Feature("tool-speed", VELOCITY + QUATERNION, 2, _axial_lateral(VELOCITY, tool=True),
-                ("axial", "lateral"), doc="window mean of tool-z velocity and |tool-xy velocity|"),
-        Feature("tool-turn", ANGULAR + QUATERNION, 2, _axial_lateral(ANGULAR, tool=True),
-                ("axial", "lateral"), doc="window mean of tool-z and |tool-xy| angular velocity"),
-        Feature("axis-cosine", FORCE + VELOCITY + QUATERNION, 2, _axis_cosines,
-                ("force", "velocity"), doc="cosines of force and velocity with the tool axis: "
-                "press, pull or slide, whatever the speed or force scale of the demonstrator"),
-        Feature("motion-history", TIME + VELOCITY, 2, _motion_history, ("moved", "idle"),
-                doc="whether the tool has moved yet and seconds since it last moved (capped): "
-                "tells a pause inside a behavior from standing still before the task"),
-        Feature("last-motion", VELOCITY + QUATERNION, 1, _last_motion,
-                doc="tool-axis cosine of the last motion: a pause after sliding along the "
-                "surface differs from the stop after backing away from it"),
+        Feature("torque-window", TORQUE, 3, _mean_of(TORQUE), XYZ, doc="window mean of the torque"),
+        Feature(
+            "tool-velocity",
+            VELOCITY + QUATERNION,
+            3,
+            _tool(VELOCITY),
+            XYZ,
+            doc="window mean of the velocity in the tool frame (the constraint frame)",
+        ),
+        Feature(
+            "tool-angular-velocity",
+            ANGULAR + QUATERNION,
+            3,
+            _tool(ANGULAR),
+            XYZ,
+            doc="window mean of the angular velocity in the tool frame",
+        ),
+        Feature(
+            "power",
+            FORCE + VELOCITY + QUATERNION,
+            1,
+            _power,
+            doc="f . v: power the environment puts into the tool [W]",
+        ),
+        Feature(
+            "force-velocity-cosine",
+            FORCE + VELOCITY + QUATERNION,
+            1,
+            _force_velocity_cosine,
+            doc="cosine between window-mean force and velocity",
+        ),
+        Feature(
+            "command",
+            COMMAND,
+            3,
+            _plain(COMMAND),
+            XYZ,
+            doc="the operator's velocity command (the intention)",
+        ),
+        Feature(
+            "command-gap",
+            COMMAND + VELOCITY,
+            1,
+            _gap(COMMAND, VELOCITY),
+            doc="window mean of |v_cmd - v|: how much a constraint overrides the operator",
+        ),
+        Feature(
+            "command-angular-gap",
+            COMMAND_ANGULAR + ANGULAR,
+            1,
+            _gap(COMMAND_ANGULAR, ANGULAR),
+            doc="window mean of |omega_cmd - omega|",
+        ),
+        Feature(
+            "force-axial",
+            FORCE,
+            2,
+            _axial_lateral(FORCE, tool=False),
+            ("axial", "lateral"),
+            doc="window mean of tool-z force and of |tool-xy force|: "
+            "invariant to the direction of travel",
+        ),
+        Feature(
+            "torque-axial",
+            TORQUE,
+            2,
+            _axial_lateral(TORQUE, tool=False),
+            ("axial", "lateral"),
+            doc="window mean of tool-z torque and of |tool-xy torque|",
+        ),
+        Feature(
+            "tool-speed",
+            VELOCITY + QUATERNION,
+            2,
+            _axial_lateral(VELOCITY, tool=True),
+            ("axial", "lateral"),
+            doc="window mean of tool-z velocity and |tool-xy velocity|",
+        ),
+        Feature(
+            "tool-turn",
+            ANGULAR + QUATERNION,
+            2,
+            _axial_lateral(ANGULAR, tool=True),
+            ("axial", "lateral"),
+            doc="window mean of tool-z and |tool-xy| angular velocity",
+        ),
+        Feature(
+            "axis-cosine",
+            FORCE + VELOCITY + QUATERNION,
+            2,
+            _axis_cosines,
+            ("force", "velocity"),
+            doc="cosines of force and velocity with the tool axis: "
+            "press, pull or slide, whatever the speed or force scale of the teacher",
+        ),
+        Feature(
+            "motion-history",
+            TIME + VELOCITY,
+            2,
+            _motion_history,
+            ("moved", "idle"),
+            doc="whether the tool has moved yet and seconds since it last moved (capped): "
+            "tells a pause inside a behavior from standing still before the task",
+        ),
+        Feature(
+            "last-motion",
+            VELOCITY + QUATERNION,
+            1,
+            _last_motion,
+            doc="tool-axis cosine of the last motion: a pause after sliding along the "
+            "surface differs from the stop after backing away from it",
+        ),
         Feature("gripper", GRIPPER, 1, _plain(GRIPPER), doc="gripper opening"),
     ]
     return {feature.name: feature for feature in f}
@@ -380,7 +491,8 @@ def channels_of(source: Any) -> dict[str, np.ndarray]:
     else:
         raise DemonstrationError(
             f"cannot read channels from a {type(source).__name__}; pass a Demonstration, a "
-            "pyarrow Table or a pandas DataFrame")
+            "pyarrow Table or a pandas DataFrame"
+        )
     out: dict[str, np.ndarray] = {}
     for name in names:
         values = get(name)
@@ -394,28 +506,31 @@ def missing_channels(feature: Feature, available: set[str] | Mapping[str, Any]) 
     return [c for c in feature.channels if c not in available]
 
 
-def extract(demo_or_table: Any, window: int = 10,
-            features: Sequence[str] | None = None) -> FeatureTable:
+def extract(
+    demo_or_table: Any, window: int = 10, features: Sequence[str] | None = None
+) -> FeatureTable:
     """Compute the pool's features (or the named ones) the source has channels for."""
     if isinstance(window, bool) or int(window) != window or window < 1:
-        raise ParameterError(f"feature window must be a whole number of samples >= 1, got "
-                             f"{window}")
+        raise ParameterError(f"feature window must be a whole number of samples >= 1, got {window}")
     window = int(window)
     names = list(FEATURES) if features is None else list(dict.fromkeys(features))
     unknown = [n for n in names if n not in FEATURES]
     if unknown:
-        raise UnknownNameError(f"unknown feature {unknown[0]!r}; pick from "
-                               f"{', '.join(FEATURES)}")
+        raise UnknownNameError(f"unknown feature {unknown[0]!r}; pick from {', '.join(FEATURES)}")
     data = channels_of(demo_or_table)
     rows = len(next(iter(data.values()))) if data else 0
     if rows == 0:
-        raise DemonstrationError("the demonstration has no rows or no numeric columns; "
-                                 "record a run with `repertoire record manip`")
+        raise DemonstrationError(
+            "the demonstration has no rows or no numeric columns; "
+            "record a run with `repertoire record manip`"
+        )
     for name, values in data.items():
         if not np.all(np.isfinite(values)) and any(name in FEATURES[n].channels for n in names):
             bad = int(np.argmax(~np.isfinite(values)))
-            raise DemonstrationError(f"column {name!r} holds a non-finite value at row {bad}; "
-                                     "re-record the demonstration or drop that row")
+            raise DemonstrationError(
+                f"column {name!r} holds a non-finite value at row {bad}; "
+                "re-record the demonstration or drop that row"
+            )
     blocks, columns, used, missing = [], [], [], {}
     for name in names:
         feature = FEATURES[name]
@@ -425,13 +540,16 @@ def extract(demo_or_table: Any, window: int = 10,
             continue
         block = np.asarray(feature.compute(data, window), dtype=float).reshape(rows, -1)
         if block.shape[1] != feature.width:
-            raise AssertionError(f"feature {name} gave {block.shape[1]} columns, not "
-                                 f"{feature.width}")
+            raise AssertionError(
+                f"feature {name} gave {block.shape[1]} columns, not {feature.width}"
+            )
         blocks.append(block)
         columns.extend(feature.columns)
         used.append(name)
     if missing:
-        log.info("features left out for lack of channels: %s", ", ".join(
-            f"{n} ({', '.join(c)})" for n, c in missing.items()))
+        log.info(
+            "features left out for lack of channels: %s",
+            ", ".join(f"{n} ({', '.join(c)})" for n, c in missing.items()),
+        )
     X = np.hstack(blocks) if blocks else np.zeros((rows, 0))
     return FeatureTable(X=X, columns=columns, features=used, missing=missing)

@@ -183,28 +183,49 @@ class FusionEstimator(BaseEstimator):
         choices = {"method": METHODS, "likelihood": LIKELIHOODS, "estimator": ESTIMATORS}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
-                raise ParameterError(f"{name} must be one of {', '.join(allowed)}, got "
-                                     f"{getattr(self, name)!r}")
+                raise ParameterError(
+                    f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
+                )
         rules = {
-            "n_particles": (self.n_particles, lambda v: isinstance(v, int | np.integer) and v >= 1,
-                            "an integer >= 1"),
+            "n_particles": (
+                self.n_particles,
+                lambda v: isinstance(v, int | np.integer) and v >= 1,
+                "an integer >= 1",
+            ),
             "diffusion": (self.diffusion, lambda v: _finite(v) and v >= 0, "a number >= 0"),
-            "min_samples": (self.min_samples, lambda v: isinstance(v, int | np.integer) and v >= 1,
-                            "an integer >= 1"),
+            "min_samples": (
+                self.min_samples,
+                lambda v: isinstance(v, int | np.integer) and v >= 1,
+                "an integer >= 1",
+            ),
             "outlier": (self.outlier, lambda v: _finite(v) and v > 0, "a number > 0"),
             "kappa": (self.kappa, lambda v: _finite(v) and v > 0, "a number > 0"),
-            "sweeps": (self.sweeps, lambda v: isinstance(v, int | np.integer) and v >= 1,
-                       "an integer >= 1"),
-            "holdout_margin": (self.holdout_margin, lambda v: v is None or _finite(v),
-                               "a number, or None to skip the out-of-sample check"),
-            "coverage_margin": (self.coverage_margin,
-                                lambda v: v is None or (_finite(v) and 0 <= v <= math.pi),
-                                ("an angle in [0, pi] rad, or None to use every context's "
-                                 "weights wherever it comes up")),
-            "coverage_skip": (self.coverage_skip,
-                              lambda v: isinstance(v, list | tuple | set | frozenset)
-                              and all(isinstance(n, str) for n in v),
-                              "a list of primitive names, such as ['attract']"),
+            "sweeps": (
+                self.sweeps,
+                lambda v: isinstance(v, int | np.integer) and v >= 1,
+                "an integer >= 1",
+            ),
+            "holdout_margin": (
+                self.holdout_margin,
+                lambda v: v is None or _finite(v),
+                "a number, or None to skip the out-of-sample check",
+            ),
+            "coverage_margin": (
+                self.coverage_margin,
+                lambda v: v is None or (_finite(v) and 0 <= v <= math.pi),
+                (
+                    "an angle in [0, pi] rad, or None to use every context's "
+                    "weights wherever it comes up"
+                ),
+            ),
+            "coverage_skip": (
+                self.coverage_skip,
+                lambda v: (
+                    isinstance(v, list | tuple | set | frozenset)
+                    and all(isinstance(n, str) for n in v)
+                ),
+                "a list of primitive names, such as ['attract']",
+            ),
         }
         for name, (value, ok, rule) in rules.items():
             if isinstance(value, bool) or not ok(value):
@@ -228,11 +249,19 @@ class FusionEstimator(BaseEstimator):
             "%s gave only %d usable rows, %d of them in contexts with fewer than min_samples=%d "
             "rows, which drive with the default weights; record a longer demonstration (a whole "
             "tour to the goal, %d rows or more, through each kind of place several times)",
-            ", ".join(d.name for d in demos), rows, thin, self.min_samples,
-            SHORT_DEMONSTRATION * self.min_samples)
+            ", ".join(d.name for d in demos),
+            rows,
+            thin,
+            self.min_samples,
+            SHORT_DEMONSTRATION * self.min_samples,
+        )
 
-    def fit(self, demos: Demonstrations, y: None = None,
-            progress: Callable[[int, int], None] | None = None) -> FusionEstimator:
+    def fit(
+        self,
+        demos: Demonstrations,
+        y: None = None,
+        progress: Callable[[int, int], None] | None = None,
+    ) -> FusionEstimator:
         """Learn weights for every context seen in ``demos`` and build ``policy_``.
 
         Checks the demonstrations (a sequence, or one), segments them where a precondition
@@ -245,8 +274,10 @@ class FusionEstimator(BaseEstimator):
         self._check_params()
         demos = _as_demonstrations(demos)
         if not demos:
-            raise DemonstrationError("no demonstrations given; pass at least one recorded "
-                                     "demonstration (repertoire record)")
+            raise DemonstrationError(
+                "no demonstrations given; pass at least one recorded "
+                "demonstration (repertoire record)"
+            )
         names = self._primitive_names(demos)
         primitives = _recorded_primitives(demos, names)
         table = _stack(demos, names)
@@ -263,8 +294,10 @@ class FusionEstimator(BaseEstimator):
         for done, (context, parts) in enumerate(groups.items(), start=1):
             rows = np.concatenate(parts)
             if rows.size == 0:
-                logger.info("context [%s] has no usable rows (the robot stood still); skipped",
-                            ", ".join(_ordered(context, names)))
+                logger.info(
+                    "context [%s] has no usable rows (the robot stood still); skipped",
+                    ", ".join(_ordered(context, names)),
+                )
             else:
                 self.contexts_[context] = self._fit_context(context, names, table, rows, rng)
             if progress is not None:
@@ -273,12 +306,16 @@ class FusionEstimator(BaseEstimator):
             raise DemonstrationError(
                 "no usable rows: in every row either no primitive was active or the robot stood "
                 f"still (cmd.v = cmd.omega = 0) in {', '.join(d.name for d in demos)}; record "
-                "a demonstration in which the robot moves with the repertoire's primitives active")
+                "a demonstration in which the robot moves with the repertoire's primitives active"
+            )
         self._warn_if_short(demos)
         never = [n for n in names if not any(n in c for c in self.contexts_)]
         for name in never:
-            logger.warning("primitive %r was never active in a usable row, so no context teaches "
-                           "its weight; it gets the neutral default weight 1", name)
+            logger.warning(
+                "primitive %r was never active in a usable row, so no context teaches "
+                "its weight; it gets the neutral default weight 1",
+                name,
+            )
 
         self.primitives_ = list(names)
         default = self._default_weights(names)
@@ -286,16 +323,21 @@ class FusionEstimator(BaseEstimator):
             for context, parts in groups.items():
                 if context in self.contexts_:
                     self.contexts_[context] = self._checked_out_of_sample(
-                        self.contexts_[context], context, names, table, parts, default, rng)
+                        self.contexts_[context], context, names, table, parts, default, rng
+                    )
         heading_gain = float(demos[0].meta.get("heading_gain", HEADING_GAIN))
         coverage = {}
         if self.coverage_margin is not None:
             for context, parts in groups.items():
                 fit = self.contexts_.get(context)
-                if (fit is not None and not fit.uses_default
-                        and not context & frozenset(self.coverage_skip)):
-                    coverage[context] = vote_cones(table.votes[np.concatenate(parts)], context,
-                                                   names)
+                if (
+                    fit is not None
+                    and not fit.uses_default
+                    and not context & frozenset(self.coverage_skip)
+                ):
+                    coverage[context] = vote_cones(
+                        table.votes[np.concatenate(parts)], context, names
+                    )
         self.policy_ = FusionPolicy(
             primitives,
             contexts={c: self._policy_weights(fit, default) for c, fit in self.contexts_.items()},
@@ -305,8 +347,12 @@ class FusionEstimator(BaseEstimator):
             coverage=coverage,
             coverage_margin=self.coverage_margin,
         )
-        logger.info("learned %d contexts over %s with method %s", len(self.contexts_),
-                    ", ".join(names), self.method)
+        logger.info(
+            "learned %d contexts over %s with method %s",
+            len(self.contexts_),
+            ", ".join(names),
+            self.method,
+        )
         return self
 
     def _primitive_names(self, demos: Sequence[Demonstration]) -> list[str]:
@@ -315,14 +361,22 @@ class FusionEstimator(BaseEstimator):
         if not names:
             raise DemonstrationError(
                 f"{demos[0].name} records no primitive votes (no vote.<name>.x columns); record "
-                "it with a repertoire of primitives (repertoire record)")
+                "it with a repertoire of primitives (repertoire record)"
+            )
         if len(set(names)) != len(names):
             raise ParameterError(f"primitives lists a name twice: {', '.join(names)}")
         return names
 
-    def _checked_out_of_sample(self, fit: ContextFit, context: frozenset[str], names: list[str],
-                               table: _Table, parts: list[np.ndarray], default: Mapping[str, float],
-                               rng: np.random.Generator) -> ContextFit:
+    def _checked_out_of_sample(
+        self,
+        fit: ContextFit,
+        context: frozenset[str],
+        names: list[str],
+        table: _Table,
+        parts: list[np.ndarray],
+        default: Mapping[str, float],
+        rng: np.random.Generator,
+    ) -> ContextFit:
         """``fit`` with its out-of-sample agreement, pooled when the default does better.
 
         The context's segments are dealt into up to ``_HOLDOUT_FOLDS`` groups; each group is
@@ -330,6 +384,8 @@ class FusionEstimator(BaseEstimator):
         default's mean cosine beats the refitted one's by more than ``holdout_margin``, the
         context's own weights do not carry to its other occurrences, and the policy pools it.
         """
+        margin = self.holdout_margin
+        assert margin is not None, "called only when holdout_margin is set"
         parts = [p for p in parts if len(p)]
         if fit.low_confidence or len(context) < 2 or len(parts) < 2:
             return fit
@@ -348,17 +404,28 @@ class FusionEstimator(BaseEstimator):
             pooled_sum += float(np.sum(fused_directions(pooled, votes) * targets))
             count += len(test)
         own_score, pooled_score = own_sum / count, pooled_sum / count
-        pool = pooled_score > own_score + self.holdout_margin
+        pool = pooled_score > own_score + margin
         if pool:
-            logger.info("context [%s]: its weights score %.3f out of sample, the default %.3f; "
-                        "the policy uses the default", ", ".join(_ordered(context, names)),
-                        own_score, pooled_score)
-        return dataclasses.replace(fit, holdout_agreement=own_score,
-                                   pooled_holdout_agreement=pooled_score, pooled=pool)
+            logger.info(
+                "context [%s]: its weights score %.3f out of sample, the default %.3f; "
+                "the policy uses the default",
+                ", ".join(_ordered(context, names)),
+                own_score,
+                pooled_score,
+            )
+        return dataclasses.replace(
+            fit, holdout_agreement=own_score, pooled_holdout_agreement=pooled_score, pooled=pool
+        )
 
-    def _fit_context(self, context: frozenset[str], names: list[str], table: _Table,
-                     rows: np.ndarray, rng: np.random.Generator,
-                     keep_posterior: bool = True) -> ContextFit:
+    def _fit_context(
+        self,
+        context: frozenset[str],
+        names: list[str],
+        table: _Table,
+        rows: np.ndarray,
+        rng: np.random.Generator,
+        keep_posterior: bool = True,
+    ) -> ContextFit:
         """Weights of one context from its usable rows (and its posterior trace, if kept)."""
         cols = [k for k, name in enumerate(names) if name in context]
         labels = [names[k] for k in cols]
@@ -368,36 +435,59 @@ class FusionEstimator(BaseEstimator):
             if len(cols) == 1:
                 result = FilterResult(np.ones((len(rows), 1)), np.zeros((len(rows), 1)))
             else:
-                result = run_filter(votes, targets, n_particles=self.n_particles,
-                                    diffusion=self.diffusion, likelihood=self.likelihood,
-                                    estimator=self.estimator, rng=rng, kappa=self.kappa,
-                                    sweeps=self.sweeps)
+                result = run_filter(
+                    votes,
+                    targets,
+                    n_particles=self.n_particles,
+                    diffusion=self.diffusion,
+                    likelihood=self.likelihood,
+                    estimator=self.estimator,
+                    rng=rng,
+                    kappa=self.kappa,
+                    sweeps=self.sweeps,
+                )
             keep = inlier_steps(result.estimates, self.outlier)
             weights = result.estimates[keep].mean(axis=0)
             spread = result.spread[keep].mean(axis=0)
             if keep_posterior:
-                self.posterior_[context] = Posterior(tuple(labels), table.demo[rows],
-                                                     table.row[rows], result.estimates,
-                                                     result.spread, keep)
+                self.posterior_[context] = Posterior(
+                    tuple(labels),
+                    table.demo[rows],
+                    table.row[rows],
+                    result.estimates,
+                    result.spread,
+                    keep,
+                )
         else:
             weights, spread = least_squares(votes, targets, nonnegative=self.method == "nnls")
         total = float(np.abs(weights).sum())
         if total <= _NO_DIRECTION:
-            logger.warning("context [%s]: %s found all-zero weights (no non-negative mix of the "
-                           "votes points the demonstrated way); using equal weights",
-                           ", ".join(labels), self.method)
+            logger.warning(
+                "context [%s]: %s found all-zero weights (no non-negative mix of the "
+                "votes points the demonstrated way); using equal weights",
+                ", ".join(labels),
+                self.method,
+            )
             weights, total = np.ones(len(cols)), float(len(cols))
         scale = len(cols) / total
         weights, spread = weights * scale, spread * scale
         agreement = float(np.mean(np.sum(fused_directions(weights, votes) * targets, axis=1)))
         low = len(rows) < self.min_samples
         if low and keep_posterior:
-            logger.info("context [%s] has only %d usable rows (< min_samples=%d); its weights "
-                        "are low-confidence", ", ".join(labels), len(rows), self.min_samples)
+            logger.info(
+                "context [%s] has only %d usable rows (< min_samples=%d); its weights "
+                "are low-confidence",
+                ", ".join(labels),
+                len(rows),
+                self.min_samples,
+            )
         return ContextFit(
             weights={n: float(w) for n, w in zip(labels, weights, strict=True)},
             spread={n: float(s) for n, s in zip(labels, spread, strict=True)},
-            n_samples=len(rows), agreement=agreement, low_confidence=low)
+            n_samples=len(rows),
+            agreement=agreement,
+            low_confidence=low,
+        )
 
     @staticmethod
     def _policy_weights(fit: ContextFit, default: Mapping[str, float]) -> dict[str, float]:
@@ -411,7 +501,8 @@ class FusionEstimator(BaseEstimator):
         """Weights of unseen contexts: each primitive's sample-weighted mean weight over the
         confident contexts where it was active (all contexts if none is confident), 1 if never."""
         fits = [f for f in self.contexts_.values() if not f.low_confidence] or list(
-            self.contexts_.values())
+            self.contexts_.values()
+        )
         default = {}
         for name in names:
             seen = [(f.weights[name], f.n_samples) for f in fits if name in f.weights]
@@ -425,40 +516,57 @@ class FusionEstimator(BaseEstimator):
     def _metadata(self, demos: Sequence[Demonstration], names: list[str]) -> dict[str, Any]:
         """How the policy was learned, from what, and how well it fits, as JSON-ready data."""
         given = self.get_params(deep=False)  # in the constructor's order, as files always had
-        params = {k: given[k] for k in inspect.signature(type(self)).parameters
-                  if k != "primitives"}
+        params = {
+            k: given[k] for k in inspect.signature(type(self)).parameters if k != "primitives"
+        }
         seed = params["random_state"]
         if isinstance(seed, np.integer):
             params["random_state"] = int(seed)
         elif not isinstance(seed, int | type(None)):
             params["random_state"] = repr(seed)  # a Generator: not reproducible from the file
         if self.method != "pf":
-            for key in ("n_particles", "diffusion", "likelihood", "estimator", "kappa", "outlier",
-                        "sweeps"):
+            for key in (
+                "n_particles",
+                "diffusion",
+                "likelihood",
+                "estimator",
+                "kappa",
+                "outlier",
+                "sweeps",
+            ):
                 params.pop(key)
         return {
             "learned_by": f"{type(self).__module__}.{type(self).__qualname__}",
             "method": self.method,
             "params": params,
             "weight_scale": "mean one: the weights of a context sum (in absolute value) to the "
-                            "number of its active primitives",
+            "number of its active primitives",
             "default_rule": "per primitive, the sample-weighted mean of its weight over the "
-                            "confident contexts where it was active; 1 if never active; "
-                            "used for unseen and low-confidence contexts, and for contexts "
-                            "whose own weights it beats out of sample by holdout_margin",
+            "confident contexts where it was active; 1 if never active; "
+            "used for unseen and low-confidence contexts, and for contexts "
+            "whose own weights it beats out of sample by holdout_margin",
             "contexts": [
-                {"active": _ordered(context, names), "n_samples": fit.n_samples,
-                 "spread": fit.spread, "agreement": round(fit.agreement, 6),
-                 "low_confidence": fit.low_confidence,
-                 "holdout_agreement": _rounded(fit.holdout_agreement),
-                 "pooled_holdout_agreement": _rounded(fit.pooled_holdout_agreement),
-                 "uses_default": fit.uses_default}
+                {
+                    "active": _ordered(context, names),
+                    "n_samples": fit.n_samples,
+                    "spread": fit.spread,
+                    "agreement": round(fit.agreement, 6),
+                    "low_confidence": fit.low_confidence,
+                    "holdout_agreement": _rounded(fit.holdout_agreement),
+                    "pooled_holdout_agreement": _rounded(fit.pooled_holdout_agreement),
+                    "uses_default": fit.uses_default,
+                }
                 for context, fit in self.contexts_.items()
             ],
             "demonstrations": [
-                {"name": d.name, "path": str(d.path) if d.path else None,
-                 "teacher": d.meta.get("teacher"), "world": d.meta.get("world"),
-                 "seed": d.meta.get("seed"), "rows": len(d)}
+                {
+                    "name": d.name,
+                    "path": str(d.path) if d.path else None,
+                    "teacher": d.meta.get("teacher"),
+                    "world": d.meta.get("world"),
+                    "seed": d.meta.get("seed"),
+                    "rows": len(d),
+                }
                 for d in demos
             ],
             "software": provenance()["software"],
@@ -473,8 +581,9 @@ class FusionEstimator(BaseEstimator):
         (nothing active) gets (0, 0).
         """
         policy = self._fitted()
-        return np.concatenate([self._predict_one(policy, demo)
-                               for demo in _as_demonstrations(demos)])
+        return np.concatenate(
+            [self._predict_one(policy, demo) for demo in _as_demonstrations(demos)]
+        )
 
     def score(self, demos: Demonstrations, y: None = None) -> float:
         """Command agreement: mean cosine between ``predict`` and the demonstrated direction
@@ -487,10 +596,15 @@ class FusionEstimator(BaseEstimator):
         targets = np.concatenate([t for t, _ in shown])
         usable = np.concatenate([u for _, u in shown])
         if not usable.any():
-            which = (f"{demos[0].name} has" if len(demos) == 1
-                     else f"none of {', '.join(d.name for d in demos)} has")
-            raise DemonstrationError(f"{which} a row in which the robot moves, so there is no "
-                                     "direction to compare with; record a longer run")
+            which = (
+                f"{demos[0].name} has"
+                if len(demos) == 1
+                else f"none of {', '.join(d.name for d in demos)} has"
+            )
+            raise DemonstrationError(
+                f"{which} a row in which the robot moves, so there is no "
+                "direction to compare with; record a longer run"
+            )
         return float(np.mean(np.sum(predicted[usable] * targets[usable], axis=1)))
 
     def _predict_one(self, policy: FusionPolicy, demo: Demonstration) -> np.ndarray:
@@ -506,8 +620,9 @@ class FusionEstimator(BaseEstimator):
         try:
             check_is_fitted(self)
         except SklearnNotFittedError:
-            raise NotFittedError(f"this {type(self).__name__} is not fitted yet; call "
-                                 "fit(demos) first") from None
+            raise NotFittedError(
+                f"this {type(self).__name__} is not fitted yet; call fit(demos) first"
+            ) from None
         return self.policy_
 
 
@@ -517,14 +632,15 @@ def _as_demonstrations(demos: Demonstrations) -> list[Demonstration]:
     if isinstance(demos, Demonstration):
         return [demos]
     try:
-        listed = list(demos)
+        listed: list[Any] = list(demos)
     except TypeError:  # not a collection: one thing, checked below
         listed = [demos]
     for item in listed:
         if not isinstance(item, Demonstration):
             raise DemonstrationError(
                 f"expected demonstrations, got a {type(item).__name__}; pass recorded "
-                "demonstrations, e.g. [Demonstration.read(path)]")
+                "demonstrations, e.g. [Demonstration.read(path)]"
+            )
     return listed
 
 
@@ -551,7 +667,8 @@ def _require_columns(demo: Demonstration, names: Sequence[str]) -> None:
                 raise DemonstrationError(
                     f"{demo.name} has no column {column!r}, so primitive {name!r} cannot be "
                     f"learned from it; record the demonstration with {name!r} in the repertoire "
-                    "or leave it out of primitives")
+                    "or leave it out of primitives"
+                )
 
 
 def _directions(demo: Demonstration) -> tuple[np.ndarray, np.ndarray]:
@@ -569,19 +686,27 @@ def _stack(demos: Sequence[Demonstration], names: Sequence[str]) -> _Table:
     for index, demo in enumerate(demos):
         demo.require_rows(2)
         _require_columns(demo, names)
-        commands = [c for c in ("cmd.x", "cmd.y", "cmd.v", "cmd.omega")
-                    if c in ("cmd.x", "cmd.y") or demo.has(c)]
+        commands = [
+            c
+            for c in ("cmd.x", "cmd.y", "cmd.v", "cmd.omega")
+            if c in ("cmd.x", "cmd.y") or demo.has(c)
+        ]
         demo.check_finite(commands + [c for n in names for c in vote_columns(n)[:2]])
         targets, usable = _directions(demo)
         stopped = int(len(demo) - usable.sum())
         if stopped:
-            logger.info("%s: dropping %d of %d rows where the robot stood still (cmd.v = "
-                        "cmd.omega = 0); they show no direction", demo.name, stopped, len(demo))
+            logger.info(
+                "%s: dropping %d of %d rows where the robot stood still (cmd.v = "
+                "cmd.omega = 0); they show no direction",
+                demo.name,
+                stopped,
+                len(demo),
+            )
         votes = np.stack([demo.votes(n) for n in names], axis=1)
         parts.append((votes, targets, usable, np.full(len(demo), index), np.arange(len(demo))))
-    columns = [np.concatenate(c) for c in zip(*parts, strict=True)]
+    votes, targets, usable, demo_index, row = (np.concatenate(c) for c in zip(*parts, strict=True))
     offsets = np.concatenate(([0], np.cumsum([len(d) for d in demos])))
-    return _Table(*columns, offsets=offsets)
+    return _Table(votes, targets, usable, demo_index, row, offsets=offsets)
 
 
 def _recorded_primitives(demos: Sequence[Demonstration], names: Sequence[str]) -> list[Primitive]:
@@ -601,7 +726,8 @@ def _recorded_primitives(demos: Sequence[Demonstration], names: Sequence[str]) -
                 raise DemonstrationError(
                     f"{params[name][1]} and {demo.name} recorded primitive {name!r} with "
                     f"different parameters ({params[name][0]} vs {values}); learn from "
-                    "demonstrations recorded with the same repertoire")
+                    "demonstrations recorded with the same repertoire"
+                )
             params.setdefault(name, (values, demo.name))
     primitives = []
     for name in names:
@@ -611,5 +737,6 @@ def _recorded_primitives(demos: Sequence[Demonstration], names: Sequence[str]) -
         except RepertoireError as error:
             raise DemonstrationError(
                 f"cannot rebuild primitive {name!r} from the demonstration metadata: {error}; "
-                "record with the built-in primitives") from None
+                "record with the built-in primitives"
+            ) from None
     return primitives

@@ -80,8 +80,28 @@ def _prefix_sum(values, out):
 
 
 @numba.njit(cache=True, fastmath=True, error_model="numpy")
-def _tile(current, following, ancestor, lo, hi, diffusion, s0, s1, s2, s3, noise, along_k,
-          across_k, paper, kappa, weights, sums, moved, spare, use_spare):
+def _tile(
+    current,
+    following,
+    ancestor,
+    lo,
+    hi,
+    diffusion,
+    s0,
+    s1,
+    s2,
+    s3,
+    noise,
+    along_k,
+    across_k,
+    paper,
+    kappa,
+    weights,
+    sums,
+    moved,
+    spare,
+    use_spare,
+):
     """Particles lo:hi of one row: diffuse (if ``moved``), fuse, weigh; add to the sums.
 
     ``sums`` (2N + 1,): the weighted first and second moments of every weight, and the total.
@@ -190,9 +210,28 @@ def _rows(frames, start, shifts, streams, diffusion, paper, kappa, estimator, to
             _ancestors(weights, total, 1.0 - shifts[step], cumulative, first_later, last, ancestor)
         sums[:] = 0.0
         for lo in range(0, m, TILE):
-            _tile(current, following, ancestor, lo, min(lo + TILE, m), diffusion, s0, s1, s2, s3,
-                  noise, frames[t, 0], frames[t, 1], paper, kappa, weights, sums, moved, spare,
-                  use_spare)
+            _tile(
+                current,
+                following,
+                ancestor,
+                lo,
+                min(lo + TILE, m),
+                diffusion,
+                s0,
+                s1,
+                s2,
+                s3,
+                noise,
+                frames[t, 0],
+                frames[t, 1],
+                paper,
+                kappa,
+                weights,
+                sums,
+                moved,
+                spare,
+                use_spare,
+            )
         if moved and n % 2:
             use_spare = not use_spare
         current, following = following, current
@@ -233,9 +272,18 @@ def _rows(frames, start, shifts, streams, diffusion, paper, kappa, estimator, to
     return estimates, spread
 
 
-def filter_rows(frames: np.ndarray, start: np.ndarray, shifts: np.ndarray, streams: np.ndarray,
-                *, diffusion: float, paper: bool, kappa: float, estimator: int,
-                total_steps: int) -> tuple[np.ndarray, np.ndarray]:
+def filter_rows(
+    frames: np.ndarray,
+    start: np.ndarray,
+    shifts: np.ndarray,
+    streams: np.ndarray,
+    *,
+    diffusion: float,
+    paper: bool,
+    kappa: float,
+    estimator: int,
+    total_steps: int,
+) -> tuple[np.ndarray, np.ndarray]:
     """Per-row posterior estimates and spreads (T, N) of the filter over ``total_steps`` rows.
 
     ``frames`` (T, 2, N): each vote in its row's target frame (along, across); ``start`` (N, M):
@@ -246,8 +294,18 @@ def filter_rows(frames: np.ndarray, start: np.ndarray, shifts: np.ndarray, strea
     """
     start = np.ascontiguousarray(start, dtype=np.float32)
     if streams.dtype != np.uint32 or streams.shape != (4, start.shape[1]):
-        raise ValueError(f"streams must be (4, {start.shape[1]}) uint32 (one per particle), got "
-                         f"{streams.dtype} {streams.shape}")
-    return _rows(np.ascontiguousarray(frames, dtype=np.float32), start,
-                 np.ascontiguousarray(shifts, dtype=np.float64), streams, F(diffusion),
-                 bool(paper), F(kappa), int(estimator), int(total_steps))
+        raise ValueError(
+            f"streams must be (4, {start.shape[1]}) uint32 (one per particle), got "
+            f"{streams.dtype} {streams.shape}"
+        )
+    return _rows(
+        np.ascontiguousarray(frames, dtype=np.float32),
+        start,
+        np.ascontiguousarray(shifts, dtype=np.float64),
+        streams,
+        F(diffusion),
+        bool(paper),
+        F(kappa),
+        int(estimator),
+        int(total_steps),
+    )

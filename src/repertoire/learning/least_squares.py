@@ -22,8 +22,9 @@ import scipy.optimize
 from repertoire.world.geometry import unit_rows
 
 
-def least_squares(votes: np.ndarray, targets: np.ndarray, *,
-                  nonnegative: bool) -> tuple[np.ndarray, np.ndarray]:
+def least_squares(
+    votes: np.ndarray, targets: np.ndarray, *, nonnegative: bool
+) -> tuple[np.ndarray, np.ndarray]:
     """Weights s (N,) minimising sum_t |V_r^t - sum_k s_k v_k^t|^2, and their standard errors.
 
     The x and y rows of every step are stacked into A (2T, N), b (2T,); ``nonnegative`` solves

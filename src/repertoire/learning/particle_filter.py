@@ -76,8 +76,9 @@ def run_filter(
     votes = np.asarray(votes, dtype=float)
     targets = unit_rows(targets)
     if votes.ndim != 3 or votes.shape[2] != 2 or targets.shape != (votes.shape[0], 2):
-        raise ValueError(f"votes must be (T, N, 2) and targets (T, 2), got {votes.shape} and "
-                         f"{targets.shape}")
+        raise ValueError(
+            f"votes must be (T, N, 2) and targets (T, 2), got {votes.shape} and {targets.shape}"
+        )
     if estimator not in ESTIMATORS:
         raise ParameterError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")
     likelihood_of(np.ones(1), likelihood, kappa)
@@ -87,15 +88,25 @@ def run_filter(
     steps, n, _ = votes.shape
     # each vote in the frame of its row's target, x along V_r and y across it: the fused vote of a
     # particle S is frames[t] @ S, and cos angle = x / |(x, y)|
-    frames = np.einsum("tnd,tde->ten", votes,
-                       np.stack((targets, targets @ np.array([[0.0, 1.0], [-1.0, 0.0]])), axis=2))
+    frames = np.einsum(
+        "tnd,tde->ten",
+        votes,
+        np.stack((targets, targets @ np.array([[0.0, 1.0], [-1.0, 0.0]])), axis=2),
+    )
     total_steps = steps * int(sweeps)
     start = rng.dirichlet(np.ones(n), size=int(n_particles)).T
     shifts = 1.0 - rng.random(total_steps)  # systematic resampling offsets 1 - u, u in [0, 1)
     estimates, spread = fusion_kernel.filter_rows(
-        frames, start, shifts, fast_normal.seed_streams(rng, n_particles), diffusion=diffusion,
-        paper=likelihood == "paper", kappa=kappa, estimator=ESTIMATORS.index(estimator),
-        total_steps=total_steps)
+        frames,
+        start,
+        shifts,
+        fast_normal.seed_streams(rng, n_particles),
+        diffusion=diffusion,
+        paper=likelihood == "paper",
+        kappa=kappa,
+        estimator=ESTIMATORS.index(estimator),
+        total_steps=total_steps,
+    )
     return FilterResult(estimates, spread)
 
 

@@ -62,13 +62,13 @@ from sklearn.exceptions import NotFittedError as SklearnNotFittedError
 from sklearn.feature_selection import SelectorMixin
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from repertoire import __version__
 from repertoire.demonstration.dataset import FORMAT as DEMO_FORMAT
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.errors import DemonstrationError, ModelError, NotFittedError, ParameterError
 from repertoire.files import atomic_path, provenance
 from repertoire.learning.diagram import BehaviorDiagram, DiagramSegment, segment_edit_distance
 from repertoire.learning.features import FEATURES, FeatureTable, extract
+from repertoire.version import __version__
 
 log = logging.getLogger(__name__)
 
@@ -77,16 +77,28 @@ SVM_KINDS = ("linear", "rbf", "crammer-singer")
 #: feature column -> the pool feature that makes it
 COLUMN_FEATURE = {c: f.name for f in FEATURES.values() for c in f.columns}
 #: parameter grids searched by cross-validation when C (or gamma) is None
-C_GRID = {"linear": (0.01, 0.1, 1.0, 10.0), "crammer-singer": (0.01, 0.1, 1.0, 10.0),
-          "rbf": (1.0, 10.0, 100.0)}
+C_GRID = {
+    "linear": (0.01, 0.1, 1.0, 10.0),
+    "crammer-singer": (0.01, 0.1, 1.0, 10.0),
+    "rbf": (1.0, 10.0, 100.0),
+}
 GAMMA_GRID = (0.3, 1.0, 3.0)  # times 1 / n_features (scikit-learn's "auto" on standardized X)
 #: signed per-axis features whose sign follows the direction of travel or the world layout
 #: (a door opening left or right); the default pool uses their invariant forms instead
 #: (norms, tool-axial and tool-lateral parts), after the paper's rule that features must not
 #: depend on absolute environmental information
-DIRECTIONAL = ("velocity", "force", "torque", "angular-velocity", "velocity-mean",
-               "force-window", "torque-window", "tool-velocity", "tool-angular-velocity",
-               "command")
+DIRECTIONAL = (
+    "velocity",
+    "force",
+    "torque",
+    "angular-velocity",
+    "velocity-mean",
+    "force-window",
+    "torque-window",
+    "tool-velocity",
+    "tool-angular-velocity",
+    "command",
+)
 DEFAULT_POOL = tuple(name for name in FEATURES if name not in DIRECTIONAL)
 RETRAIN = "retrain it with `repertoire learn recognizer` (BehaviorRecognizer.fit(...).save)"
 
@@ -102,15 +114,24 @@ def check_vote(window: int, hits: int, length: int | None = None) -> None:
         if isinstance(value, bool) or int(value) != value or value < 1:
             raise ParameterError(f"vote {name} must be a whole number >= 1, got {value}")
     if hits > window:
-        raise ParameterError(f"hits {hits} is greater than the vote window {window}; use "
-                             f"hits <= window (the paper uses window 15, hits 13)")
+        raise ParameterError(
+            f"hits {hits} is greater than the vote window {window}; use "
+            f"hits <= window (the paper uses window 15, hits 13)"
+        )
     if length is not None and window > length:
-        raise ParameterError(f"vote window {window} is longer than the demonstration "
-                             f"({length} samples); use a window of at most {length}")
+        raise ParameterError(
+            f"vote window {window} is longer than the demonstration "
+            f"({length} samples); use a window of at most {length}"
+        )
 
 
-def vote(raw_labels: Sequence[str] | np.ndarray, window: int = 15, hits: int = 13,
-         labels: Sequence[str] | None = None, compensate: bool = False) -> np.ndarray:
+def vote(
+    raw_labels: Sequence[str] | np.ndarray,
+    window: int = 15,
+    hits: int = 13,
+    labels: Sequence[str] | None = None,
+    compensate: bool = False,
+) -> np.ndarray:
     """Final labels: change only when a class has >= hits of the last window raw votes (eq. 10).
 
     ``compensate`` (offline use) moves every change back by hits - 1 samples, the delay the
@@ -131,20 +152,26 @@ def vote(raw_labels: Sequence[str] | np.ndarray, window: int = 15, hits: int = 1
     last = np.maximum.accumulate(np.where(reached, np.arange(len(raw)), -1))
     final = np.where(last >= 0, best[np.maximum(last, 0)], codes[0])
     if compensate and hits > 1:
-        final = np.concatenate([final[hits - 1:], np.repeat(final[-1:], hits - 1)])
+        final = np.concatenate([final[hits - 1 :], np.repeat(final[-1:], hits - 1)])
     return np.asarray(order)[final]
 
 
 #: Stand-still shorter than this [s] between two segments of one behavior is a hesitation inside
-#: it. Our demonstrators hesitate for up to 0.9 s; a person guiding an arm pauses for about as
+#: it. Our scripted teachers hesitate for up to 0.9 s; a person guiding an arm pauses for about as
 #: long. The paper's task sequences have no stand-still between two segments of one behavior.
 MAX_PAUSE = 1.0
 
 
-def post_process(raw: Sequence[str] | np.ndarray, t: Sequence[float] | np.ndarray,
-                 window: int = 15, hits: int = 13, labels: Sequence[str] | None = None,
-                 compensate: bool = True, max_pause: float = MAX_PAUSE,
-                 task: str | None = None) -> tuple[np.ndarray, BehaviorDiagram]:
+def post_process(
+    raw: Sequence[str] | np.ndarray,
+    t: Sequence[float] | np.ndarray,
+    window: int = 15,
+    hits: int = 13,
+    labels: Sequence[str] | None = None,
+    compensate: bool = True,
+    max_pause: float = MAX_PAUSE,
+    task: str | None = None,
+) -> tuple[np.ndarray, BehaviorDiagram]:
     """Final labels and the diagram of per-sample raw labels: the paper's post-processing.
 
     The vote (``vote``; ``compensate`` undoes its delay), then the diagram of the final labels,
@@ -158,9 +185,12 @@ def post_process(raw: Sequence[str] | np.ndarray, t: Sequence[float] | np.ndarra
     final = vote(raw, window, hits, labels, compensate=compensate)
     rough = BehaviorDiagram.from_labels(t, final, task=task)
     change = np.concatenate([[0], np.flatnonzero(final[1:] != final[:-1]) + 1, [len(final)]])
-    segments = [DiagramSegment(s.label, s.start, s.end, {
-        "confidence": round(float(np.mean(raw[a:b] == s.label)), 4)})
-        for s, a, b in zip(rough.segments, change[:-1], change[1:], strict=True)]
+    segments = [
+        DiagramSegment(
+            s.label, s.start, s.end, {"confidence": round(float(np.mean(raw[a:b] == s.label)), 4)}
+        )
+        for s, a, b in zip(rough.segments, change[:-1], change[1:], strict=True)
+    ]
     diagram = BehaviorDiagram(segments, task).without_pauses(max_pause)
     if len(diagram) < len(segments):
         final = diagram.labels_at(t).astype(final.dtype)
@@ -179,9 +209,12 @@ class Recognition:
 
 
 # -- scores against the demonstrated labels ------------------------------------------------------
-def label_scores(truth: Sequence[str] | np.ndarray, raw: Sequence[str] | np.ndarray,
-                 final: Sequence[str] | np.ndarray,
-                 sequence: Sequence[str] | None = None) -> dict[str, Any]:
+def label_scores(
+    truth: Sequence[str] | np.ndarray,
+    raw: Sequence[str] | np.ndarray,
+    final: Sequence[str] | np.ndarray,
+    sequence: Sequence[str] | None = None,
+) -> dict[str, Any]:
     """Frame accuracies of raw and final labels, the true sequence, and the edit distance.
 
     ``sequence`` is the recognised behavior sequence (a diagram's); by default the final
@@ -191,14 +224,18 @@ def label_scores(truth: Sequence[str] | np.ndarray, raw: Sequence[str] | np.ndar
 
     truth, raw, final = (np.asarray(v).astype(str) for v in (truth, raw, final))
     if not len(truth) == len(raw) == len(final):
-        raise ParameterError(f"{len(truth)} true labels but {len(raw)} raw and {len(final)} "
-                             "final ones; score labels of one demonstration")
+        raise ParameterError(
+            f"{len(truth)} true labels but {len(raw)} raw and {len(final)} "
+            "final ones; score labels of one demonstration"
+        )
     true_sequence = label_sequence(truth)
     found = label_sequence(final) if sequence is None else list(sequence)
-    return {"frame_accuracy_raw": float(np.mean(raw == truth)),
-            "frame_accuracy_final": float(np.mean(final == truth)),
-            "true_sequence": true_sequence,
-            "segment_edit_distance": int(segment_edit_distance(found, true_sequence))}
+    return {
+        "frame_accuracy_raw": float(np.mean(raw == truth)),
+        "frame_accuracy_final": float(np.mean(final == truth)),
+        "true_sequence": true_sequence,
+        "segment_edit_distance": int(segment_edit_distance(found, true_sequence)),
+    }
 
 
 def recognition_scores(result: Recognition, demo: Any) -> dict[str, Any]:
@@ -211,8 +248,10 @@ def recognition_scores(result: Recognition, demo: Any) -> dict[str, Any]:
     """
     demo = as_demonstration(demo)
     if not demo.has("label"):
-        raise DemonstrationError(f"{demo.name} has no 'label' column, so there is nothing to "
-                                 "score the recognition against; score a labelled recording")
+        raise DemonstrationError(
+            f"{demo.name} has no 'label' column, so there is nothing to "
+            "score the recognition against; score a labelled recording"
+        )
     truth = np.asarray(demo.column("label")).astype(str)
     scores = label_scores(truth, result.raw, result.final, result.diagram.sequence)
     for key in ("frame_accuracy_raw", "frame_accuracy_final"):
@@ -234,19 +273,26 @@ def as_demonstration(source: Any) -> Demonstration:
     if isinstance(source, pa.Table):
         log.warning("a table without repertoire metadata; assuming the rate from its 't' column")
         return Demonstration(source.replace_schema_metadata(None), {"format": DEMO_FORMAT})
-    raise DemonstrationError(f"cannot recognise behaviors in a {type(source).__name__}; pass a "
-                             "Demonstration, a Parquet path, a pyarrow Table or a DataFrame")
+    raise DemonstrationError(
+        f"cannot recognise behaviors in a {type(source).__name__}; pass a "
+        "Demonstration, a Parquet path, a pyarrow Table or a DataFrame"
+    )
 
 
 def as_demonstrations(demos: Any) -> list[Demonstration]:
     """One demonstration (any form ``as_demonstration`` takes) or a sequence of them, as a list."""
-    single = isinstance(demos, str | os.PathLike) or hasattr(demos, "columns") or \
-        hasattr(demos, "column_names")  # a Demonstration, an Arrow table or a DataFrame
+    single = (
+        isinstance(demos, str | os.PathLike)
+        or hasattr(demos, "columns")
+        or hasattr(demos, "column_names")
+    )  # a Demonstration, an Arrow table or a DataFrame
     if single:
         return [as_demonstration(demos)]
     if not isinstance(demos, Sequence):
-        raise DemonstrationError(f"cannot read demonstrations from a {type(demos).__name__}; "
-                                 "pass a Demonstration, a Parquet path, or a list of them")
+        raise DemonstrationError(
+            f"cannot read demonstrations from a {type(demos).__name__}; "
+            "pass a Demonstration, a Parquet path, or a list of them"
+        )
     return [as_demonstration(d) for d in demos]
 
 
@@ -262,8 +308,10 @@ def sample_rate(demo: Demonstration) -> float:
 def labels_of(demo: Demonstration) -> np.ndarray:
     """The demonstrated behavior of every row, as strings."""
     if not demo.has("label"):
-        raise DemonstrationError(f"{demo.name} has no 'label' column; training needs the "
-                                 "demonstrated behavior of every row")
+        raise DemonstrationError(
+            f"{demo.name} has no 'label' column; training needs the "
+            "demonstrated behavior of every row"
+        )
     labels = demo.table.column("label").to_pylist()
     if any(v is None for v in labels):
         bad = labels.index(None)
@@ -305,8 +353,13 @@ class TreeSelection(SelectorMixin, BaseEstimator):
     still grown, for its importances).
     """
 
-    def __init__(self, min_importance: float = 0.0, min_samples_leaf: int = 5,
-                 select: bool = True, random_state: int | None = None) -> None:
+    def __init__(
+        self,
+        min_importance: float = 0.0,
+        min_samples_leaf: int = 5,
+        select: bool = True,
+        random_state: int | None = None,
+    ) -> None:
         self.min_importance = min_importance  # keep columns whose importance exceeds it
         self.min_samples_leaf = min_samples_leaf  # tree leaves hold at least this many rows
         self.select = select  # False: keep every column
@@ -317,9 +370,11 @@ class TreeSelection(SelectorMixin, BaseEstimator):
         from sklearn.tree import DecisionTreeClassifier
 
         X, y = validate_data(self, X, y)
-        self.tree_ = DecisionTreeClassifier(criterion="entropy",
-                                            min_samples_leaf=self.min_samples_leaf,
-                                            random_state=self.random_state).fit(X, y)
+        self.tree_ = DecisionTreeClassifier(
+            criterion="entropy",
+            min_samples_leaf=self.min_samples_leaf,
+            random_state=self.random_state,
+        ).fit(X, y)
         importances = self.tree_.feature_importances_
         if self.select:
             support = importances > self.min_importance
@@ -353,10 +408,19 @@ class BehaviorRecognizer(BaseEstimator):
     ``fit`` (None for a model read from a file, which keeps the decision function as arrays).
     """
 
-    def __init__(self, svm: str = "rbf", window: int = 10, C: float | None = None,
-                 gamma: float | None = None, cv: int = 3, select: bool = True,
-                 random_state: int | None = None, max_samples: int = 4000,
-                 min_importance: float = 0.0, pool: Sequence[str] | None = None) -> None:
+    def __init__(
+        self,
+        svm: str = "rbf",
+        window: int = 10,
+        C: float | None = None,
+        gamma: float | None = None,
+        cv: int = 3,
+        select: bool = True,
+        random_state: int | None = None,
+        max_samples: int = 4000,
+        min_importance: float = 0.0,
+        pool: Sequence[str] | None = None,
+    ) -> None:
         self.svm = svm  # "linear" | "rbf" (one-against-all, eqs. 6-7) | "crammer-singer"
         self.window = window  # feature window [samples]
         self.C = C  # SVM penalty; None: chosen by cross-validation
@@ -396,12 +460,18 @@ class BehaviorRecognizer(BaseEstimator):
         X, y, groups, columns, missing, _rates = self._tables(demos)
         shared = [c for c in self._train_columns if c in set(columns)]
         if not shared:
-            raise DemonstrationError("the new demonstrations share no feature column with the "
-                                     "model's training data; record them with the same channels")
+            raise DemonstrationError(
+                "the new demonstrations share no feature column with the "
+                "model's training data; record them with the same channels"
+            )
         dropped = [c for c in self._train_columns if c not in set(columns)]
         if dropped:
-            log.warning("new demonstrations lack %d feature columns of the model (%s); "
-                        "retraining without them", len(dropped), ", ".join(dropped[:6]))
+            log.warning(
+                "new demonstrations lack %d feature columns of the model (%s); "
+                "retraining without them",
+                len(dropped),
+                ", ".join(dropped[:6]),
+            )
         old = [self._train_columns.index(c) for c in shared]
         new = [columns.index(c) for c in shared]
         start = int(self._train_groups.max()) + 1 if len(self._train_groups) else 0
@@ -410,8 +480,9 @@ class BehaviorRecognizer(BaseEstimator):
         self._train_groups = np.concatenate([self._train_groups, groups + start])
         self._train_columns = shared
         for name, chans in missing.items():
-            self.missing_features_[name] = sorted(set(self.missing_features_.get(name, []))
-                                                  | set(chans))
+            self.missing_features_[name] = sorted(
+                set(self.missing_features_.get(name, [])) | set(chans)
+            )
         self._train(first_appearance(y, self.labels_))
         return self
 
@@ -419,23 +490,28 @@ class BehaviorRecognizer(BaseEstimator):
         if self.svm not in SVM_KINDS:
             raise ParameterError(f"unknown svm {self.svm!r}; pick one of {', '.join(SVM_KINDS)}")
         if isinstance(self.window, bool) or int(self.window) != self.window or self.window < 2:
-            raise ParameterError(f"feature window must be a whole number of samples >= 2, got "
-                                 f"{self.window}")
+            raise ParameterError(
+                f"feature window must be a whole number of samples >= 2, got {self.window}"
+            )
         for name in ("C", "gamma"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
-                raise ParameterError(f"{name} must be a positive number or None (chosen by "
-                                     f"cross-validation), got {value}")
+                raise ParameterError(
+                    f"{name} must be a positive number or None (chosen by "
+                    f"cross-validation), got {value}"
+                )
         if self.max_samples < 10:
             raise ParameterError(f"max_samples must be >= 10, got {self.max_samples}")
 
-    def _tables(self, demos: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str],
-                                           dict[str, list[str]], list[float]]:
+    def _tables(
+        self, demos: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str], dict[str, list[str]], list[float]]:
         """Pool features of every demonstration on their shared columns, labels and groups."""
         demos = as_demonstrations(demos)
         if not demos:
-            raise DemonstrationError("no demonstrations to train on; pass at least one "
-                                     "labelled demonstration")
+            raise DemonstrationError(
+                "no demonstrations to train on; pass at least one labelled demonstration"
+            )
         tables: list[FeatureTable] = []
         labels: list[np.ndarray] = []
         missing: dict[str, list[str]] = {}
@@ -447,21 +523,28 @@ class BehaviorRecognizer(BaseEstimator):
             if not table.columns:
                 raise DemonstrationError(
                     f"{demo.name} has none of the channels any feature needs (e.g. ee.x/y/z, "
-                    "ee.vx/vy/vz, wrench.fx/fy/fz); record it with `repertoire record manip`")
+                    "ee.vx/vy/vz, wrench.fx/fy/fz); record it with `repertoire record manip`"
+                )
             tables.append(table)
             rates.append(sample_rate(demo))
             for name, chans in table.missing.items():
                 missing[name] = sorted(set(missing.get(name, [])) | set(chans))
         columns = [c for c in tables[0].columns if all(c in t.columns for t in tables[1:])]
-        for name in {COLUMN_FEATURE[c] for t in tables for c in t.columns} - \
-                {COLUMN_FEATURE[c] for c in columns}:
+        for name in {COLUMN_FEATURE[c] for t in tables for c in t.columns} - {
+            COLUMN_FEATURE[c] for c in columns
+        }:
             missing.setdefault(name, ["(absent from some demonstrations)"])
         if missing:
-            log.warning("features unavailable (missing channels): %s",
-                        "; ".join(f"{n}: {', '.join(c)}" for n, c in missing.items()))
+            log.warning(
+                "features unavailable (missing channels): %s",
+                "; ".join(f"{n}: {', '.join(c)}" for n, c in missing.items()),
+            )
         if max(rates) > 1.1 * min(rates):
-            log.warning("training demonstrations have different rates (%s Hz); the feature "
-                        "window is in samples", ", ".join(f"{r:g}" for r in rates))
+            log.warning(
+                "training demonstrations have different rates (%s Hz); the feature "
+                "window is in samples",
+                ", ".join(f"{r:g}" for r in rates),
+            )
         X = np.vstack([t.select(columns) for t in tables]).astype(np.float32)
         y = np.concatenate(labels)
         groups = np.concatenate([np.full(len(t.X), k) for k, t in enumerate(tables)])
@@ -475,8 +558,13 @@ class BehaviorRecognizer(BaseEstimator):
         if self.svm == "rbf":
             return OneVsRestClassifier(SVC(kernel="rbf", class_weight="balanced", cache_size=500))
         multi = "crammer_singer" if self.svm == "crammer-singer" else "ovr"
-        return LinearSVC(multi_class=multi, class_weight="balanced", max_iter=5000,
-                         dual="auto", random_state=self.random_state)
+        return LinearSVC(
+            multi_class=multi,
+            class_weight="balanced",
+            max_iter=5000,
+            dual="auto",
+            random_state=self.random_state,
+        )
 
     def _svm_key(self, name: str) -> str:
         """The pipeline parameter of the SVM's ``C`` or ``gamma``."""
@@ -485,17 +573,24 @@ class BehaviorRecognizer(BaseEstimator):
     def _grid(self, width: int) -> list[dict[str, float]]:
         """The (C, gamma) candidates: the C_GRID x GAMMA_GRID / width, or the values given."""
         c_grid = (self.C,) if self.C is not None else C_GRID[self.svm]
-        g_grid = ((self.gamma,) if self.gamma is not None else
-                  tuple(g / width for g in GAMMA_GRID)) if self.svm == "rbf" else (None,)
-        return [{"C": float(c), **({"gamma": float(g)} if g is not None else {})}
-                for c in c_grid for g in g_grid]
+        g_grid = (
+            ((self.gamma,) if self.gamma is not None else tuple(g / width for g in GAMMA_GRID))
+            if self.svm == "rbf"
+            else (None,)
+        )
+        return [
+            {"C": float(c), **({"gamma": float(g)} if g is not None else {})}
+            for c in c_grid
+            for g in g_grid
+        ]
 
     def _train(self, labels: list[str]) -> None:
         """Select, standardize, search the SVM's parameters and fit it, on the stored data."""
         if len(labels) < 2:
             raise DemonstrationError(
                 f"the training labels hold a single behavior ({labels[0]!r}); add "
-                "demonstrations of at least one other behavior")
+                "demonstrations of at least one other behavior"
+            )
         from sklearn.frozen import FrozenEstimator
         from sklearn.pipeline import Pipeline
         from sklearn.preprocessing import StandardScaler
@@ -506,27 +601,42 @@ class BehaviorRecognizer(BaseEstimator):
         X = self._train_X[rows].astype(float)
         y, groups = y[rows], self._train_groups[rows]
         columns = self._train_columns
-        selection = TreeSelection(self.min_importance, select=self.select,
-                                  random_state=self.random_state).fit(X, y)
-        self.importances_ = {c: float(v) for c, v in
-                             zip(columns, selection.feature_importances_, strict=True)}
+        selection = TreeSelection(
+            self.min_importance, select=self.select, random_state=self.random_state
+        ).fit(X, y)
+        self.importances_ = {
+            c: float(v) for c, v in zip(columns, selection.feature_importances_, strict=True)
+        }
         self.features_ = [columns[k] for k in np.flatnonzero(selection.support_)]
         self.labels_ = labels
         scaler = StandardScaler().fit(selection.transform(X))
-        pipeline = Pipeline([("select", FrozenEstimator(selection)),
-                             ("scale", FrozenEstimator(scaler)), ("svm", self._svm())])
+        pipeline = Pipeline(
+            [
+                ("select", FrozenEstimator(selection)),
+                ("scale", FrozenEstimator(scaler)),
+                ("svm", self._svm()),
+            ]
+        )
         self.params_, self.cv_score_ = self._search(pipeline, X, y, groups)
         pipeline.set_params(**{self._svm_key(k): v for k, v in self.params_.items()})
         pipeline.fit(X, y)
         self.pipeline_ = pipeline
         self._mean, self._scale = scaler.mean_, scaler.scale_
         self._decision_from(pipeline.named_steps["svm"], pipeline[:-1].transform(X))
-        log.info("trained %s SVM on %d rows, %d of %d feature columns, labels %s, params %s, "
-                 "cv %.3f", self.svm, len(y), len(self.features_), len(columns), labels,
-                 self.params_, self.cv_score_ if self.cv_score_ is not None else float("nan"))
+        log.info(
+            "trained %s SVM on %d rows, %d of %d feature columns, labels %s, params %s, cv %.3f",
+            self.svm,
+            len(y),
+            len(self.features_),
+            len(columns),
+            labels,
+            self.params_,
+            self.cv_score_ if self.cv_score_ is not None else float("nan"),
+        )
 
-    def _search(self, pipeline: Any, X: np.ndarray, y: np.ndarray,
-                groups: np.ndarray) -> tuple[dict[str, float], float | None]:
+    def _search(
+        self, pipeline: Any, X: np.ndarray, y: np.ndarray, groups: np.ndarray
+    ) -> tuple[dict[str, float], float | None]:
         """The SVM's parameters by cross-validation grouped by demonstration, and its accuracy.
 
         A single candidate (C, and for RBF gamma, given) needs no search; fewer than two
@@ -546,8 +656,9 @@ class BehaviorRecognizer(BaseEstimator):
 
         # one single-point grid per candidate, so they are tried (and ties broken) in order
         candidates = [{self._svm_key(k): [v] for k, v in p.items()} for p in grid]
-        search = GridSearchCV(pipeline, candidates, cv=GroupKFold(n_splits=folds), refit=False,
-                              error_score="raise")
+        search = GridSearchCV(
+            pipeline, candidates, cv=GroupKFold(n_splits=folds), refit=False, error_score="raise"
+        )
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # convergence chatter of the weak grid corners
             search.fit(X, y, groups=groups)
@@ -578,8 +689,10 @@ class BehaviorRecognizer(BaseEstimator):
         try:
             check_is_fitted(self, "labels_")
         except SklearnNotFittedError:
-            raise NotFittedError(f"this {type(self).__name__} is not trained; call fit(demos) "
-                                 "or BehaviorRecognizer.load(path)") from None
+            raise NotFittedError(
+                f"this {type(self).__name__} is not trained; call fit(demos) "
+                "or BehaviorRecognizer.load(path)"
+            ) from None
 
     def standardized_features(self, demo: Any) -> tuple[np.ndarray, dict[str, list[str]]]:
         """Standardized selected features (T, len(features_)) of one demonstration.
@@ -596,20 +709,29 @@ class BehaviorRecognizer(BaseEstimator):
             chans = sorted({ch for n in needed for ch in FEATURES[n].channels})
             raise DemonstrationError(
                 f"{demo.name} has none of the channels the model needs ({', '.join(chans)}); "
-                "record it with those channels or train a model on the ones it has")
+                "record it with those channels or train a model on the ones it has"
+            )
         Z = np.zeros((len(demo), len(self.features_)))  # a missing column sits at its mean
         index = {c: k for k, c in enumerate(table.columns)}
         for k, column in enumerate(self.features_):
             if column in index:
                 Z[:, k] = (table.X[:, index[column]] - self._mean[k]) / self._scale[k]
         if table.missing:
-            log.warning("%s lacks channels of the model's features %s; those columns are held "
-                        "at their training mean (train on matching demonstrations to do better)",
-                        demo.name, ", ".join(table.missing))
+            log.warning(
+                "%s lacks channels of the model's features %s; those columns are held "
+                "at their training mean (train on matching demonstrations to do better)",
+                demo.name,
+                ", ".join(table.missing),
+            )
         rate = sample_rate(demo)
         if abs(rate - self.rate_) > 0.1 * self.rate_:
-            log.warning("%s runs at %.3g Hz but the model was trained at %.3g Hz; the feature "
-                        "window is in samples", demo.name, rate, self.rate_)
+            log.warning(
+                "%s runs at %.3g Hz but the model was trained at %.3g Hz; the feature "
+                "window is in samples",
+                demo.name,
+                rate,
+                self.rate_,
+            )
         return Z, table.missing
 
     def decision_from_features(self, Z: np.ndarray) -> np.ndarray:
@@ -621,11 +743,15 @@ class BehaviorRecognizer(BaseEstimator):
             scores = np.empty((len(Z), self._dual.shape[1]))
             sv_sq = np.einsum("sd,sd->s", self._support, self._support)
             for lo in range(0, len(Z), 2048):
-                block = Z[lo:lo + 2048]
-                dist = np.einsum("td,td->t", block, block)[:, None] + sv_sq - \
-                    2.0 * block @ self._support.T
-                scores[lo:lo + 2048] = np.exp(-self._gamma * np.maximum(dist, 0.0)) @ \
-                    self._dual + self._bias
+                block = Z[lo : lo + 2048]
+                dist = (
+                    np.einsum("td,td->t", block, block)[:, None]
+                    + sv_sq
+                    - 2.0 * block @ self._support.T
+                )
+                scores[lo : lo + 2048] = (
+                    np.exp(-self._gamma * np.maximum(dist, 0.0)) @ self._dual + self._bias
+                )
         if scores.shape[1] == 1:  # two labels: one binary decision
             scores = np.hstack([-scores, scores])
         return scores
@@ -637,8 +763,12 @@ class BehaviorRecognizer(BaseEstimator):
     def decision_function(self, demos: Any) -> np.ndarray:
         """SVM scores (rows, n_labels) of every row of the demonstrations, concatenated."""
         self._check_fitted()
-        return np.vstack([self.decision_from_features(self.standardized_features(d)[0])
-                          for d in as_demonstrations(demos)])
+        return np.vstack(
+            [
+                self.decision_from_features(self.standardized_features(d)[0])
+                for d in as_demonstrations(demos)
+            ]
+        )
 
     def predict(self, demos: Any) -> np.ndarray:
         """Raw per-sample labels of one demonstration or several (concatenated in order)."""
@@ -651,8 +781,14 @@ class BehaviorRecognizer(BaseEstimator):
         truth = np.concatenate([labels_of(d) for d in demos])
         return float(np.mean(self.predict(demos) == truth))
 
-    def recognize(self, demo: Any, window: int = 15, hits: int = 13,
-                  compensate: bool = True, max_pause: float = MAX_PAUSE) -> Recognition:
+    def recognize(
+        self,
+        demo: Any,
+        window: int = 15,
+        hits: int = 13,
+        compensate: bool = True,
+        max_pause: float = MAX_PAUSE,
+    ) -> Recognition:
         """Raw labels, voted final labels and the behavior diagram of one demonstration.
 
         The raw labels are post-processed by ``post_process``. ``compensate`` undoes the vote's
@@ -668,30 +804,57 @@ class BehaviorRecognizer(BaseEstimator):
         Z, missing = self.standardized_features(demo)
         raw = self._labels_from(self.decision_from_features(Z))
         t = times_of(demo)
-        final, diagram = post_process(raw, t, window, hits, self.labels_, compensate, max_pause,
-                                      demo.meta.get("task"))
-        diagram.meta.update({"svm": self.svm, "vote_window": int(window), "hits": int(hits),
-                             "compensated": bool(compensate), "labels": list(self.labels_),
-                             "source": demo.name, **provenance(),
-                             "max_pause": float(max_pause)})
-        return Recognition(raw=raw, final=final, t=t, diagram=diagram,
-                           missing_features={**self.missing_features_, **missing})
+        final, diagram = post_process(
+            raw, t, window, hits, self.labels_, compensate, max_pause, demo.meta.get("task")
+        )
+        diagram.meta.update(
+            {
+                "svm": self.svm,
+                "vote_window": int(window),
+                "hits": int(hits),
+                "compensated": bool(compensate),
+                "labels": list(self.labels_),
+                "source": demo.name,
+                **provenance(),
+                "max_pause": float(max_pause),
+            }
+        )
+        return Recognition(
+            raw=raw,
+            final=final,
+            t=t,
+            diagram=diagram,
+            missing_features={**self.missing_features_, **missing},
+        )
 
     # -- persistence -----------------------------------------------------------------------------
-    def save(self, path: str | Path) -> Path:
+    def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the model (parameters, decision function, training data) atomically as npz."""
         self._check_fitted()
         header = {
-            "format": MODEL_FORMAT, **provenance(), "params": self.get_params(),
-            "labels": self.labels_, "features": self.features_,
-            "missing_features": self.missing_features_, "importances": self.importances_,
-            "cv_score": self.cv_score_, "svm_params": self.params_, "rate": self.rate_,
-            "gamma": self._gamma, "train_columns": self._train_columns,
+            "format": MODEL_FORMAT,
+            **provenance(),
+            "params": self.get_params(),
+            "labels": self.labels_,
+            "features": self.features_,
+            "missing_features": self.missing_features_,
+            "importances": self.importances_,
+            "cv_score": self.cv_score_,
+            "svm_params": self.params_,
+            "rate": self.rate_,
+            "gamma": self._gamma,
+            "train_columns": self._train_columns,
         }
-        arrays = {"header": np.array(json.dumps(header)), "mean": self._mean,
-                  "scale": self._scale, "dual": self._dual, "bias": self._bias,
-                  "train_X": self._train_X, "train_y": self._train_y.astype(str),
-                  "train_groups": self._train_groups}
+        arrays = {
+            "header": np.array(json.dumps(header)),
+            "mean": self._mean,
+            "scale": self._scale,
+            "dual": self._dual,
+            "bias": self._bias,
+            "train_X": self._train_X,
+            "train_y": self._train_y.astype(str),
+            "train_groups": self._train_groups,
+        }
         if self._support is not None:
             arrays["support"] = self._support
         path = Path(path)
@@ -700,7 +863,7 @@ class BehaviorRecognizer(BaseEstimator):
         return path
 
     @classmethod
-    def load(cls, path: str | Path) -> BehaviorRecognizer:
+    def load(cls, path: str | os.PathLike[str]) -> BehaviorRecognizer:
         """Read a model written by ``save``; ModelError (one line, saying what to do) if not.
 
         The format has been ``repertoire.recognizer/1`` since the first release, so every model
@@ -709,8 +872,10 @@ class BehaviorRecognizer(BaseEstimator):
         """
         path = Path(path)
         if not path.is_file():
-            raise ModelError(f"model file {path} does not exist; train one with "
-                             "BehaviorRecognizer.fit(...).save(path)")
+            raise ModelError(
+                f"model file {path} does not exist; train one with "
+                "BehaviorRecognizer.fit(...).save(path)"
+            )
         hint = "pass a model written by BehaviorRecognizer.save"
         try:
             with np.load(path, allow_pickle=False) as archive:
@@ -718,18 +883,31 @@ class BehaviorRecognizer(BaseEstimator):
                     raise KeyError("header")
                 header = json.loads(str(archive["header"][()]))
                 arrays = {name: archive[name] for name in archive.files if name != "header"}
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile,
-                pickle.UnpicklingError, AttributeError, TypeError):
+        except (
+            OSError,
+            ValueError,
+            KeyError,
+            EOFError,
+            zipfile.BadZipFile,
+            pickle.UnpicklingError,
+            AttributeError,
+            TypeError,
+        ):
             raise ModelError(f"{path} is not a behavior-recognition model; {hint}") from None
         if not isinstance(header, dict) or header.get("format") != MODEL_FORMAT:
-            raise ModelError(f"{path} is not a {MODEL_FORMAT} model (format "
-                             f"{header.get('format') if isinstance(header, dict) else '?'}); "
-                             f"{hint}, or {RETRAIN}")
+            raise ModelError(
+                f"{path} is not a {MODEL_FORMAT} model (format "
+                f"{header.get('format') if isinstance(header, dict) else '?'}); "
+                f"{hint}, or {RETRAIN}"
+            )
         software = header.get("software")
         if software != f"robot-repertoire {__version__}":
-            warnings.warn(f"{path} was written by {software}, this is robot-repertoire "
-                          f"{__version__}; retrain it if recognition looks wrong",
-                          ModelVersionWarning, stacklevel=2)
+            warnings.warn(
+                f"{path} was written by {software}, this is robot-repertoire "
+                f"{__version__}; retrain it if recognition looks wrong",
+                ModelVersionWarning,
+                stacklevel=2,
+            )
         try:
             model = cls(**header["params"])
             model.labels_ = list(header["labels"])
@@ -749,7 +927,9 @@ class BehaviorRecognizer(BaseEstimator):
             model._train_groups = arrays["train_groups"]
         except (KeyError, TypeError, ValueError):
             raise ModelError(f"{path} is an incomplete {MODEL_FORMAT} model; {RETRAIN}") from None
-        if len(model._mean) != len(model.features_) or \
-                model._dual.shape[1] not in (len(model.labels_), 1):
+        if len(model._mean) != len(model.features_) or model._dual.shape[1] not in (
+            len(model.labels_),
+            1,
+        ):
             raise ModelError(f"{path} has inconsistent arrays; {RETRAIN}")
         return model

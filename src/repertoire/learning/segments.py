@@ -45,7 +45,8 @@ def segment(active: np.ndarray, names: Sequence[str], demo: int = 0) -> list[Seg
     active = np.asarray(active, dtype=bool)
     if active.ndim != 2 or active.shape[1] != len(names):
         raise ValueError(
-            f"active must be (T, {len(names)}) for {len(names)} names, got shape {active.shape}")
+            f"active must be (T, {len(names)}) for {len(names)} names, got shape {active.shape}"
+        )
     rows = active.shape[0]
     if rows == 0:
         return []

@@ -71,8 +71,9 @@ def _rotations(demo: Demonstration) -> np.ndarray:
     """(T, 3, 3) world <- tool rotations from the quaternion columns (identity when missing)."""
     if not all(demo.has(f"ee.q{a}") for a in "wxyz"):
         return np.tile(np.eye(3), (len(demo), 1, 1))
-    return quaternion_matrix(np.column_stack([np.asarray(demo.column(f"ee.q{a}"), dtype=float)
-                                              for a in "wxyz"]))
+    return quaternion_matrix(
+        np.column_stack([np.asarray(demo.column(f"ee.q{a}"), dtype=float) for a in "wxyz"])
+    )
 
 
 def reference_fixtures(demo: Demonstration) -> dict[str, Any]:
@@ -93,13 +94,16 @@ def reference_fixtures(demo: Demonstration) -> dict[str, Any]:
     from repertoire.world.manipulator.scene import TASKS
 
     if str(task) not in TASKS:
-        raise DemonstrationError(f"{demo.name} has no 'fixtures' metadata and its task {task!r} "
-                                 f"is no manipulator scene ({', '.join(TASKS)}); re-record it "
-                                 "with this version of repertoire")
+        raise DemonstrationError(
+            f"{demo.name} has no 'fixtures' metadata and its task {task!r} "
+            f"is no manipulator scene ({', '.join(TASKS)}); re-record it "
+            "with this version of repertoire"
+        )
     from repertoire.world.manipulator.robot import MobileManipulator
 
-    log.info("%s has no 'fixtures' metadata: rebuilding the %s scene of seed %s", demo.name,
-             task, seed)
+    log.info(
+        "%s has no 'fixtures' metadata: rebuilding the %s scene of seed %s", demo.name, task, seed
+    )
     return MobileManipulator(task=str(task), seed=int(seed)).fixtures()  # at its reset
 
 
@@ -108,13 +112,16 @@ class _Channels:
 
     def __init__(self, demo: Demonstration) -> None:
         if not demo.has("t") or len(demo) < 2:
-            raise DemonstrationError(f"{demo.name} needs a 't' column and at least 2 rows to "
-                                     "learn switching conditions; pass a recorded demonstration")
+            raise DemonstrationError(
+                f"{demo.name} needs a 't' column and at least 2 rows to "
+                "learn switching conditions; pass a recorded demonstration"
+            )
         self.t = np.asarray(demo.column("t"), dtype=float)
         self.ee = np.column_stack([_column(demo, f"ee.{a}", 0.0) for a in "xyz"])
         self.rot = _rotations(demo)
-        self.wrench = np.column_stack([_column(demo, f"wrench.{a}", 0.0)
-                                       for a in ("fx", "fy", "fz", "tx", "ty", "tz")])
+        self.wrench = np.column_stack(
+            [_column(demo, f"wrench.{a}", 0.0) for a in ("fx", "fy", "fz", "tx", "ty", "tz")]
+        )
         self.gripper = _column(demo, "gripper", 1.0)
         grasped = demo.column("grasped") if demo.has("grasped") else [None] * len(demo)
         self.grasped = np.array([g is not None and g == g and str(g) != "" for g in grasped])
@@ -143,8 +150,11 @@ def _nanmax(values: np.ndarray, default: float = math.nan) -> float:
 def _params(ch: _Channels, label: str, rows: np.ndarray) -> dict[str, float]:
     """``param.*``: the behavior's numeric parameters as demonstrated (metadata or estimate)."""
     params = dict((ch.behaviors.get(label) or {}).get("params") or {})
-    out = {f"param.{k}": float(v) for k, v in params.items()
-           if isinstance(v, int | float) and math.isfinite(float(v))}
+    out = {
+        f"param.{k}": float(v)
+        for k, v in params.items()
+        if isinstance(v, int | float) and math.isfinite(float(v))
+    }
     key = _SET_POINTS.get(label)
     if key is not None and f"param.{key}" not in out:  # estimate from the wrist reading
         axis = 5 if label == "turning" else 2
@@ -156,13 +166,14 @@ def _params(ch: _Channels, label: str, rows: np.ndarray) -> dict[str, float]:
     return out
 
 
-def _force_following(ch: _Channels, rows: np.ndarray, following: str | None,
-                     fixtures: dict[str, Any], end_row: int) -> dict[str, float]:
+def _force_following(
+    ch: _Channels, rows: np.ndarray, following: str | None, fixtures: dict[str, Any], end_row: int
+) -> dict[str, float]:
     """Conditions of a guided motion: to the handle (grasped) or onto the pane (pressing)."""
     to_handle = following in ("turning", "pulling") or bool(ch.grasped[end_row])
     if to_handle:
         cond = {"goal": GOAL_HANDLE, "grasped": 1.0, "close_distance": 0.008}
-        held = np.flatnonzero(ch.grasped[rows[0]:])
+        held = np.flatnonzero(ch.grasped[rows[0] :])
         offset = np.zeros(3)
         if len(held) and "handle" in fixtures:
             pos = np.asarray(fixtures["handle"]["grasp_pos"], dtype=float)
@@ -179,13 +190,18 @@ def _force_following(ch: _Channels, rows: np.ndarray, following: str | None,
             steps = np.linalg.norm(np.diff(ch.ee[tail], axis=0), axis=1) / np.diff(ch.t[tail])
             speed = max(speed, float(np.percentile(steps, 90)))
         press = (ch.behaviors.get("plane-move") or {}).get("params", {}).get("press_limit", 15.0)
-        return {"goal": GOAL_PANE, "contact_force": CONTACT_FRACTION * float(press),
-                "stall_time": 0.3, "stall_speed": speed}
+        return {
+            "goal": GOAL_PANE,
+            "contact_force": CONTACT_FRACTION * float(press),
+            "stall_time": 0.3,
+            "stall_speed": speed,
+        }
     return {"goal": GOAL_NONE}
 
 
-def learn_conditions(diagram: Any, demo: Demonstration,
-                     fixtures: dict[str, Any] | None = None) -> Any:
+def learn_conditions(
+    diagram: Any, demo: Demonstration, fixtures: dict[str, Any] | None = None
+) -> Any:
     """A copy of ``diagram`` whose segments carry the switching conditions ``demo`` showed.
 
     ``fixtures`` (``MobileManipulator.fixtures()`` of the demonstrated scene) default to
@@ -216,7 +232,13 @@ def learn_conditions(diagram: Any, demo: Demonstration,
             cond["retreat"] = max(0.0, float(-(ch.ee[end_row] - ch.ee[rows[0]]) @ approach))
         cond.update(_params(ch, label, rows))
         merged = {**dict(getattr(seg, "conditions", None) or {}), **cond}
-        out.append(type(seg)(label, float(seg.start), float(seg.end),
-                             {key: float(v) for key, v in merged.items()}))
+        out.append(
+            type(seg)(
+                label,
+                float(seg.start),
+                float(seg.end),
+                {key: float(v) for key, v in merged.items()},
+            )
+        )
         log.debug("%s [%.2f, %.2f]: %s", label, seg.start, seg.end, cond)
     return type(diagram)(out, diagram.task, dict(getattr(diagram, "meta", None) or {}))

@@ -64,7 +64,9 @@ def demonstration_from_votes(
     phi = np.arctan2(directions[:, 1], directions[:, 0])
     columns: dict[str, Any] = {
         "t": np.arange(steps) / 10.0,
-        "pose.x": np.zeros(steps), "pose.y": np.zeros(steps), "pose.theta": np.zeros(steps),
+        "pose.x": np.zeros(steps),
+        "pose.y": np.zeros(steps),
+        "pose.theta": np.zeros(steps),
         "cmd.v": np.where(moving, SPEED * np.maximum(np.cos(phi), 0.0), 0.0),
         "cmd.omega": np.where(moving, heading_gain * phi, 0.0),
         "cmd.x": np.where(moving, np.cos(phi), 1.0),
@@ -74,10 +76,15 @@ def demonstration_from_votes(
         x, y, a = vote_columns(name)
         columns[x], columns[y], columns[a] = votes[:, k, 0], votes[:, k, 1], active[:, k]
     metadata = {
-        "kind": "nav", "rate": 10.0, "robot": "synthetic", "world": "synthetic",
-        "teacher": "synthetic", "heading_gain": heading_gain,
+        "kind": "nav",
+        "rate": 10.0,
+        "robot": "synthetic",
+        "world": "synthetic",
+        "teacher": "synthetic",
+        "heading_gain": heading_gain,
         "primitives": [{"name": name, "params": {}} for name in names],
-        **provenance(), **dict(meta or {}),
+        **provenance(),
+        **dict(meta or {}),
     }
     return Demonstration.from_columns(columns, metadata)
 
@@ -104,9 +111,11 @@ def synthetic_demonstration(
         values = np.asarray(weights, dtype=float).reshape(-1)
         known = primitive_names()
         if len(values) > len(known):
-            raise ParameterError(f"{len(values)} weights but only {len(known)} built-in "
-                                 "primitives; pass a mapping of name -> weight")
-        names = known[:len(values)]
+            raise ParameterError(
+                f"{len(values)} weights but only {len(known)} built-in "
+                "primitives; pass a mapping of name -> weight"
+            )
+        names = known[: len(values)]
     if not 0.0 <= ambiguity <= 1.0:
         raise ParameterError(f"ambiguity must be in [0, 1], got {ambiguity!r}")
     if not (noise >= 0.0 and np.isfinite(noise)):
@@ -120,8 +129,12 @@ def synthetic_demonstration(
     heading = np.arctan2(fused[:, 1], fused[:, 0]) + noise * rng.standard_normal(n_steps)
     directions = np.column_stack((np.cos(heading), np.sin(heading)))
     directions[np.hypot(fused[:, 0], fused[:, 1]) < 1e-12] = 0.0
-    meta = {"teacher": "synthetic", "weights": dict(zip(names, values.tolist(), strict=True)),
-            "ambiguity": ambiguity, "noise": noise}
+    meta = {
+        "teacher": "synthetic",
+        "weights": dict(zip(names, values.tolist(), strict=True)),
+        "ambiguity": ambiguity,
+        "noise": noise,
+    }
     return demonstration_from_votes(votes, directions, names, meta=meta)
 
 
@@ -154,15 +167,20 @@ def compare_methods(
     rows = []
     for n in n_primitives_range:
         results: dict[str, list[tuple[float, float, float]]] = {label: [] for label in METHODS}
-        trials = (np.random.SeedSequence(seed).spawn(seeds) if isinstance(seeds, int)
-                  else [np.random.SeedSequence(s) for s in seeds])
+        trials = (
+            np.random.SeedSequence(seed).spawn(seeds)
+            if isinstance(seeds, int)
+            else [np.random.SeedSequence(s) for s in seeds]
+        )
         for trial in trials:
             rng = np.random.default_rng(trial)
             truth = rng.uniform(0.0, 1.0, n)
-            train = synthetic_demonstration(truth, n_steps, ambiguity=ambiguity, noise=noise,
-                                            rng=rng)
-            held_out = synthetic_demonstration(truth, n_steps, ambiguity=ambiguity, noise=noise,
-                                               rng=rng)
+            train = synthetic_demonstration(
+                truth, n_steps, ambiguity=ambiguity, noise=noise, rng=rng
+            )
+            held_out = synthetic_demonstration(
+                truth, n_steps, ambiguity=ambiguity, noise=noise, rng=rng
+            )
             known = train.meta["weights"]
             for label, params in METHODS.items():
                 estimator = FusionEstimator(n_particles=n_particles, random_state=rng, **params)
@@ -170,12 +188,26 @@ def compare_methods(
                 estimator.fit([train])
                 elapsed = time.perf_counter() - start
                 (fit,) = estimator.contexts_.values()
-                results[label].append((weight_cosine(fit.weights, known),
-                                       estimator.score(held_out), elapsed))
+                results[label].append(
+                    (weight_cosine(fit.weights, known), estimator.score(held_out), elapsed)
+                )
         for label, values in results.items():
             cosine, agreement, seconds = np.mean(values, axis=0)
-            rows.append({"n_primitives": n, "method": label, "weight_cosine": float(cosine),
-                         "agreement": float(agreement), "fit_s": float(seconds)})
-            logger.info("N=%d %-13s weight cosine %.3f, agreement %.3f, %.2f s", n, label,
-                        cosine, agreement, seconds)
+            rows.append(
+                {
+                    "n_primitives": n,
+                    "method": label,
+                    "weight_cosine": float(cosine),
+                    "agreement": float(agreement),
+                    "fit_s": float(seconds),
+                }
+            )
+            logger.info(
+                "N=%d %-13s weight cosine %.3f, agreement %.3f, %.2f s",
+                n,
+                label,
+                cosine,
+                agreement,
+                seconds,
+            )
     return rows

@@ -73,9 +73,11 @@ def exp_neg(x: np.float32) -> np.float32:
     x = max(x, EXP_FLOOR)
     n = np.int32(x * _LOG2E - _HALF)  # rounds x log2(e) <= 0 to the nearest integer
     r = x - F(n) * _LN2
-    p = _E[0] + r * (_E[1] + r * (_E[2] + r * (_E[3] + r * (_E[4] + r * (_E[5] + r * (
-        _E[6] + r * _E[7]))))))
-    return p * as_float(np.uint32(np.uint32(n + np.int32(127)) << np.uint32(23)))
+    p = _E[0] + r * (
+        _E[1] + r * (_E[2] + r * (_E[3] + r * (_E[4] + r * (_E[5] + r * (_E[6] + r * _E[7])))))
+    )
+    # as_float is a numba intrinsic: mypy sees (typingctx, bits), numba supplies typingctx
+    return p * as_float(np.uint32(np.uint32(n + np.int32(127)) << np.uint32(23)))  # type: ignore[call-arg]
 
 
 @numba.njit(inline="always", fastmath=True, error_model="numpy")
@@ -85,7 +87,8 @@ def log_positive(u: np.float32) -> np.float32:
     u = 2^e m with m in [sqrt(1/2), sqrt(2)); ln m = 2 atanh(s), s = (m - 1)/(m + 1), |s| < 0.172,
     by its series to s^9.
     """
-    bits = as_bits(u)
+    # as_bits, as_float: numba intrinsics, whose typingctx argument numba supplies (mypy cannot)
+    bits: np.uint32 = as_bits(u)  # type: ignore[call-arg]
     exponent = F(np.int32(bits >> np.uint32(23)) - np.int32(127))
     mantissa = as_float(np.uint32((bits & _MANTISSA) | _ONE_BITS))
     high = F(mantissa > _SQRT2)  # arithmetic, not a branch, so the loop vectorises
@@ -102,6 +105,7 @@ def sin_cos(h: np.float32) -> tuple[np.float32, np.float32]:
     """(sin h, cos h) for float32 |h| <= pi/2; absolute error < 1e-7 (Taylor to h^11, h^12)."""
     h2 = h * h
     sine = h * (_ONE + h2 * (_S[0] + h2 * (_S[1] + h2 * (_S[2] + h2 * (_S[3] + h2 * _S[4])))))
-    cosine = _ONE + h2 * (_C[0] + h2 * (_C[1] + h2 * (_C[2] + h2 * (_C[3] + h2 * (
-        _C[4] + h2 * _C[5])))))
+    cosine = _ONE + h2 * (
+        _C[0] + h2 * (_C[1] + h2 * (_C[2] + h2 * (_C[3] + h2 * (_C[4] + h2 * _C[5]))))
+    )
     return sine, cosine

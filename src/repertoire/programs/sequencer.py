@@ -107,8 +107,9 @@ def check_scene(diagram: Any, task: str) -> None:
     from repertoire.world.manipulator.scene import TASKS
 
     if task not in TASKS:
-        raise UnknownNameError(f"unknown manipulator task {task!r}; choose one of "
-                               f"{', '.join(TASKS)}")
+        raise UnknownNameError(
+            f"unknown manipulator task {task!r}; choose one of {', '.join(TASKS)}"
+        )
     fixtures = set(TASKS[task])
     for segment in diagram.segments:
         label = str(segment.label)
@@ -117,8 +118,10 @@ def check_scene(diagram: Any, task: str) -> None:
             need = GOAL_NEEDS.get(float((segment.conditions or {}).get("goal", GOAL_HANDLE)))
         if need is not None and need not in fixtures:
             pick = "household" if task != "household" else need
-            raise ParameterError(f"the diagram has a {label} segment but the {task!r} scene has "
-                                 f"no {need}; pick a task with one (e.g. {pick})")
+            raise ParameterError(
+                f"the diagram has a {label} segment but the {task!r} scene has "
+                f"no {need}; pick a task with one (e.g. {pick})"
+            )
 
 
 # -- skills -------------------------------------------------------------------------------------
@@ -129,8 +132,9 @@ class Skill(abc.ABC):
     (before every step). A skill sees only observations (their ``fixtures`` and ``dt``).
     """
 
-    def __init__(self, behavior: ConstraintBehavior, conditions: dict[str, float],
-                 shared: dict[str, Any]) -> None:
+    def __init__(
+        self, behavior: ConstraintBehavior, conditions: dict[str, float], shared: dict[str, Any]
+    ) -> None:
         self.behavior = behavior
         self.conditions = conditions
         self.shared = shared  # what one skill tells the next (the wipe plan: "wipe")
@@ -150,12 +154,20 @@ class Skill(abc.ABC):
         """Whether the learned switching condition holds."""
 
     # -- helpers ---------------------------------------------------------------------------
-    def command(self, twist: np.ndarray | None = None, guide: np.ndarray | None = None,
-                gripper: float | None = None, behavior: ConstraintBehavior | None = None
-                ) -> SkillStep:
+    def command(
+        self,
+        twist: np.ndarray | None = None,
+        guide: np.ndarray | None = None,
+        gripper: float | None = None,
+        behavior: ConstraintBehavior | None = None,
+    ) -> SkillStep:
         """A step of this skill's behavior; zero drive by default."""
-        return SkillStep(behavior or self.behavior, np.zeros(6) if twist is None else twist,
-                         np.zeros(3) if guide is None else guide, gripper)
+        return SkillStep(
+            behavior or self.behavior,
+            np.zeros(6) if twist is None else twist,
+            np.zeros(3) if guide is None else guide,
+            gripper,
+        )
 
 
 class StandStillSkill(Skill):
@@ -177,8 +189,11 @@ class ReachHandleSkill(Skill):
         """The grasp target: this handle's grasp pose plus the learned offset."""
         super().begin(obs)
         offset = np.array([self.conditions.get(f"grasp_offset.{a}", 0.0) for a in "xyz"])
-        self.grasp, self.pre = grasp_points(fixture(obs.fixtures, "handle.grasp_pos"),
-                                            fixture(obs.fixtures, "handle.grasp_rot"), offset)
+        self.grasp, self.pre = grasp_points(
+            fixture(obs.fixtures, "handle.grasp_pos"),
+            fixture(obs.fixtures, "handle.grasp_rot"),
+            offset,
+        )
         self.stage = "pre"
         self.closed_at: float | None = None
 
@@ -196,8 +211,11 @@ class ReachHandleSkill(Skill):
         error = float(np.linalg.norm(target - obs.ee_pos))
         if self.stage == "pre" and error < 0.02:
             self.stage = "grasp"
-        if self.stage == "grasp" and error < self.conditions.get("close_distance", 0.008) \
-                and obs.gripper > 0.9:
+        if (
+            self.stage == "grasp"
+            and error < self.conditions.get("close_distance", 0.008)
+            and obs.gripper > 0.9
+        ):
             self.closed_at = t
             return self.command(gripper=0.0)
         return self.command(guide=guide_force(obs.ee_pos, target), gripper=1.0)
@@ -280,9 +298,13 @@ class TurnHandleSkill(Skill):
         super().begin(obs)
         axis = fixture(obs.fixtures, "handle.axis")
         sign = 1.0 if float(np.dot(axis, np.asarray(obs.ee_rot)[:, 2])) >= 0 else -1.0
-        self.behavior = make_behavior("turning", **{
-            **_params(self.conditions), "torque": sign * abs(self.conditions.get(
-                "param.torque", 3.0))})
+        self.behavior = make_behavior(
+            "turning",
+            **{
+                **_params(self.conditions),
+                "torque": sign * abs(self.conditions.get("param.torque", 3.0)),
+            },
+        )
 
     def act(self, obs: ManipObservation) -> SkillStep:
         """The torque set point turns; the free axes give way to the lever's strain."""
@@ -290,10 +312,11 @@ class TurnHandleSkill(Skill):
 
     def done(self, obs: ManipObservation) -> bool:
         """The lever is down as far as learned (and the latch is free, when asked)."""
-        down = float(obs.task.get("handle.angle", 0.0)) >= self.conditions.get(
-            "handle_angle", 0.45)
-        free = self.conditions.get("unlatched", 0.0) < 0.5 or \
-            float(obs.task.get("door.latched", 0.0)) < 0.5
+        down = float(obs.task.get("handle.angle", 0.0)) >= self.conditions.get("handle_angle", 0.45)
+        free = (
+            self.conditions.get("unlatched", 0.0) < 0.5
+            or float(obs.task.get("door.latched", 0.0)) < 0.5
+        )
         return down and free
 
 
@@ -303,9 +326,11 @@ class PullDoorSkill(Skill):
     def begin(self, obs: ManipObservation) -> None:
         """This door's hinge."""
         super().begin(obs)
-        self.arc = DoorArc(fixture(obs.fixtures, "door.hinge"),
-                           unit(fixture(obs.fixtures, "door.axis")),
-                           last=float(obs.task.get("door.angle", 0.0)))
+        self.arc = DoorArc(
+            fixture(obs.fixtures, "door.hinge"),
+            unit(fixture(obs.fixtures, "door.axis")),
+            last=float(obs.task.get("door.angle", 0.0)),
+        )
 
     def act(self, obs: ManipObservation) -> SkillStep:
         """Yield, turn about the hinge with the door, level the tool once clear of the latch."""
@@ -316,8 +341,7 @@ class PullDoorSkill(Skill):
 
     def done(self, obs: ManipObservation) -> bool:
         """The door is open as far as learned."""
-        return abs(float(obs.task.get("door.angle", 0.0))) >= self.conditions.get(
-            "door_angle", 1.2)
+        return abs(float(obs.task.get("door.angle", 0.0))) >= self.conditions.get("door_angle", 1.2)
 
 
 class WipeSkill(Skill):
@@ -336,8 +360,9 @@ class WipeSkill(Skill):
         error = self.walk.step(obs.ee_pos, obs.ee_rot)
         if error is None:  # every lane wiped, or the sponge is not square to the pane yet
             return self.command(twist=align)
-        return self.command(twist=align, guide=guide_force(obs.ee_pos, obs.ee_pos + error,
-                                                           cap=LANE_CAP))
+        return self.command(
+            twist=align, guide=guide_force(obs.ee_pos, obs.ee_pos + error, cap=LANE_CAP)
+        )
 
     def done(self, obs: ManipObservation) -> bool:
         """The learned wiped fraction is reached, or every lane has been wiped."""
@@ -348,14 +373,19 @@ class WipeSkill(Skill):
 def plan_wipe(obs: ManipObservation) -> WipePlan:
     """The wipe lanes over the window ``obs`` shows (``guidance.wipe_lanes``, default overlap)."""
     f = obs.fixtures
-    return wipe_lanes(fixture(f, "window.centre"), fixture(f, "window.normal"),
-                      fixture(f, "window.half"), fixture(f, "window.tangents"), obs.ee_pos,
-                      sponge_half=float(fixture(f, "sponge.half")))
+    return wipe_lanes(
+        fixture(f, "window.centre"),
+        fixture(f, "window.normal"),
+        fixture(f, "window.half"),
+        fixture(f, "window.tangents"),
+        obs.ee_pos,
+        sponge_half=float(fixture(f, "sponge.half")),
+    )
 
 
 def _params(conditions: dict[str, float]) -> dict[str, float]:
     """The ``param.*`` entries of a segment's conditions, as behavior parameters."""
-    return {k[len("param."):]: v for k, v in conditions.items() if k.startswith("param.")}
+    return {k[len("param.") :]: v for k, v in conditions.items() if k.startswith("param.")}
 
 
 def make_skill(label: str, conditions: dict[str, float], shared: dict[str, Any]) -> Skill:
@@ -370,14 +400,24 @@ def make_skill(label: str, conditions: dict[str, float], shared: dict[str, Any])
         behavior = make_behavior(label)
     goal = conditions.get("goal", GOAL_HANDLE if label == "force-following" else GOAL_NONE)
     kinds: dict[str, type[Skill]] = {
-        "stand-still": StandStillSkill, "turning": TurnHandleSkill, "pulling": PullDoorSkill,
-        "plane-move": WipeSkill, "moving-back": MoveBackSkill,
-        "force-following": (ReachHandleSkill if goal == GOAL_HANDLE else
-                            ReachPaneSkill if goal == GOAL_PANE else GuidedSkill),
+        "stand-still": StandStillSkill,
+        "turning": TurnHandleSkill,
+        "pulling": PullDoorSkill,
+        "plane-move": WipeSkill,
+        "moving-back": MoveBackSkill,
+        "force-following": (
+            ReachHandleSkill
+            if goal == GOAL_HANDLE
+            else ReachPaneSkill
+            if goal == GOAL_PANE
+            else GuidedSkill
+        ),
     }
     if label not in kinds:
-        raise UnknownNameError(f"the diagram has a segment {label!r} that no skill executes; "
-                               f"executable behaviors: {', '.join(kinds)}")
+        raise UnknownNameError(
+            f"the diagram has a segment {label!r} that no skill executes; "
+            f"executable behaviors: {', '.join(kinds)}"
+        )
     return kinds[label](behavior, conditions, shared)
 
 
@@ -399,22 +439,38 @@ class ExecutionRun(Recording):
 
     def figures(self) -> dict[str, Any]:
         """Completion, task state, duration and the segments as executed, rounded."""
-        return {"completed": self.completed, "door_angle": round(self.door_angle, 4),
-                "handle_angle": round(self.handle_angle, 4), "window_wiped": round(self.wiped, 4),
-                "steps": self.steps, "seconds": round(self.seconds, 3),
-                "sequence": [s["label"] for s in self.segments],
-                "segments": self.segments}
+        return {
+            "completed": self.completed,
+            "door_angle": round(self.door_angle, 4),
+            "handle_angle": round(self.handle_angle, 4),
+            "window_wiped": round(self.wiped, 4),
+            "steps": self.steps,
+            "seconds": round(self.seconds, 3),
+            "sequence": [s["label"] for s in self.segments],
+            "segments": self.segments,
+        }
 
 
 class DiagramExecutor:
     """Runs a diagram's segments in order on a robot with constraint-based behaviors."""
 
-    def __init__(self, diagram: Any, robot: MobileManipulator, timeout_factor: float = 3.0,
-                 timeout_margin: float = 5.0) -> None:
-        if not (timeout_factor > 0 and math.isfinite(timeout_factor)
-                and timeout_margin >= 0 and math.isfinite(timeout_margin)):
-            raise ParameterError(f"timeout factor must be > 0 and margin >= 0, got "
-                                 f"{timeout_factor} and {timeout_margin}")
+    def __init__(
+        self,
+        diagram: Any,
+        robot: MobileManipulator,
+        timeout_factor: float = 3.0,
+        timeout_margin: float = 5.0,
+    ) -> None:
+        if not (
+            timeout_factor > 0
+            and math.isfinite(timeout_factor)
+            and timeout_margin >= 0
+            and math.isfinite(timeout_margin)
+        ):
+            raise ParameterError(
+                f"timeout factor must be > 0 and margin >= 0, got "
+                f"{timeout_factor} and {timeout_margin}"
+            )
         if not list(diagram.segments):
             raise ParameterError("the diagram has no segments; recognise a demonstration first")
         self.diagram = diagram
@@ -426,8 +482,9 @@ class DiagramExecutor:
         """The most a segment may run [s]: a multiple of its demonstrated duration plus a margin."""
         return self.timeout_factor * conditions.get("duration", 5.0) + self.timeout_margin
 
-    def run(self, on_step: Callable[[int, int], None] | None = None, *,
-            seed: int | None = None) -> ExecutionRun:
+    def run(
+        self, on_step: Callable[[int, int], None] | None = None, *, seed: int | None = None
+    ) -> ExecutionRun:
         """Reset the robot (``reset(seed)``: None keeps its layout), execute every segment, and
         log each control step as a row."""
         from repertoire.demonstration.record_manip import ManipLog
@@ -454,25 +511,39 @@ class DiagramExecutor:
                     break
                 cmd = skill.act(obs)
                 used.setdefault(label, cmd.behavior)
-                felt = _Felt(obs.ee_rot, obs.wrench + np.concatenate(
-                    (np.asarray(obs.ee_rot).T @ cmd.guide, np.zeros(3))))
+                felt = _Felt(
+                    obs.ee_rot,
+                    obs.wrench
+                    + np.concatenate((np.asarray(obs.ee_rot).T @ cmd.guide, np.zeros(3))),
+                )
                 twist = fuse(cmd.behavior, cmd.twist, felt)
-                action = ManipAction(twist, gripper=cmd.gripper, label=label,
-                                     operator=cmd.twist)
+                action = ManipAction(twist, gripper=cmd.gripper, label=label, operator=cmd.twist)
                 rows.append(step_log.row(obs, action))
                 obs = robot.step(action)
                 if on_step is not None:
                     on_step(len(rows), limit)
             else:
                 ended_by = "condition" if skill.done(obs) else "timeout"
-            report.append({"label": label, "start": round(start, 3),
-                           "end": round(float(obs.t), 3), "ended_by": ended_by})
+            report.append(
+                {
+                    "label": label,
+                    "start": round(start, 3),
+                    "end": round(float(obs.t), 3),
+                    "ended_by": ended_by,
+                }
+            )
             if ended_by == "timeout":
                 log.warning("segment %s timed out after %.1f s", label, float(obs.t) - start)
         return self._finish(rows, step_log, report, used, obs)
 
-    def _finish(self, rows: Any, step_log: Any, report: list[dict[str, Any]],
-                used: dict[str, ConstraintBehavior], final: Any) -> ExecutionRun:
+    def _finish(
+        self,
+        rows: Any,
+        step_log: Any,
+        report: list[dict[str, Any]],
+        used: dict[str, ConstraintBehavior],
+        final: Any,
+    ) -> ExecutionRun:
         """Build the run's table (the manipulator demonstration format) and its figures."""
         from repertoire.demonstration.dataset import Demonstration
         from repertoire.demonstration.record_manip import manip_metadata
@@ -480,18 +551,33 @@ class DiagramExecutor:
 
         robot = self.robot
         demo = Demonstration(rows.table(), {})
-        teacher = {"name": "diagram-executor", "seed": robot.seed,
-                   "sequence": [s["label"] for s in report],
-                   "diagram": dict(getattr(self.diagram, "meta", None) or {})}
+        teacher = {
+            "name": "diagram-executor",
+            "seed": robot.seed,
+            "sequence": [s["label"] for s in report],
+            "diagram": dict(getattr(self.diagram, "meta", None) or {}),
+        }
         behaviors = {k: {**b.describe(), "params": b.params()} for k, b in used.items()}
-        demo.meta = {"format": FORMAT, **manip_metadata(
-            robot, demo, teacher=teacher, behaviors=behaviors, fixtures=step_log.fixtures,
-            execution=report), **provenance()}
+        demo.meta = {
+            "format": FORMAT,
+            **manip_metadata(
+                robot,
+                demo,
+                teacher=teacher,
+                behaviors=behaviors,
+                fixtures=step_log.fixtures,
+                execution=report,
+            ),
+            **provenance(),
+        }
         handle = demo.column("handle.angle")
         task = final.task
         return ExecutionRun(
-            demonstration=demo, segments=report,
+            demonstration=demo,
+            segments=report,
             door_angle=float(task.get("door.angle", math.nan)),
             handle_angle=float(np.nanmax(handle)) if len(handle) else 0.0,
-            wiped=float(task.get("window.wiped", math.nan)), steps=len(demo),
-            seconds=len(demo) * float(robot.dt))
+            wiped=float(task.get("window.wiped", math.nan)),
+            steps=len(demo),
+            seconds=len(demo) * float(robot.dt),
+        )

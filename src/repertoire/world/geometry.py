@@ -51,8 +51,9 @@ def unicycle_arc(pose: np.ndarray, v: float, omega: float, times: np.ndarray) ->
     return np.column_stack((xs, ys, heading))
 
 
-def footprint_clearance(points: np.ndarray, poses: np.ndarray, length: float,
-                        width: float) -> np.ndarray:
+def footprint_clearance(
+    points: np.ndarray, poses: np.ndarray, length: float, width: float
+) -> np.ndarray:
     """Per pose (S,), the smallest signed distance from a rectangular footprint to any point.
 
     ``points`` (P, 2) and ``poses`` (S, 3) share one frame; the footprint is ``length`` along
@@ -68,8 +69,14 @@ def footprint_clearance(points: np.ndarray, poses: np.ndarray, length: float,
     return (outside + inside).min(axis=1, initial=np.inf)
 
 
-def free_path(points: np.ndarray, headings: np.ndarray, half_width: float,
-              reach: float | np.ndarray = np.inf, *, inclusive: bool = False) -> np.ndarray:
+def free_path(
+    points: np.ndarray,
+    headings: np.ndarray,
+    half_width: float,
+    reach: float | np.ndarray = np.inf,
+    *,
+    inclusive: bool = False,
+) -> np.ndarray:
     """How far the frame's origin can travel along each heading before a band hits a point.
 
     The band is ``half_width`` either side of the straight path along each heading; ``points``
@@ -89,7 +96,8 @@ def free_path(points: np.ndarray, headings: np.ndarray, half_width: float,
 
 
 def quaternion_matrix(quaternions: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) of unit quaternions (..., 4) given scalar first (w, x, y, z)."""
+    """Rotation matrices (..., 3, 3) of unit quaternions (..., 4) given scalar first
+    (w, x, y, z)."""
     from scipy.spatial.transform import Rotation  # scipy's import is heavy; only these need it
 
     q = np.asarray(quaternions, dtype=float)

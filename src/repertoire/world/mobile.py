@@ -47,10 +47,26 @@ log = logging.getLogger(__name__)
 
 _FRONT_SONAR_DEG = (90.0, 50.0, 30.0, 10.0, -10.0, -30.0, -50.0, -90.0)
 _REAR_SONAR_DEG = (-90.0, -130.0, -150.0, -170.0, 170.0, 150.0, 130.0, 90.0)
-_FRONT_SONAR_XY = ((0.069, 0.136), (0.114, 0.119), (0.148, 0.078), (0.166, 0.027),
-                   (0.166, -0.027), (0.148, -0.078), (0.114, -0.119), (0.069, -0.136))
-_REAR_SONAR_XY = ((-0.157, -0.136), (-0.203, -0.119), (-0.237, -0.078), (-0.255, -0.027),
-                  (-0.255, 0.027), (-0.237, 0.078), (-0.203, 0.119), (-0.157, 0.136))
+_FRONT_SONAR_XY = (
+    (0.069, 0.136),
+    (0.114, 0.119),
+    (0.148, 0.078),
+    (0.166, 0.027),
+    (0.166, -0.027),
+    (0.148, -0.078),
+    (0.114, -0.119),
+    (0.069, -0.136),
+)
+_REAR_SONAR_XY = (
+    (-0.157, -0.136),
+    (-0.203, -0.119),
+    (-0.237, -0.078),
+    (-0.255, -0.027),
+    (-0.255, 0.027),
+    (-0.237, 0.078),
+    (-0.203, 0.119),
+    (-0.157, 0.136),
+)
 
 #: a pose (x, y, theta) in the world frame [m, m, rad]
 Pose: TypeAlias = np.ndarray | Sequence[float]
@@ -66,9 +82,9 @@ class LaserSpec:
 
     origin: tuple[float, float] = (0.17, 0.0)  # mounting point in the robot frame [m]
     n_beams: int = 181
-    fov: float = math.pi                       # total field of view [rad], centred ahead
-    max_range: float = 8.0                     # [m]
-    noise: float = 1.0                         # range std per unit of sensor_noise [m]
+    fov: float = math.pi  # total field of view [rad], centred ahead
+    max_range: float = 8.0  # [m]
+    noise: float = 1.0  # range std per unit of sensor_noise [m]
 
     @property
     def angles(self) -> np.ndarray:
@@ -82,11 +98,11 @@ class SonarSpec:
 
     origins: tuple[tuple[float, float], ...] = _FRONT_SONAR_XY + _REAR_SONAR_XY
     angles_deg: tuple[float, ...] = _FRONT_SONAR_DEG + _REAR_SONAR_DEG
-    cone: float = math.radians(15.0)           # full beam width [rad]
-    rays_per_cone: int = 5                     # rays cast per transducer; reading = nearest
-    min_range: float = 0.1                     # echoes closer than this read min_range [m]
-    max_range: float = 5.0                     # [m]
-    noise: float = 2.0                         # range std per unit of sensor_noise [m]
+    cone: float = math.radians(15.0)  # full beam width [rad]
+    rays_per_cone: int = 5  # rays cast per transducer; reading = nearest
+    min_range: float = 0.1  # echoes closer than this read min_range [m]
+    max_range: float = 5.0  # [m]
+    noise: float = 2.0  # range std per unit of sensor_noise [m]
 
     @property
     def angles(self) -> np.ndarray:
@@ -99,9 +115,9 @@ class CameraSpec:
     """A pan-tilt-zoom colour camera with blob tracking (bearing and range of each blob)."""
 
     origin: tuple[float, float] = (0.12, 0.0)  # [m] in the robot frame
-    fov: float = math.radians(90.0)            # horizontal field of view at wide zoom [rad]
-    max_range: float = 10.0                    # blobs farther than this are too small [m]
-    noise: float = 1.0                         # bearing std [rad] and relative range std per unit
+    fov: float = math.radians(90.0)  # horizontal field of view at wide zoom [rad]
+    max_range: float = 10.0  # blobs farther than this are too small [m]
+    noise: float = 1.0  # bearing std [rad] and relative range std per unit
 
 
 @dataclass(frozen=True)
@@ -109,12 +125,12 @@ class RobotSpec:
     """Body, limits and sensor rig of a differential-drive robot (defaults: Pioneer 3DX)."""
 
     name: str = "pioneer-3dx"
-    length: float = 0.455                      # footprint along x [m] (datasheet)
-    width: float = 0.381                       # footprint along y [m] (datasheet)
-    v_max: float = 1.2                         # max forward speed [m/s] (datasheet)
-    omega_max: float = math.radians(300.0)     # max turn rate [rad/s] (datasheet)
-    accel_max: float = 1.0                     # translational acceleration limit [m/s^2]
-    alpha_max: float = 6.0                     # rotational acceleration limit [rad/s^2]
+    length: float = 0.455  # footprint along x [m] (datasheet)
+    width: float = 0.381  # footprint along y [m] (datasheet)
+    v_max: float = 1.2  # max forward speed [m/s] (datasheet)
+    omega_max: float = math.radians(300.0)  # max turn rate [rad/s] (datasheet)
+    accel_max: float = 1.0  # translational acceleration limit [m/s^2]
+    alpha_max: float = 6.0  # rotational acceleration limit [rad/s^2]
     laser: LaserSpec = field(default_factory=LaserSpec)
     sonar: SonarSpec = field(default_factory=SonarSpec)
     camera: CameraSpec = field(default_factory=CameraSpec)
@@ -130,21 +146,38 @@ class RobotSpec:
         nx = max(2, math.ceil(self.length / spacing) + 1)
         ny = max(2, math.ceil(self.width / spacing) + 1)
         xs, ys = np.linspace(-hx, hx, nx), np.linspace(-hy, hy, ny)
-        return np.unique(np.concatenate([
-            np.column_stack((xs, np.full(nx, hy))), np.column_stack((xs, np.full(nx, -hy))),
-            np.column_stack((np.full(ny, hx), ys)), np.column_stack((np.full(ny, -hx), ys)),
-        ]), axis=0)
+        return np.unique(
+            np.concatenate(
+                [
+                    np.column_stack((xs, np.full(nx, hy))),
+                    np.column_stack((xs, np.full(nx, -hy))),
+                    np.column_stack((np.full(ny, hx), ys)),
+                    np.column_stack((np.full(ny, -hx), ys)),
+                ]
+            ),
+            axis=0,
+        )
 
     def sensors(self) -> dict[str, dict[str, object]]:
         """Each sensor's mounting pose, beam angles and range limits, as stored in metadata."""
         return {
-            "laser": {"origin": list(self.laser.origin), "angles": self.laser.angles.tolist(),
-                      "max_range": self.laser.max_range},
-            "sonar": {"origins": [list(o) for o in self.sonar.origins],
-                      "angles": self.sonar.angles.tolist(), "cone": self.sonar.cone,
-                      "min_range": self.sonar.min_range, "max_range": self.sonar.max_range},
-            "camera": {"origin": list(self.camera.origin), "fov": self.camera.fov,
-                       "max_range": self.camera.max_range},
+            "laser": {
+                "origin": list(self.laser.origin),
+                "angles": self.laser.angles.tolist(),
+                "max_range": self.laser.max_range,
+            },
+            "sonar": {
+                "origins": [list(o) for o in self.sonar.origins],
+                "angles": self.sonar.angles.tolist(),
+                "cone": self.sonar.cone,
+                "min_range": self.sonar.min_range,
+                "max_range": self.sonar.max_range,
+            },
+            "camera": {
+                "origin": list(self.camera.origin),
+                "fov": self.camera.fov,
+                "max_range": self.camera.max_range,
+            },
         }
 
 
@@ -158,13 +191,21 @@ class DiffDriveRobot:
     the clearance a randomly drawn start needs (default: the swing radius plus 0.15 m).
     """
 
-    def __init__(self, world: World, spec: RobotSpec = PIONEER_3DX, *, rate: float = 10.0,
-                 sensor_noise: float = 0.01, start_clearance: float | None = None) -> None:
+    def __init__(
+        self,
+        world: World,
+        spec: RobotSpec = PIONEER_3DX,
+        *,
+        rate: float = 10.0,
+        sensor_noise: float = 0.01,
+        start_clearance: float | None = None,
+    ) -> None:
         if not (rate > 0 and math.isfinite(rate)):
             raise ParameterError(f"control rate must be a positive number of Hz, got {rate}")
         if not (sensor_noise >= 0 and math.isfinite(sensor_noise)):
             raise ParameterError(
-                f"sensor noise must be >= 0 (0 gives exact readings), got {sensor_noise}")
+                f"sensor noise must be >= 0 (0 gives exact readings), got {sensor_noise}"
+            )
         self.world = world
         self.spec = spec
         self.rate = float(rate)
@@ -179,8 +220,8 @@ class DiffDriveRobot:
         self.steps = 0
         self.collisions = 0
         self._in_contact = False
-        self._layout_rng, self._rng = _generators(DEFAULT_SEED)   # layout and sensor noise
-        self._seeded = False    # whether any reset has run yet
+        self._layout_rng, self._rng = _generators(DEFAULT_SEED)  # layout and sensor noise
+        self._seeded = False  # whether any reset has run yet
 
     def _build_ray_rig(self) -> None:
         laser, sonar = self.spec.laser, self.spec.sonar
@@ -190,12 +231,15 @@ class DiffDriveRobot:
         self._sonar_angles = sonar.angles
         self._sonar_origins = np.asarray(sonar.origins, dtype=float)
         # Robot-frame ray origins and angles for laser beams then sonar cone rays.
-        self._ray_origins = np.vstack((
-            np.tile(laser.origin, (laser.n_beams, 1)),
-            np.repeat(self._sonar_origins, sonar.rays_per_cone, axis=0),
-        ))
-        self._ray_angles = np.concatenate((
-            self._laser_angles, (self._sonar_angles[:, None] + offsets[None, :]).ravel()))
+        self._ray_origins = np.vstack(
+            (
+                np.tile(laser.origin, (laser.n_beams, 1)),
+                np.repeat(self._sonar_origins, sonar.rays_per_cone, axis=0),
+            )
+        )
+        self._ray_angles = np.concatenate(
+            (self._laser_angles, (self._sonar_angles[:, None] + offsets[None, :]).ravel())
+        )
         self._n_laser = laser.n_beams
         self._sonar_shape = (n_sonar, sonar.rays_per_cone)
         self._max_range = max(laser.max_range, sonar.max_range, self.spec.camera.max_range)
@@ -214,10 +258,13 @@ class DiffDriveRobot:
         self._seeded = True
         if isinstance(start, str):
             if start != RANDOM_START:
-                raise ParameterError(f"start must be a pose x,y,theta, {RANDOM_START!r} or None "
-                                     f"(the world's start), got {start!r}")
-            pose = self.world.grid.sample_free_pose(self._layout_rng,
-                                                    clearance=self.start_clearance)
+                raise ParameterError(
+                    f"start must be a pose x,y,theta, {RANDOM_START!r} or None "
+                    f"(the world's start), got {start!r}"
+                )
+            pose = self.world.grid.sample_free_pose(
+                self._layout_rng, clearance=self.start_clearance
+            )
         else:
             pose = self.world.start_pose() if start is None else np.asarray(start, dtype=float)
             self.check_pose(pose)
@@ -237,13 +284,15 @@ class DiffDriveRobot:
         if not (xmin <= pose[0] <= xmax and ymin <= pose[1] <= ymax):
             raise PoseError(
                 f"start pose ({pose[0]:g}, {pose[1]:g}) is outside world {self.world.name!r}, "
-                f"whose extent is x {xmin:g}..{xmax:g}, y {ymin:g}..{ymax:g} m; pick a pose inside")
+                f"whose extent is x {xmin:g}..{xmax:g}, y {ymin:g}..{ymax:g} m; pick a pose inside"
+            )
         if self._collides(pose[None, :])[0]:
             hint = grid.sample_free_pose(np.random.default_rng(0), clearance=self.start_clearance)
             raise PoseError(
                 f"start pose ({pose[0]:g}, {pose[1]:g}) puts the robot inside an obstacle of "
                 f"world {self.world.name!r}; pick a free pose such as "
-                f"--start {hint[0]:.2f},{hint[1]:.2f},{hint[2]:.2f}, or omit --start")
+                f"--start {hint[0]:.2f},{hint[1]:.2f},{hint[2]:.2f}, or omit --start"
+            )
 
     # -- control -------------------------------------------------------------------------------
     def step(self, command: Command | tuple[float, float]) -> Observation:
@@ -254,10 +303,12 @@ class DiffDriveRobot:
         spec, dt = self.spec, self.dt
         v_cmd = min(max(v_cmd, -spec.v_max), spec.v_max)
         w_cmd = min(max(w_cmd, -spec.omega_max), spec.omega_max)
-        v = self.velocity.v + np.clip(v_cmd - self.velocity.v, -spec.accel_max * dt,
-                                      spec.accel_max * dt)
-        w = self.velocity.omega + np.clip(w_cmd - self.velocity.omega, -spec.alpha_max * dt,
-                                          spec.alpha_max * dt)
+        v = self.velocity.v + np.clip(
+            v_cmd - self.velocity.v, -spec.accel_max * dt, spec.accel_max * dt
+        )
+        w = self.velocity.omega + np.clip(
+            w_cmd - self.velocity.omega, -spec.alpha_max * dt, spec.alpha_max * dt
+        )
         reach = abs(v) * dt + abs(w) * dt * spec.radius
         n_sub = max(1, math.ceil(reach / (0.5 * self.world.grid.resolution)))
         poses = unicycle_arc(self.pose, float(v), float(w), dt * np.arange(1, n_sub + 1) / n_sub)
@@ -284,7 +335,7 @@ class DiffDriveRobot:
         fx, fy = self._footprint[:, 0], self._footprint[:, 1]
         px = poses[:, 0:1] + c[:, None] * fx - s[:, None] * fy
         py = poses[:, 1:2] + s[:, None] * fx + c[:, None] * fy
-        return ~self.world.grid.is_free(np.stack((px, py), axis=-1)).all(axis=1)
+        return ~np.all(self.world.grid.is_free(np.stack((px, py), axis=-1)), axis=1)
 
     # -- sensing -------------------------------------------------------------------------------
     def observe(self, collision: bool = False) -> Observation:
@@ -301,16 +352,17 @@ class DiffDriveRobot:
         tgt_dist = np.hypot(tgt_vec[:, 0], tgt_vec[:, 1])
         tgt_world_angle = np.arctan2(tgt_vec[:, 1], tgt_vec[:, 0])
 
-        origins = np.vstack((np.array([x, y]) + self._ray_origins @ rot.T,
-                             np.tile(cam_xy, (len(targets), 1))))
+        origins = np.vstack(
+            (np.array([x, y]) + self._ray_origins @ rot.T, np.tile(cam_xy, (len(targets), 1)))
+        )
         angles = np.concatenate((th + self._ray_angles, tgt_world_angle))
         ranges = self.world.grid.raycast(origins, angles, self._max_range)
 
         laser = ranges[: self._n_laser]
         n_sonar_rays = self._sonar_shape[0] * self._sonar_shape[1]
-        sonar = ranges[self._n_laser: self._n_laser + n_sonar_rays].reshape(self._sonar_shape)
+        sonar = ranges[self._n_laser : self._n_laser + n_sonar_rays].reshape(self._sonar_shape)
         sonar = sonar.min(axis=1)
-        sight = ranges[self._n_laser + n_sonar_rays:]
+        sight = ranges[self._n_laser + n_sonar_rays :]
         if noise > 0:
             laser = laser + self._rng.normal(0.0, noise * spec.laser.noise, laser.shape)
             sonar = sonar + self._rng.normal(0.0, noise * spec.sonar.noise, sonar.shape)
@@ -320,8 +372,11 @@ class DiffDriveRobot:
         blobs = []
         bearing = wrap_angle(tgt_world_angle - th)
         for i, target in enumerate(targets):
-            visible = (abs(bearing[i]) <= cam.fov / 2 and tgt_dist[i] <= cam.max_range
-                       and sight[i] >= tgt_dist[i] - target.radius)
+            visible = (
+                abs(bearing[i]) <= cam.fov / 2
+                and tgt_dist[i] <= cam.max_range
+                and sight[i] >= tgt_dist[i] - target.radius
+            )
             if not visible:
                 continue
             b, r = float(bearing[i]), float(tgt_dist[i])
@@ -333,12 +388,20 @@ class DiffDriveRobot:
             blobs.append(Blob(color=target.color, bearing=wrapped, range=max(r, 0.0)))
 
         return Observation(
-            t=self.t, laser=laser, laser_angles=self._laser_angles,
+            t=self.t,
+            laser=laser,
+            laser_angles=self._laser_angles,
             laser_origin=np.asarray(spec.laser.origin, dtype=float),
-            laser_max_range=spec.laser.max_range, sonar=sonar, sonar_angles=self._sonar_angles,
-            sonar_origins=self._sonar_origins, sonar_max_range=spec.sonar.max_range,
-            sonar_cone=spec.sonar.cone, blobs=tuple(blobs), pose=self.pose.copy(),
-            velocity=self.velocity, collision=collision,
+            laser_max_range=spec.laser.max_range,
+            sonar=sonar,
+            sonar_angles=self._sonar_angles,
+            sonar_origins=self._sonar_origins,
+            sonar_max_range=spec.sonar.max_range,
+            sonar_cone=spec.sonar.cone,
+            blobs=tuple(blobs),
+            pose=self.pose.copy(),
+            velocity=self.velocity,
+            collision=collision,
         )
 
     def distance_to(self, x: float, y: float) -> float:

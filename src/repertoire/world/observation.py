@@ -48,18 +48,18 @@ class Observation:
     """One synchronous reading of every sensor, plus the pose (for logging only)."""
 
     t: float
-    laser: np.ndarray                 # (n_beams,) ranges [m], max_range where nothing is hit
-    laser_angles: np.ndarray          # (n_beams,) beam angles in the robot frame [rad]
-    laser_origin: np.ndarray          # (2,) laser mounting point in the robot frame [m]
+    laser: np.ndarray  # (n_beams,) ranges [m], max_range where nothing is hit
+    laser_angles: np.ndarray  # (n_beams,) beam angles in the robot frame [rad]
+    laser_origin: np.ndarray  # (2,) laser mounting point in the robot frame [m]
     laser_max_range: float
-    sonar: np.ndarray                 # (16,) ranges [m]: 0-7 front ring, 8-15 rear ring
-    sonar_angles: np.ndarray          # (16,) sonar axis angles in the robot frame [rad]
-    sonar_origins: np.ndarray         # (16, 2) sonar positions in the robot frame [m]
+    sonar: np.ndarray  # (16,) ranges [m]: 0-7 front ring, 8-15 rear ring
+    sonar_angles: np.ndarray  # (16,) sonar axis angles in the robot frame [rad]
+    sonar_origins: np.ndarray  # (16, 2) sonar positions in the robot frame [m]
     sonar_max_range: float
     blobs: tuple[Blob, ...] = ()
     sonar_cone: float = math.radians(15.0)  # full sonar beam width [rad]
-    pose: np.ndarray = field(default_factory=lambda: np.zeros(3))   # x, y, theta in the world
-    velocity: Command = STILL                                        # measured (v, omega)
+    pose: np.ndarray = field(default_factory=lambda: np.zeros(3))  # x, y, theta in the world
+    velocity: Command = STILL  # measured (v, omega)
     collision: bool = False
 
     def laser_points(self) -> np.ndarray:

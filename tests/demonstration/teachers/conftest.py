@@ -26,7 +26,7 @@ class Run:
     """What a drive left behind: every pose, the collision count and the commands sent."""
 
     world: World
-    poses: np.ndarray       # (steps + 1, 3)
+    poses: np.ndarray  # (steps + 1, 3)
     collisions: int
     commands: list[Command]
 
@@ -47,9 +47,16 @@ def sideways(start: np.ndarray, pose: np.ndarray) -> float:
     return float((pose[:2] - start[:2]) @ right)
 
 
-def drive(world: World, teacher: CommandSource[Observation, Command] | str, steps: int, *,
-          seed: int = 0, noise: float = 0.01, start: Start = None,
-          until: float | None = None) -> Run:
+def drive(
+    world: World,
+    teacher: CommandSource[Observation, Command] | str,
+    steps: int,
+    *,
+    seed: int = 0,
+    noise: float = 0.01,
+    start: Start = None,
+    until: float | None = None,
+) -> Run:
     """Drive ``teacher`` in ``world`` from ``start`` (default: the world's start); with
     ``until``, stop once the robot is that far sideways of the world's start line (into a
     branch of the T-junction, say)."""

@@ -28,14 +28,15 @@ from repertoire.world.base import CommandSource
 pytest.importorskip("mujoco")
 from repertoire.world.manipulator import ManipAction, MobileManipulator
 
-DOCS = Path(__file__).resolve().parents[2] / "docs" / "demonstration-format.md"
+DOCS = Path(__file__).resolve().parents[3] / "docs" / "demonstration-format.md"
 WRENCH = [f"wrench.{a}" for a in ("fx", "fy", "fz", "tx", "ty", "tz")]
 
 
 def record(task, seed, max_seconds=200.0):
     robot = MobileManipulator(task)
-    return Recorder(robot, ManipLog()).record(make_teacher(task, seed=seed), seed=seed,
-                                              steps=steps_for(robot, max_seconds))
+    return Recorder(robot, ManipLog()).record(
+        make_teacher(task, seed=seed), seed=seed, steps=steps_for(robot, max_seconds)
+    )
 
 
 @pytest.fixture(scope="module")
@@ -66,8 +67,9 @@ def test_window_wipes_most_of_the_region(window):
     assert np.all(np.isfinite(wrench_of(window))) and window.max_force < 500.0
 
 
-@pytest.mark.parametrize("task,seed", [("door", 11), ("door", 29), ("door", 46),
-                                       ("window", 13), ("window", 38)])
+@pytest.mark.parametrize(
+    "task,seed", [("door", 11), ("door", 29), ("door", 46), ("window", 13), ("window", 38)]
+)
 def test_forces_stay_bounded_over_seeds(task, seed):
     run = record(task, seed)
     assert run.labels == list(SEQUENCES[task])
@@ -91,8 +93,20 @@ def test_columns_are_exactly_the_declared_schema_and_documented(door):
     missing = [name for name in MANIP.names() if f"`{name}`" not in text]
     assert not missing, f"undocumented columns: {missing}"
     meta = demo.meta
-    for key in ("format", "kind", "rate", "physics_rate", "robot", "task", "seed",
-                "labels", "software", "sensors", "behaviors", "fixtures"):
+    for key in (
+        "format",
+        "kind",
+        "rate",
+        "physics_rate",
+        "robot",
+        "task",
+        "seed",
+        "labels",
+        "software",
+        "sensors",
+        "behaviors",
+        "fixtures",
+    ):
         assert key in meta, key
     assert meta["teacher"]["name"] == "door-teacher"
     assert meta["fixtures"] == MobileManipulator("door", seed=3).fixtures()  # at the reset
@@ -115,8 +129,11 @@ def test_written_file_reads_back(door, tmp_path):
 
 def test_labels_switch_late_after_the_physical_change(door):
     demo = door.demonstration
-    spans = {label: (a, b) for label, a, b in label_spans(demo.column("label"))
-             if label in ("turning", "pulling")}
+    spans = {
+        label: (a, b)
+        for label, a, b in label_spans(demo.column("label"))
+        if label in ("turning", "pulling")
+    }
     handle = demo.column("handle.angle")
     first_pull = spans["pulling"][0]
     turned = int(np.argmax(handle >= 0.5))  # the lever is down: the person may switch
@@ -144,14 +161,21 @@ def drive(robot, teacher, seed, steps=150):
 
 
 def same(a, b):
-    return all(np.array_equal(x.twist, y.twist) and x.label == y.label and
-               np.array_equal(x.operator, y.operator) for x, y in zip(a, b, strict=True))
+    return all(
+        np.array_equal(x.twist, y.twist)
+        and x.label == y.label
+        and np.array_equal(x.operator, y.operator)
+        for x, y in zip(a, b, strict=True)
+    )
 
 
 def test_teachers_are_command_sources_made_by_name():
     assert TASKS == ("door", "window", "household")
-    for task, cls in (("door", DoorTeacher), ("window", WindowTeacher),
-                      ("household", HouseholdTeacher)):
+    for task, cls in (
+        ("door", DoorTeacher),
+        ("window", WindowTeacher),
+        ("household", HouseholdTeacher),
+    ):
         teacher = make_teacher(task, seed=3)
         assert isinstance(teacher, cls) and isinstance(teacher, CommandSource)
         assert teacher.spec == task and teacher.sequence == SEQUENCES[task]
@@ -175,12 +199,12 @@ def test_a_teacher_fuses_and_returns_manip_actions():
 def test_reset_with_a_seed_repeats_and_without_goes_on():
     robot, teacher = MobileManipulator("door"), make_teacher("door")
     first = drive(robot, teacher, seed=4)
-    assert same(first, drive(robot, teacher, seed=4))         # the same person, the same run
+    assert same(first, drive(robot, teacher, seed=4))  # the same person, the same run
     other = make_teacher("door", seed=5)
     assert other.style != teacher.style
     style = teacher.style
     drive(robot, teacher, seed=None)
-    assert teacher.style == style and teacher.seed == 4       # None keeps the person
+    assert teacher.style == style and teacher.seed == 4  # None keeps the person
     fresh_a, fresh_b = make_teacher("door", seed=4), make_teacher("door", seed=4)
     assert same(drive(robot, fresh_a, seed=None), drive(robot, fresh_b, seed=None))
 

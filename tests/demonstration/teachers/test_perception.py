@@ -27,9 +27,15 @@ def wall_points(y: float, x0: float = -1.0, x1: float = 3.0, step: float = 0.05)
 
 
 def surroundings(points: np.ndarray, half_width: float = 0.3) -> Surroundings:
-    return Surroundings(points=points, distances=np.hypot(points[:, 0], points[:, 1]),
-                        free=free_path(points, HEADINGS, half_width, FREE_REACH), rear=5.0,
-                        echoes=np.zeros((0, 2)), odometer=0.0, half_width=half_width)
+    return Surroundings(
+        points=points,
+        distances=np.hypot(points[:, 0], points[:, 1]),
+        free=free_path(points, HEADINGS, half_width, FREE_REACH),
+        rear=5.0,
+        echoes=np.zeros((0, 2)),
+        odometer=0.0,
+        half_width=half_width,
+    )
 
 
 def test_nearest_wall_of_a_straight_wall_runs_along_it() -> None:
@@ -39,7 +45,7 @@ def test_nearest_wall_of_a_straight_wall_runs_along_it() -> None:
     assert right.tangent == pytest.approx(0.0, abs=1e-6)
     assert right.across == pytest.approx(0.8, abs=1e-9)
     assert right.direction == pytest.approx(0.0, abs=1e-6)
-    assert nearest_wall(wall_points(-0.8), 1) is None            # nothing on the left
+    assert nearest_wall(wall_points(-0.8), 1) is None  # nothing on the left
 
 
 def test_nearest_wall_beyond_reach_is_no_wall() -> None:
@@ -52,15 +58,15 @@ def test_surroundings_split_walls_by_side_and_find_the_open_side() -> None:
     assert s.left is not None and s.left.distance == pytest.approx(0.7, abs=1e-9)
     assert s.right is not None and s.right.distance == pytest.approx(1.5, abs=1e-9)
     assert s.wall(1) is s.left and s.wall(-1) is s.right
-    assert s.open_side() == -1                                   # more room to the right
+    assert s.open_side() == -1  # more room to the right
 
 
 def test_free_path_is_the_swept_band_up_to_the_reach() -> None:
-    block = np.array([[2.0, 0.0], [1.0, 0.3]])                   # ahead, and on the band's edge
+    block = np.array([[2.0, 0.0], [1.0, 0.3]])  # ahead, and on the band's edge
     s = surroundings(block, half_width=0.3)
-    assert s.free_along(0.0) == pytest.approx(2.0)               # the edge point does not block
-    assert s.free_along(math.pi / 2) == FREE_REACH               # nothing to the left
-    off_grid = 0.01                                              # between candidate headings
+    assert s.free_along(0.0) == pytest.approx(2.0)  # the edge point does not block
+    assert s.free_along(math.pi / 2) == FREE_REACH  # nothing to the left
+    off_grid = 0.01  # between candidate headings
     assert s.free_along(off_grid) == free_path(block, np.array([off_grid]), 0.3, FREE_REACH)[0]
 
 
@@ -85,12 +91,12 @@ def test_local_map_integrates_the_measured_velocity() -> None:
 
 def test_local_map_remembers_walls_the_laser_no_longer_sees() -> None:
     robot = DiffDriveRobot(load_world("two-corridors"), sensor_noise=0.0)
-    obs = robot.reset(0, start=(6.0, 2.5, 0.0))                 # in the 3 m lower corridor
+    obs = robot.reset(0, start=(6.0, 2.5, 0.0))  # in the 3 m lower corridor
     local = LocalMap()
     for _ in range(15):
         local.advance(obs)
         points = local.update(obs)
         obs = robot.step(Command(0.4, 0.0))
     behind = points[points[:, 0] < obs.laser_origin[0] - 0.02]
-    assert len(behind) > 0                                        # beside the robot, from memory
+    assert len(behind) > 0  # beside the robot, from memory
     assert np.all(behind[:, 0] > -local.behind)

@@ -88,9 +88,9 @@ def test_reset_without_a_seed_goes_on_from_the_last_generator(monkeypatch) -> No
     monkeypatch.setattr(np.random, "default_rng", no_entropy)
     fresh, seeded = make_teacher("center"), make_teacher("center")
     fresh.reset()
-    seeded.reset(0)                      # the first reset without a seed is seed 0
+    seeded.reset(0)  # the first reset without a seed is seed 0
     assert fresh._rng.random() == seeded._rng.random()
-    fresh.reset()                        # goes on: the next draw, not seed 0's first again
+    fresh.reset()  # goes on: the next draw, not seed 0's first again
     assert fresh._rng.random() == seeded._rng.random()
     fresh.reset(5)
     assert fresh._rng.random() == real(5).random()

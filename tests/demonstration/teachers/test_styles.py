@@ -53,7 +53,7 @@ def test_tours_are_collision_free_and_cover_ground(tour, world_name: str, style:
     # Cruise is 0.4 m/s, so 150 s allow at most 60 m; turns and doors cost some of it.
     assert run.distance > 35.0
     span = np.ptp(run.poses[:, :2], axis=0)
-    assert math.hypot(*span) > 10.0   # it goes places rather than shuttling on the spot
+    assert math.hypot(*span) > 10.0  # it goes places rather than shuttling on the spot
 
 
 @pytest.mark.parametrize("style", STYLES)
@@ -73,16 +73,18 @@ def test_heavy_sensor_noise_does_not_break_a_teacher(drive, without_goal) -> Non
 # -- style -----------------------------------------------------------------------------------------
 def test_keep_right_drives_right_of_centre_and_keep_left_left(tour) -> None:
     for style, sign in (("keep-right", -1.0), ("keep-left", 1.0)):
-        offsets = np.concatenate([lateral_offsets(tour(w, style))
-                                  for w in ("corridor-floor", "two-corridors")])
+        offsets = np.concatenate(
+            [lateral_offsets(tour(w, style)) for w in ("corridor-floor", "two-corridors")]
+        )
         assert len(offsets) > 300, style
         assert sign * np.median(offsets) > 0.15, style
         assert np.mean(sign * offsets > 0.0) > 0.85, style
 
 
 def test_center_keeps_to_the_middle(tour) -> None:
-    offsets = np.concatenate([lateral_offsets(tour(w, "center"))
-                              for w in ("corridor-floor", "two-corridors")])
+    offsets = np.concatenate(
+        [lateral_offsets(tour(w, "center")) for w in ("corridor-floor", "two-corridors")]
+    )
     assert len(offsets) > 300
     assert np.median(np.abs(offsets)) < 0.12
 
@@ -95,8 +97,9 @@ def test_slalom_weaves_across_the_centre_line(tour) -> None:
 
 
 @pytest.mark.parametrize("style, side", [("keep-right", 1.0), ("keep-left", -1.0)])
-def test_wall_followers_turn_onto_their_side_at_a_t_junction(drive, sideways, style: str,
-                                                             side: float) -> None:
+def test_wall_followers_turn_onto_their_side_at_a_t_junction(
+    drive, sideways, style: str, side: float
+) -> None:
     world = load_world("t-junction")
     turned = 0
     for seed in range(10):

@@ -40,7 +40,7 @@ def test_bad_teacher_parameters_are_one_line_errors() -> None:
     with pytest.raises(ParameterError):
         make_teacher("keep-right", distance=-1.0)
     with pytest.raises(ParameterError):
-        make_teacher("keep-left", side="right")          # the spec fixes the side
+        make_teacher("keep-left", side="right")  # the spec fixes the side
     assert make_teacher("keep-left", distance=0.8).params()["distance"] == 0.8
 
 

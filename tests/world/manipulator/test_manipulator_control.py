@@ -51,7 +51,7 @@ def test_dls_weights_lock_and_share_joints():
 
 def test_dls_damping_keeps_a_singular_jacobian_bounded():
     jac = np.zeros((6, 6))
-    jac[0, 0] = 1e-9           # nearly singular
+    jac[0, 0] = 1e-9  # nearly singular
     qdot = dls_velocities(jac, np.ones(6), damping=0.05)
     assert np.all(np.isfinite(qdot)) and np.abs(qdot).max() < 1e-3
     with pytest.raises(ParameterError):
@@ -84,11 +84,10 @@ def test_frame_changes_round_trip_and_rotate():
 
 def test_shifting_reference_points_follows_rigid_body_rules():
     force = np.array([0.0, 0.0, -10.0])
-    w = shift_wrench(np.r_[force, 0, 0, 0], from_point=np.array([1.0, 0, 0]),
-                     to_point=np.zeros(3))
-    np.testing.assert_allclose(w[3:], [0, 10.0, 0])      # 10 N down, 1 m out along x
+    w = shift_wrench(np.r_[force, 0, 0, 0], from_point=np.array([1.0, 0, 0]), to_point=np.zeros(3))
+    np.testing.assert_allclose(w[3:], [0, 10.0, 0])  # 10 N down, 1 m out along x
     tw = shift_twist(np.r_[0, 0, 0, 0, 0, 1.0], np.zeros(3), np.array([1.0, 0, 0]))
-    np.testing.assert_allclose(tw[:3], [0, 1.0, 0])       # spin about z: a point on x moves +y
+    np.testing.assert_allclose(tw[:3], [0, 1.0, 0])  # spin about z: a point on x moves +y
 
 
 def test_pose_twist_points_at_the_target_and_rotation_error_inverts():

@@ -19,8 +19,9 @@ def act(twist: np.ndarray, gripper: float | None = None) -> ManipAction:
 def approach(robot, obs, pos, rot, tol, steps, max_lin=0.25):
     """Drive the tool to a pose with the gripper open."""
     for _ in range(steps):
-        obs = robot.step(act(pose_twist(pos, rot, obs.ee_pos, obs.ee_rot, gain=3.0,
-                                        max_lin=max_lin), 1.0))
+        obs = robot.step(
+            act(pose_twist(pos, rot, obs.ee_pos, obs.ee_rot, gain=3.0, max_lin=max_lin), 1.0)
+        )
         if np.linalg.norm(obs.ee_pos - pos) < tol:
             break
     return obs
@@ -31,26 +32,26 @@ def open_door(robot: MobileManipulator, target: float = 1.2, turn_to: float = 0.
     seen = [robot.reset()]
     obs = seen[0]
     pos, rot = robot.handle_grasp_pose()
-    obs = approach(robot, obs, pos - 0.08 * rot[:, 2], rot, 0.005, 250)   # in front of the lever
-    for _ in range(150):                                                    # onto it, slowly
+    obs = approach(robot, obs, pos - 0.08 * rot[:, 2], rot, 0.005, 250)  # in front of the lever
+    for _ in range(150):  # onto it, slowly
         pos, rot = robot.handle_grasp_pose()
         obs = robot.step(act(pose_twist(pos, rot, obs.ee_pos, obs.ee_rot, 3.0, max_lin=0.1), 1.0))
         seen.append(obs)
         if np.linalg.norm(obs.ee_pos - pos) < 0.003:
             break
-    for _ in range(25):                                                     # close the gripper
+    for _ in range(25):  # close the gripper
         seen.append(obs := robot.step(act(np.zeros(6), 0.0)))
-    for _ in range(150):                                                    # turn the lever down
+    for _ in range(150):  # turn the lever down
         pivot, axis = robot.handle_axis()
         w = 0.8 * axis
         seen.append(obs := robot.step(act(np.r_[np.cross(w, obs.ee_pos - pivot), w])))
         if obs.task["handle.angle"] > turn_to:
             break
-    for _ in range(600):                                                    # pull along the arc
+    for _ in range(600):  # pull along the arc
         hinge, axis = robot.door_hinge()
         pivot, lever = robot.handle_axis()
         w = 0.3 * axis
-        hold = 2.0 * (turn_to - obs.task["handle.angle"]) * lever           # keep the lever down
+        hold = 2.0 * (turn_to - obs.task["handle.angle"]) * lever  # keep the lever down
         v = np.cross(w, obs.ee_pos - hinge) + np.cross(hold, obs.ee_pos - pivot)
         seen.append(obs := robot.step(act(np.r_[v, w + hold])))
         if obs.task["door.angle"] > target:
@@ -89,13 +90,13 @@ def test_the_latch_holds_until_the_lever_turns_and_the_spring_returns_it():
         obs = robot.step(act(np.zeros(6), 0.0))
     assert obs.grasped == "handle" and obs.task["door.latched"] == 1.0
     hinge, axis = robot.door_hinge()
-    for _ in range(40):                                    # pull without turning: latched
+    for _ in range(40):  # pull without turning: latched
         obs = robot.step(act(np.r_[np.cross(0.3 * axis, obs.ee_pos - hinge), 0.3 * axis]))
     assert obs.task["door.angle"] < 0.05
     robot.reset()
     obs, _, _ = open_door(robot, target=0.3)
     assert obs.task["door.latched"] == 0.0 and obs.task["handle.angle"] > 0.4
-    for _ in range(50):                                    # let go: the spring lifts the lever
+    for _ in range(50):  # let go: the spring lifts the lever
         obs = robot.step(act(np.zeros(6), 1.0))
     assert obs.grasped is None and obs.task["handle.angle"] < 0.05
-    assert obs.task["door.angle"] > 0.25                   # a damped door stays roughly open
+    assert obs.task["door.angle"] > 0.25  # a damped door stays roughly open

@@ -23,7 +23,7 @@ def robot() -> MobileManipulator:
 def test_cameras_give_non_empty_images(robot, camera):
     image = robot.render(camera, width=160, height=120)
     assert image.shape == (120, 160, 3) and image.dtype == np.uint8
-    assert image.std() > 5.0                       # not a blank frame
+    assert image.std() > 5.0  # not a blank frame
 
 
 def test_bad_camera_and_size(robot):

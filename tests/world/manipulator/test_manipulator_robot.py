@@ -65,14 +65,15 @@ def rollout(robot: MobileManipulator, seed: int | None, steps: int = 15) -> list
 def test_reset_without_a_seed_is_reproducible_and_keeps_the_layout():
     robot = MobileManipulator("window")
     layout = robot.fixtures()
-    a, b = rollout(robot, None), rollout(robot, None)     # a fresh robot, reset() twice
+    a, b = rollout(robot, None), rollout(robot, None)  # a fresh robot, reset() twice
     assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
-    assert robot.seed == 0 and robot.reset().fixtures == layout   # the first reset is seed 0
+    assert robot.seed == 0 and robot.reset().fixtures == layout  # the first reset is seed 0
     robot.reset(seed=5)
     c, d = robot.reset().fixtures, MobileManipulator("window", seed=5).fixtures()
-    assert c == d and c != layout                           # None goes on with seed 5's layout
-    assert all(np.array_equal(x, y) for x, y in zip(rollout(robot, 5), rollout(robot, None),
-                                                    strict=True))
+    assert c == d and c != layout  # None goes on with seed 5's layout
+    assert all(
+        np.array_equal(x, y) for x, y in zip(rollout(robot, 5), rollout(robot, None), strict=True)
+    )
 
 
 def test_fixtures_are_json_ready_and_match_the_geometry_helpers():
@@ -92,7 +93,10 @@ def test_fixtures_are_json_ready_and_match_the_geometry_helpers():
     with pytest.raises(ParameterError, match=r"no window.*window or household"):
         fixture(door_only, "window.centre")
     assert set(MobileManipulator("table").fixtures()["objects"]) == {
-        "red_box", "green_cylinder", "blue_box"}
+        "red_box",
+        "green_cylinder",
+        "blue_box",
+    }
 
 
 def test_observation_fields_and_frames(robot):
@@ -113,7 +117,7 @@ def test_standing_still_is_still_and_feels_nothing(robot):
         obs = robot.step(STILL)
     np.testing.assert_allclose(obs.ee_pos, obs0.ee_pos, atol=1e-4)
     np.testing.assert_allclose(obs.wrench, 0.0, atol=1e-6)
-    raw = robot.raw_ft()                 # the raw sensor does feel the tool's weight
+    raw = robot.raw_ft()  # the raw sensor does feel the tool's weight
     assert np.linalg.norm(raw[:3]) == pytest.approx(9.81 * robot_tool_mass(robot), rel=0.02)
 
 
@@ -133,7 +137,7 @@ def test_commanded_twist_is_tracked_in_the_world_frame(robot):
         obs = robot.step(move([0.1, 0, 0, 0, 0, 0]))
     assert obs.ee_pos[0] - start[0] == pytest.approx(0.1, abs=0.01)
     arm_share = np.linalg.norm(obs.joints - robot.reset().joints)
-    assert abs(obs.base[0]) < 0.03 and arm_share > 0.05     # the arm does most of a short move
+    assert abs(obs.base[0]) < 0.03 and arm_share > 0.05  # the arm does most of a short move
 
 
 def test_joint_limits_hold_under_a_long_push(robot):
@@ -142,14 +146,14 @@ def test_joint_limits_hold_under_a_long_push(robot):
     hi = robot.model.jnt_range[robot.model.jnt_qposadr.tolist().index(robot.scene.arm_qpos[5]), 1]
     for sign in (1.0, -1.0):
         robot.reset()
-        robot.data.qpos[robot.scene.arm_qpos[5]] = hi - 0.1     # wrist 3 near its upper limit
+        robot.data.qpos[robot.scene.arm_qpos[5]] = hi - 0.1  # wrist 3 near its upper limit
         robot.data.act[:] = robot.data.qpos[np.r_[robot.scene.base_qpos, robot.scene.arm_qpos]]
         mujoco.mj_forward(robot.model, robot.data)
-        axis = robot.observation().ee_rot[:, 2]                  # wrist 3 turns about tool z
+        axis = robot.observation().ee_rot[:, 2]  # wrist 3 turns about tool z
         for _ in range(60):
             obs = robot.step(move(np.r_[0.0, 0.0, 0.0, sign * 1.0 * axis]))
             assert obs.joints[5] <= hi + 1e-3
-    assert obs.joints[5] < hi - 0.1                               # the other way is free
+    assert obs.joints[5] < hi - 0.1  # the other way is free
 
 
 def test_wrench_equals_an_applied_hand_force_in_the_tool_frame(robot):
@@ -159,7 +163,7 @@ def test_wrench_equals_an_applied_hand_force_in_the_tool_frame(robot):
     np.testing.assert_allclose(obs.wrench[:3], obs.ee_rot.T @ force, rtol=0.03, atol=0.05)
     np.testing.assert_allclose(obs.wrench[3:], obs.ee_rot.T @ torque, rtol=0.03, atol=0.02)
     np.testing.assert_allclose(obs.wrench_world()[:3], force, rtol=0.01)
-    obs = robot.step(STILL)                                  # no hand_force: the hand let go
+    obs = robot.step(STILL)  # no hand_force: the hand let go
     np.testing.assert_allclose(obs.wrench, 0.0, atol=1e-6)
 
 
@@ -168,30 +172,32 @@ def test_force_following_moves_the_tool_along_the_hand(robot):
     start = obs.ee_pos.copy()
     push = np.array([0.0, 12.0, 6.0, 0.0, 0.0, 0.0])
     for _ in range(75):
-        obs = robot.step(move(admittance_twist(obs.wrench_world(), 2.0, 0.3, 0.01, 0.1),
-                              hand_force=push))
+        obs = robot.step(
+            move(admittance_twist(obs.wrench_world(), 2.0, 0.3, 0.01, 0.1), hand_force=push)
+        )
     moved = obs.ee_pos - start
     assert np.linalg.norm(moved) > 0.1
     cos = moved @ push[:3] / np.linalg.norm(moved) / np.linalg.norm(push)
     assert cos > 0.95
     for _ in range(25):
         obs = robot.step(move(admittance_twist(obs.wrench_world(), 2.0, 0.3, 0.01, 0.1)))
-    assert np.linalg.norm(obs.ee_twist[:3]) < 0.01      # let go: it stops
+    assert np.linalg.norm(obs.ee_twist[:3]) < 0.01  # let go: it stops
 
 
 def test_label_and_operator_are_for_the_log_only(robot):
     robot.reset()
     plain = robot.step(move([0.05, 0, 0, 0, 0, 0], gripper=0.0))
     robot.reset()
-    logged = robot.step(move([0.05, 0, 0, 0, 0, 0], gripper=0.0, label="turning",
-                             operator=np.ones(6)))
+    logged = robot.step(
+        move([0.05, 0, 0, 0, 0, 0], gripper=0.0, label="turning", operator=np.ones(6))
+    )
     assert np.array_equal(plain.ee_pos, logged.ee_pos) and plain.gripper == logged.gripper
 
 
 def test_bad_step_input_is_rejected(robot):
     robot.reset()
     with pytest.raises(ParameterError, match="ManipAction"):
-        robot.step(np.zeros(6))                              # a bare twist is not an action
+        robot.step(np.zeros(6))  # a bare twist is not an action
     with pytest.raises(ParameterError, match="6 finite"):
         ManipAction(np.zeros(5))
     with pytest.raises(ParameterError, match="6 finite"):

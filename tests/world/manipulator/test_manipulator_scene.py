@@ -16,8 +16,14 @@ def dh_forward(q: np.ndarray) -> np.ndarray:
     t = np.eye(4)
     for (a, d, alpha), th in zip(UR5_DH, q):
         ct, st, ca, sa = math.cos(th), math.sin(th), math.cos(alpha), math.sin(alpha)
-        t = t @ np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st],
-                          [0, sa, ca, d], [0, 0, 0, 1]])
+        t = t @ np.array(
+            [
+                [ct, -st * ca, st * sa, a * ct],
+                [st, ct * ca, -ct * sa, a * st],
+                [0, sa, ca, d],
+                [0, 0, 0, 1],
+            ]
+        )
     return t
 
 
@@ -63,8 +69,11 @@ def test_arm_follows_the_ur5_dh_table():
 def test_only_the_tool_and_objects_collide():
     scene = build_scene("household", 0)
     model = scene.model
-    colliding = {model.geom(i).name for i in range(model.ngeom)
-                 if model.geom_contype[i] or model.geom_conaffinity[i]}
+    colliding = {
+        model.geom(i).name
+        for i in range(model.ngeom)
+        if model.geom_contype[i] or model.geom_conaffinity[i]
+    }
     assert colliding == {"floor", "pane", "finger_left_g", "finger_right_g", "sponge"}
 
 

@@ -26,7 +26,7 @@ def wipe(robot: MobileManipulator, rows: int = 6, press: float = 10.0, touch: bo
         ends = (-half[0] + 0.03, half[0] - 0.03)[:: (1 if k % 2 == 0 else -1)]
         for goal_u in ends:
             for _ in range(400):
-                f_n = float(obs.wrench_world()[:3] @ normal)          # the pane pushes back
+                f_n = float(obs.wrench_world()[:3] @ normal)  # the pane pushes back
                 u, w = tangents @ (obs.ee_pos - centre)
                 vt = 1.5 * (goal_u - u) * tangents[0] + 1.5 * (v - w) * tangents[1]
                 vt *= min(1.0, 0.15 / max(np.linalg.norm(vt), 1e-9))

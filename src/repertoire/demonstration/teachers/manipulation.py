@@ -116,8 +116,11 @@ class ManipulationStyle:
             hesitation_rate=float(rng.uniform(0.0, 0.3)),
             pause=(0.2, float(rng.uniform(0.4, 1.0))),
             reaction=(0.1, float(rng.uniform(0.3, 0.7))),
-            grasp_offset=(float(rng.uniform(-0.015, 0.015)), float(rng.uniform(-0.004, 0.004)),
-                          float(rng.uniform(-0.005, 0.005))),
+            grasp_offset=(
+                float(rng.uniform(-0.015, 0.015)),
+                float(rng.uniform(-0.004, 0.004)),
+                float(rng.uniform(-0.005, 0.005)),
+            ),
             press_force=float(rng.uniform(10.0, 20.0)),
             door_target=float(rng.uniform(1.15, 1.4)),
             pull_force=float(rng.uniform(22.0, 32.0)),
@@ -227,8 +230,12 @@ class ManipulationTeacher(abc.ABC):
 
     def describe(self) -> dict[str, Any]:
         """Name, seed, sequence and style, for the metadata."""
-        return {"name": self.name, "seed": self.seed, "sequence": list(self.sequence),
-                "style": asdict(self.style)}
+        return {
+            "name": self.name,
+            "seed": self.seed,
+            "sequence": list(self.sequence),
+            "style": asdict(self.style),
+        }
 
     def params(self) -> dict[str, Any]:
         """Seed and style, JSON-ready (``make_teacher(spec, seed=...)`` rebuilds the person)."""
@@ -236,8 +243,9 @@ class ManipulationTeacher(abc.ABC):
 
     def behaviors(self) -> dict[str, dict[str, Any]]:
         """Each behavior used, with its constraints and parameters, for the metadata."""
-        return {name: {**b.describe(), "params": b.params()}
-                for name, b in self._behavior_set.items()}
+        return {
+            name: {**b.describe(), "params": b.params()} for name, b in self._behavior_set.items()
+        }
 
     # -- the plan (user hook) ----------------------------------------------------------------
     @abc.abstractmethod
@@ -251,8 +259,9 @@ class ManipulationTeacher(abc.ABC):
         self.style = self._fixed_style or ManipulationStyle.from_seed(self.seed)
         self.rng = np.random.default_rng([self.seed, 1709])
         # a well-adjusted spacemouse: 3 % dead zone, so a gentle give on free axes gets through
-        self.device = ScriptedTwist(SpaceMouse(dead_zone=0.03), jitter=self.style.jitter,
-                                    rng=self.rng)
+        self.device = ScriptedTwist(
+            SpaceMouse(dead_zone=0.03), jitter=self.style.jitter, rng=self.rng
+        )
 
     def _clear(self) -> None:
         """Forget the previous run; the plan is made at the first observation of the next."""
@@ -283,8 +292,9 @@ class ManipulationTeacher(abc.ABC):
             "force-following": make_behavior("force-following", force_gain=FOLLOW_GAIN),
             "turning": make_behavior("turning", torque=self._turn_sign(obs) * s.turn_torque),
             "pulling": make_behavior("pulling", force=-s.pull_force),
-            "plane-move": make_behavior("plane-move", speed=0.01, press_limit=s.press_force,
-                                        force_gain=0.01),
+            "plane-move": make_behavior(
+                "plane-move", speed=0.01, press_limit=s.press_force, force_gain=0.01
+            ),
             "moving-back": make_behavior("moving-back", force_gain=FOLLOW_GAIN),
         }
 
@@ -298,8 +308,14 @@ class ManipulationTeacher(abc.ABC):
         return 1.0 if float(np.dot(direction, tool_z)) >= 0 else -1.0
 
     # -- helpers shared by phases ------------------------------------------------------------
-    def _act(self, label: str, obs: ManipObservation, operator: np.ndarray | None = None,
-             hand: np.ndarray | None = None, gripper: float | None = None) -> ManipAction:
+    def _act(
+        self,
+        label: str,
+        obs: ManipObservation,
+        operator: np.ndarray | None = None,
+        hand: np.ndarray | None = None,
+        gripper: float | None = None,
+    ) -> ManipAction:
         """The action of behavior ``label``: spacemouse jitter and hand tremor added, fused."""
         if gripper is not None:
             self._gripper = gripper
@@ -312,8 +328,13 @@ class ManipulationTeacher(abc.ABC):
         self._last_hand = force
         behavior = self._behavior_set[label]
         wrench = None if hand is None else np.concatenate((force, np.zeros(3)))
-        return ManipAction(twist=fuse(behavior, twist, obs), gripper=self._gripper,
-                           hand_force=wrench, label=behavior.name, operator=twist)
+        return ManipAction(
+            twist=fuse(behavior, twist, obs),
+            gripper=self._gripper,
+            hand_force=wrench,
+            label=behavior.name,
+            operator=twist,
+        )
 
     def _still(self, obs: ManipObservation) -> ManipAction:
         return self._act("stand-still", obs)
@@ -328,12 +349,18 @@ class ManipulationTeacher(abc.ABC):
             return True
         return False
 
-    def _drag(self, obs: ManipObservation, target: np.ndarray,
-              cap: float | None = None) -> np.ndarray:
+    def _drag(
+        self, obs: ManipObservation, target: np.ndarray, cap: float | None = None
+    ) -> np.ndarray:
         """The hand force that drags the tool toward ``target`` (a capped spring plus a lead)."""
         speed = self.style.speed
-        return guide_force(obs.ee_pos, target, stiffness=self.hand_stiffness * speed,
-                           cap=(cap or self.max_hand_force) * speed, lead=self.hand_lead)
+        return guide_force(
+            obs.ee_pos,
+            target,
+            stiffness=self.hand_stiffness * speed,
+            cap=(cap or self.max_hand_force) * speed,
+            lead=self.hand_lead,
+        )
 
     def _yield(self, obs: ManipObservation) -> np.ndarray:
         """The operator's give on free axes: move along the strain felt in the wrist (world)."""
@@ -342,8 +369,11 @@ class ManipulationTeacher(abc.ABC):
     # -- phases ------------------------------------------------------------------------------
     def _stand_still(self, seconds: float, gripper: float | None = None) -> PhaseRun:
         def run(obs: ManipObservation, state: _PhaseState) -> tuple[ManipAction, bool]:
-            return (self._act("stand-still", obs, gripper=gripper),
-                    float(obs.t) - state.start >= seconds)
+            return (
+                self._act("stand-still", obs, gripper=gripper),
+                float(obs.t) - state.start >= seconds,
+            )
+
         return run
 
     def _approach_handle(self, label: str = "force-following") -> PhaseRun:
@@ -351,9 +381,11 @@ class ManipulationTeacher(abc.ABC):
 
         def run(obs: ManipObservation, state: _PhaseState) -> tuple[ManipAction, bool]:
             if "grasp" not in state.memo:
-                grasp, pre = grasp_points(fixture(obs.fixtures, "handle.grasp_pos"),
-                                          fixture(obs.fixtures, "handle.grasp_rot"),
-                                          self.style.grasp_offset)
+                grasp, pre = grasp_points(
+                    fixture(obs.fixtures, "handle.grasp_pos"),
+                    fixture(obs.fixtures, "handle.grasp_rot"),
+                    self.style.grasp_offset,
+                )
                 state.memo.update(grasp=grasp, pre=pre, stage="pre")
             memo = state.memo
             if obs.grasped:
@@ -377,8 +409,10 @@ class ManipulationTeacher(abc.ABC):
         def run(obs: ManipObservation, state: _PhaseState) -> tuple[ManipAction, bool]:
             latched = bool(obs.task.get("door.latched", 1.0))
             down = float(obs.task.get("handle.angle", 0.0)) >= self.handle_down
-            return (self._act("turning", obs, operator=self._yield(obs), gripper=0.0),
-                    down and not latched)
+            return (
+                self._act("turning", obs, operator=self._yield(obs), gripper=0.0),
+                down and not latched,
+            )
 
         return run
 
@@ -393,13 +427,17 @@ class ManipulationTeacher(abc.ABC):
         def run(obs: ManipObservation, state: _PhaseState) -> tuple[ManipAction, bool]:
             angle = float(obs.task.get("door.angle", 0.0))
             if "arc" not in state.memo:
-                state.memo["arc"] = DoorArc(fixture(obs.fixtures, "door.hinge"),
-                                            unit(fixture(obs.fixtures, "door.axis")), last=angle)
+                state.memo["arc"] = DoorArc(
+                    fixture(obs.fixtures, "door.hinge"),
+                    unit(fixture(obs.fixtures, "door.axis")),
+                    last=angle,
+                )
             arc: DoorArc = state.memo["arc"]
             arc.track(angle, float(obs.dt))
             operator = self._yield(obs)
-            operator = arc.twist(operator, obs.ee_pos, obs.ee_rot, angle,
-                                 steer=not self._paused(obs))
+            operator = arc.twist(
+                operator, obs.ee_pos, obs.ee_rot, angle, steer=not self._paused(obs)
+            )
             opened = abs(angle) >= self.style.door_target
             return self._act("pulling", obs, operator=operator, gripper=0.0), opened
 
@@ -433,10 +471,15 @@ class ManipulationTeacher(abc.ABC):
     def _wipe_plan(self, obs: ManipObservation) -> WipePlan:
         """Lane waypoints covering the wipe region (boustrophedon), in the pane's plane."""
         f = obs.fixtures
-        return wipe_lanes(fixture(f, "window.centre"), fixture(f, "window.normal"),
-                          fixture(f, "window.half"), fixture(f, "window.tangents"), obs.ee_pos,
-                          sponge_half=float(fixture(f, "sponge.half")),
-                          overlap=self.style.lane_overlap)
+        return wipe_lanes(
+            fixture(f, "window.centre"),
+            fixture(f, "window.normal"),
+            fixture(f, "window.half"),
+            fixture(f, "window.tangents"),
+            obs.ee_pos,
+            sponge_half=float(fixture(f, "sponge.half")),
+            overlap=self.style.lane_overlap,
+        )
 
     def _wipe(self, shared: dict[str, Any]) -> PhaseRun:
         """Square the sponge to the pane, then guide it by hand along the lanes."""
@@ -457,8 +500,9 @@ class ManipulationTeacher(abc.ABC):
 
         return run
 
-    def _move_back(self, shared: dict[str, Any], label: str = "moving-back",
-                   distance: float = 0.2) -> PhaseRun:
+    def _move_back(
+        self, shared: dict[str, Any], label: str = "moving-back", distance: float = 0.2
+    ) -> PhaseRun:
         """Drag the tool straight away from the pane; ends at ``distance`` from it."""
 
         def run(obs: ManipObservation, state: _PhaseState) -> tuple[ManipAction, bool]:
@@ -498,16 +542,19 @@ class WindowTeacher(ManipulationTeacher):
 
     def plan(self) -> list[_Phase]:
         """Bring the sponge to the pane by hand, wipe it in lanes, pull back, stand still."""
-        return [*self._window_phases(),
-                _Phase("stand-still", self._stand_still(self.style.still[1]), "rest")]
+        return [
+            *self._window_phases(),
+            _Phase("stand-still", self._stand_still(self.style.still[1]), "rest"),
+        ]
 
     def _window_phases(self) -> list[_Phase]:
         """Wait, bring the sponge to the pane, wipe, leave the pane (B1, B2, B5, B6)."""
         approach = self._approach_pane()
         shared: dict[str, Any] = {}  # the wipe plan made at the pane, for wiping and leaving
 
-        def approach_and_share(obs: ManipObservation,
-                               state: _PhaseState) -> tuple[ManipAction, bool]:
+        def approach_and_share(
+            obs: ManipObservation, state: _PhaseState
+        ) -> tuple[ManipAction, bool]:
             action, done = approach(obs, state)
             shared["plan"] = state.memo["plan"]
             return action, done
@@ -538,14 +585,18 @@ class HouseholdTeacher(WindowTeacher):
 
 #: The teacher class of each task.
 TEACHERS: dict[str, type[ManipulationTeacher]] = {
-    "door": DoorTeacher, "window": WindowTeacher, "household": HouseholdTeacher,
+    "door": DoorTeacher,
+    "window": WindowTeacher,
+    "household": HouseholdTeacher,
 }
 
 
-def make_manipulation_teacher(task: str, seed: int = DEFAULT_SEED,
-                              style: ManipulationStyle | None = None) -> ManipulationTeacher:
+def make_manipulation_teacher(
+    task: str, seed: int = DEFAULT_SEED, style: ManipulationStyle | None = None
+) -> ManipulationTeacher:
     """The scripted teacher of ``task`` with the style of ``seed`` (or the given ``style``)."""
     if task not in TEACHERS:
-        raise UnknownNameError(f"unknown manipulation task {task!r}; choose one of: "
-                               f"{', '.join(TEACHERS)}")
+        raise UnknownNameError(
+            f"unknown manipulation task {task!r}; choose one of: {', '.join(TEACHERS)}"
+        )
     return TEACHERS[task](seed, style)

@@ -49,9 +49,9 @@ class Wall:
     centring needs).
     """
 
-    distance: float   # [m] from the robot centre to the nearest point
-    tangent: float    # [rad] robot-frame heading along the wall there, the wall on its side
-    across: float     # [m] from the robot centre to the fitted line
+    distance: float  # [m] from the robot centre to the nearest point
+    tangent: float  # [rad] robot-frame heading along the wall there, the wall on its side
+    across: float  # [m] from the robot centre to the fitted line
     direction: float  # [rad] heading of the fitted line, in the same sense as ``tangent``
 
 
@@ -59,13 +59,13 @@ class Wall:
 class Surroundings:
     """What a teacher knows at one step; robot frame, robot centre at the origin."""
 
-    points: np.ndarray    # (N, 2) obstacle points: this scan plus remembered ones beside/behind
+    points: np.ndarray  # (N, 2) obstacle points: this scan plus remembered ones beside/behind
     distances: np.ndarray  # (N,) |p| of each point [m]
-    free: np.ndarray      # (K,) free path of the robot's swept width along each of HEADINGS [m]
-    rear: float           # nearest echo of the sonars facing within 30 deg of straight back [m]
-    echoes: np.ndarray    # (M, 2) sonar echo points beside and behind the robot, for safety only
-    odometer: float       # distance travelled since reset [m]
-    half_width: float     # half the swept width used for free paths [m]
+    free: np.ndarray  # (K,) free path of the robot's swept width along each of HEADINGS [m]
+    rear: float  # nearest echo of the sonars facing within 30 deg of straight back [m]
+    echoes: np.ndarray  # (M, 2) sonar echo points beside and behind the robot, for safety only
+    odometer: float  # distance travelled since reset [m]
+    half_width: float  # half the swept width used for free paths [m]
 
     @functools.cached_property
     def right(self) -> Wall | None:
@@ -95,8 +95,13 @@ class Surroundings:
         return 1 if left >= right else -1
 
 
-def nearest_wall(points: np.ndarray, side: int, axis: float = 0.0, reach: float = WALL_REACH,
-                 distances: np.ndarray | None = None) -> Wall | None:
+def nearest_wall(
+    points: np.ndarray,
+    side: int,
+    axis: float = 0.0,
+    reach: float = WALL_REACH,
+    distances: np.ndarray | None = None,
+) -> Wall | None:
     """The nearest obstacle on ``side`` (+1 left, -1 right) of the line through the robot along
     ``axis`` (robot frame, 0 = its heading), and which way it runs.
 
@@ -142,20 +147,33 @@ class LocalMap:
     up to ``behind`` back).
     """
 
-    def __init__(self, travel: float = 1.5, scans: int = 12, every: int = 3, stride: int = 2,
-                 reach: float = 2.5, behind: float = 1.0) -> None:
+    def __init__(
+        self,
+        travel: float = 1.5,
+        scans: int = 12,
+        every: int = 3,
+        stride: int = 2,
+        reach: float = 2.5,
+        behind: float = 1.0,
+    ) -> None:
         self.travel, self.scans, self.every, self.stride, self.reach, self.behind = (
-            travel, scans, every, stride, reach, behind)
+            travel,
+            scans,
+            every,
+            stride,
+            reach,
+            behind,
+        )
         self.reset()
 
     def reset(self) -> None:
         """Forget all points and restart odometry at the origin."""
         self.pose = np.zeros(3)
         self.odometer = 0.0
-        self.heading = 0.0   # unwrapped heading [rad], for counting full turns
+        self.heading = 0.0  # unwrapped heading [rad], for counting full turns
         self.t: float | None = None
         self._count = 0
-        self._last = (0.0, 0.0)   # odometer and heading at the last stored scan
+        self._last = (0.0, 0.0)  # odometer and heading at the last stored scan
         self._stored: deque[tuple[float, np.ndarray]] = deque()
         self._turns: deque[tuple[float, float]] = deque([(0.0, 0.0)])  # (odometer, heading)
 
@@ -213,8 +231,9 @@ class LocalMap:
             self._stored.append((self.odometer, self.to_odom(scan[:: self.stride][keep])))
             self._last = (self.odometer, self.heading)
         self._count += 1
-        while len(self._stored) > 1 and (len(self._stored) > self.scans
-                                         or self.odometer - self._stored[0][0] > self.travel):
+        while len(self._stored) > 1 and (
+            len(self._stored) > self.scans or self.odometer - self._stored[0][0] > self.travel
+        ):
             self._stored.popleft()
         old = self.to_robot(np.concatenate([p for _, p in self._stored]))
         unseen = (old[:, 0] < obs.laser_origin[0] - 0.02) & (old[:, 0] > -self.behind)

@@ -12,6 +12,7 @@ teacher's place: a learner fitted to the policy's own demonstrations should get 
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +23,7 @@ from repertoire.world.observation import Command, Observation
 class PolicyTeacher:
     """``fusion:PATH``: drives by a saved fusion policy, to test that a learned style recovers."""
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | os.PathLike[str]) -> None:
         self.path = Path(path)
         self.policy = FusionPolicy.load(self.path)
         self.name = self.spec = f"fusion:{self.path}"

@@ -45,33 +45,42 @@ def teacher_names() -> list[str]:
     return list(_STYLES)
 
 
-def make_teacher(spec: str, **kwargs: Any) -> (CommandSource[Observation, Command]
-                                               | CommandSource[ManipObservation, ManipAction]):
+def make_teacher(
+    spec: str, **kwargs: Any
+) -> CommandSource[Observation, Command] | CommandSource[ManipObservation, ManipAction]:
     """The teacher named ``spec`` (a style, or ``fusion:PATH``) with ``kwargs`` as parameters."""
     if spec.startswith(_FUSION):
-        path = spec[len(_FUSION):]
+        path = spec[len(_FUSION) :]
         if not path:
-            raise PolicyError("teacher 'fusion:' names no policy file; write fusion:PATH, "
-                              "e.g. fusion:policy.json")
+            raise PolicyError(
+                "teacher 'fusion:' names no policy file; write fusion:PATH, e.g. fusion:policy.json"
+            )
         if kwargs:
-            raise ParameterError(f"teacher {spec!r} takes no parameters (the policy file holds "
-                                 f"them), got {', '.join(sorted(kwargs))}")
+            raise ParameterError(
+                f"teacher {spec!r} takes no parameters (the policy file holds "
+                f"them), got {', '.join(sorted(kwargs))}"
+            )
         return PolicyTeacher(path)
     if spec in _MANIPULATION:  # the manipulator's door / window / household person
         unknown = sorted(set(kwargs) - {"seed", "style"})
         if unknown:
-            raise ParameterError(f"teacher {spec!r} has no parameter {unknown[0]!r}; its "
-                                 "parameters are: seed, style")
+            raise ParameterError(
+                f"teacher {spec!r} has no parameter {unknown[0]!r}; its parameters are: seed, style"
+            )
         return make_manipulation_teacher(spec, **kwargs)
     if spec not in _STYLES:
         raise UnknownNameError(
             f"unknown teacher {spec!r}; choose one of: {', '.join(_STYLES)}, or fusion:PATH "
-            f"(a fusion policy file); manipulator tasks: {', '.join(_MANIPULATION)}")
+            f"(a fusion policy file); manipulator tasks: {', '.join(_MANIPULATION)}"
+        )
     factory = _STYLES[spec]
     cls = factory.func if isinstance(factory, functools.partial) else factory
+    assert isinstance(cls, type) and dataclasses.is_dataclass(cls)  # every style is a dataclass
     fields = {f.name for f in dataclasses.fields(cls) if f.init} - {"side"}
     unknown = sorted(set(kwargs) - fields)
     if unknown:
-        raise ParameterError(f"teacher {spec!r} has no parameter {unknown[0]!r}; its parameters "
-                             f"are: {', '.join(sorted(fields))}")
+        raise ParameterError(
+            f"teacher {spec!r} has no parameter {unknown[0]!r}; its parameters "
+            f"are: {', '.join(sorted(fields))}"
+        )
     return factory(**kwargs)

@@ -57,18 +57,18 @@ from repertoire.world.observation import Command, Observation
 
 log = logging.getLogger(__name__)
 
-_MARGIN = 0.08        # [m] lateral margin added to the half width for the swept path
-_LOOKAHEAD = 0.9      # [m] free path (from the robot centre) a heading needs to be taken
-_STOP = 0.36          # [m] free path ahead at which forward speed reaches zero
-_SLOW = 0.7           # [m] free path ahead over which speed ramps from zero to cruise
-_HEADING_GAIN = 1.5   # [1/s] turn rate per radian of heading error
-_TURN_RATE = 1.2      # [rad/s] the teachers' own turn-rate limit (the robot allows more)
+_MARGIN = 0.08  # [m] lateral margin added to the half width for the swept path
+_LOOKAHEAD = 0.9  # [m] free path (from the robot centre) a heading needs to be taken
+_STOP = 0.36  # [m] free path ahead at which forward speed reaches zero
+_SLOW = 0.7  # [m] free path ahead over which speed ramps from zero to cruise
+_HEADING_GAIN = 1.5  # [1/s] turn rate per radian of heading error
+_TURN_RATE = 1.2  # [rad/s] the teachers' own turn-rate limit (the robot allows more)
 _TURN_IN_PLACE = 1.1  # [rad] heading error at which forward speed reaches zero
-_GUARD_TIME = 0.5     # [s] ahead over which every command is checked against the footprint
+_GUARD_TIME = 0.5  # [s] ahead over which every command is checked against the footprint
 _GUARD_MARGIN = 0.03  # [m] added around the footprint in that check
-_CONFINED_TIME = 40.0   # [s] within _CONFINED_RADIUS of one place before the style escapes
+_CONFINED_TIME = 40.0  # [s] within _CONFINED_RADIUS of one place before the style escapes
 _CONFINED_RADIUS = 2.0  # [m]
-_REAR_CLEAR = 0.2     # [m] rear sonar echo beyond which backing up is allowed
+_REAR_CLEAR = 0.2  # [m] rear sonar echo beyond which backing up is allowed
 _EPS = 1e-9
 
 
@@ -82,20 +82,21 @@ class ScriptedTeacher(abc.ABC):
 
     name: ClassVar[str] = ""
 
-    goal_color: str = "green"     # colour of the goal blob to drive to when it is seen
-    cruise: float = 0.4           # [m/s] forward speed on a clear, straight way
-    stop_distance: float = 0.35   # [m] robot centre to goal at which the teacher stops
-    stuck_time: float = 3.0       # [s] without 0.15 m of progress before recovery starts
+    goal_color: str = "green"  # colour of the goal blob to drive to when it is seen
+    cruise: float = 0.4  # [m/s] forward speed on a clear, straight way
+    stop_distance: float = 0.35  # [m] robot centre to goal at which the teacher stops
+    stuck_time: float = 3.0  # [s] without 0.15 m of progress before recovery starts
     robot: RobotSpec = field(default=PIONEER_3DX, repr=False)  # body and limits of the robot
 
     def __post_init__(self) -> None:
         for key in ("cruise", "stop_distance", "stuck_time"):
             value = getattr(self, key)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ParameterError(f"teacher {self.name!r}: {key} must be a number > 0, "
-                                     f"got {value!r}")
+                raise ParameterError(
+                    f"teacher {self.name!r}: {key} must be a number > 0, got {value!r}"
+                )
         self._map = LocalMap()
-        self._rng = np.random.default_rng(DEFAULT_SEED)   # until a reset seeds it
+        self._rng = np.random.default_rng(DEFAULT_SEED)  # until a reset seeds it
         self.reset()
 
     # -- user hooks ------------------------------------------------------------------------------
@@ -122,17 +123,18 @@ class ScriptedTeacher(abc.ABC):
         if seed is not None:
             self._rng = np.random.default_rng(seed)
         self._map.reset()
-        self._goal: tuple[np.ndarray, float] | None = None   # odometry-frame goal, time seen
+        self._goal: tuple[np.ndarray, float] | None = None  # odometry-frame goal, time seen
         self._trail: deque[tuple[float, float, float]] = deque()
-        self._region: deque[tuple[float, float, float]] = deque()   # one (t, x, y) a second
-        self._recovery: tuple[float, int] | None = None       # end time, turn direction
-        self._spin = 0                                        # committed in-place turn direction
+        self._region: deque[tuple[float, float, float]] = deque()  # one (t, x, y) a second
+        self._recovery: tuple[float, int] | None = None  # end time, turn direction
+        self._spin = 0  # committed in-place turn direction
         self.reset_style()
 
     def params(self) -> dict[str, Any]:
         """The teacher's parameters as a JSON-ready dict, for demonstration metadata."""
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-                if f.name != "robot"}
+        return {
+            f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "robot"
+        }
 
     @property
     def spec(self) -> str:
@@ -150,14 +152,20 @@ class ScriptedTeacher(abc.ABC):
             self._region.clear()
             return Command(0.0, 0.0)
         if self._confined(t):
-            log.debug("%s: confined to %.0f m for %.0f s at t=%.1f, changing course", self.name,
-                      _CONFINED_RADIUS, _CONFINED_TIME, t)
+            log.debug(
+                "%s: confined to %.0f m for %.0f s at t=%.1f, changing course",
+                self.name,
+                _CONFINED_RADIUS,
+                _CONFINED_TIME,
+                t,
+            )
             self.escape(s)
         if self._recovery is None and self._stuck(t):
             self._recovery = (t + 2.0, s.open_side())
             self._trail.clear()
-            log.debug("%s: no progress for %.1f s at t=%.1f, recovering", self.name,
-                      self.stuck_time, t)
+            log.debug(
+                "%s: no progress for %.1f s at t=%.1f, recovering", self.name, self.stuck_time, t
+            )
         if self._recovery is not None:
             if t < self._recovery[0]:
                 return self._limit(self._guard(s, self._recover(s, t)))
@@ -178,11 +186,14 @@ class ScriptedTeacher(abc.ABC):
         rear = obs.sonar[np.abs(obs.sonar_angles) > math.radians(150.0) - 1e-6]
         aside = (np.abs(obs.sonar_angles) > math.radians(80.0)) & (obs.sonar < 1.0)
         return Surroundings(
-            points=points, distances=dist,
+            points=points,
+            distances=dist,
             free=free_path(points, HEADINGS, half_width, FREE_REACH),
-            rear=float(rear.min()) if len(rear) else 0.0, echoes=obs.sonar_points()[aside],
+            rear=float(rear.min()) if len(rear) else 0.0,
+            echoes=obs.sonar_points()[aside],
             odometer=self._map.odometer,
-            half_width=half_width)
+            half_width=half_width,
+        )
 
     def _goal_point(self, obs: Observation, t: float) -> np.ndarray | None:
         """The goal in the robot frame: the blob seen now, or where it was seen up to 3 s ago."""
@@ -213,8 +224,9 @@ class ScriptedTeacher(abc.ABC):
         speed = min(self.cruise, 0.5 * (rng - self.stop_distance) + 0.05)
         return self._drive(s, heading, speed, 0, need=min(_LOOKAHEAD, rng))
 
-    def _drive(self, s: Surroundings, heading: float, speed: float, prefer: int,
-               need: float = _LOOKAHEAD) -> Command:
+    def _drive(
+        self, s: Surroundings, heading: float, speed: float, prefer: int, need: float = _LOOKAHEAD
+    ) -> Command:
         """Safety layer: turn onto a heading with free path, slow down near obstacles.
 
         If the free path along ``heading`` is shorter than ``need``, take the nearest candidate
@@ -269,8 +281,10 @@ class ScriptedTeacher(abc.ABC):
             x, y = v / w * np.sin(th), v / w * (1.0 - np.cos(th))
         dx, dy = near[:, :1] - x, near[:, 1:] - y
         cos, sin = np.cos(th), np.sin(th)
-        gap = np.maximum(np.abs(dx * cos + dy * sin) - self.robot.length / 2,
-                         np.abs(dy * cos - dx * sin) - self.robot.width / 2)   # (N, T), < 0 inside
+        gap = np.maximum(
+            np.abs(dx * cos + dy * sin) - self.robot.length / 2,
+            np.abs(dy * cos - dx * sin) - self.robot.width / 2,
+        )  # (N, T), < 0 inside
         closest = gap[:, 1:].min(axis=1)
         return bool(((closest < _GUARD_MARGIN) & (closest < gap[:, 0] - 1e-3)).any())
 

@@ -73,9 +73,9 @@ class WallFollower(ScriptedTeacher):
     """
 
     side: Literal["right", "left"] = "right"  # the wall to keep to
-    distance: float = 0.6          # [m] desired distance from the robot centre to the wall
-    gain: float = 1.5              # k_d [rad/m] heading offset per metre of distance error
-    max_offset: float = 0.6        # psi_max [rad] steepest approach to or from the wall
+    distance: float = 0.6  # [m] desired distance from the robot centre to the wall
+    gain: float = 1.5  # k_d [rad/m] heading offset per metre of distance error
+    max_offset: float = 0.6  # psi_max [rad] steepest approach to or from the wall
 
     def __post_init__(self) -> None:
         if self.side not in ("right", "left"):
@@ -92,8 +92,8 @@ class WallFollower(ScriptedTeacher):
     def reset_style(self) -> None:
         """Forget the corridor width and any obstacle being left or wall swap."""
         self._width = 2.0
-        self._leave_until = -1.0     # odometer until which a circled obstacle is being left
-        self._swap_until = -1.0      # odometer until which the other wall is followed
+        self._leave_until = -1.0  # odometer until which a circled obstacle is being left
+        self._swap_until = -1.0  # odometer until which the other wall is followed
 
     def escape(self, s: Surroundings) -> None:
         """Follow the other wall for 8 m: a pocket circled one way is left the other way."""
@@ -140,17 +140,17 @@ class CorridorCenter(ScriptedTeacher):
 
     name: ClassVar[str] = "center"
 
-    gain: float = 1.5              # k_c [rad/m] heading offset per metre off the target line
-    max_offset: float = 0.6        # psi_max [rad]
+    gain: float = 1.5  # k_c [rad/m] heading offset per metre off the target line
+    max_offset: float = 0.6  # psi_max [rad]
 
     def reset_style(self) -> None:
         """Forget the corridor, the committed gap and any wall being followed out of a room."""
         self._width = 2.0
-        self._commit: float | None = None        # odometry-frame heading chosen in a junction
-        self._open_since: float | None = None    # odometer where the corridor was lost
+        self._commit: float | None = None  # odometry-frame heading chosen in a junction
+        self._open_since: float | None = None  # odometer where the corridor was lost
         self._corridor_since: float | None = None
-        self._explore = 0                        # side whose wall leads out of a room, 0: none
-        self._axis: float | None = None          # odometry-frame heading of the corridor
+        self._explore = 0  # side whose wall leads out of a room, 0: none
+        self._axis: float | None = None  # odometry-frame heading of the corridor
 
     def escape(self, s: Surroundings) -> None:
         """Follow a wall out (the other one if already following one)."""
@@ -170,8 +170,12 @@ class CorridorCenter(ScriptedTeacher):
             axis = wrap_angle(self._axis - th)
             left = nearest_wall(s.points, 1, axis, distances=s.distances)
             right = nearest_wall(s.points, -1, axis, distances=s.distances)
-        corridor = (left is not None and right is not None and _parallel(left, right)
-                    and left.across + right.across < _CORRIDOR_WIDTH)
+        corridor = (
+            left is not None
+            and right is not None
+            and _parallel(left, right)
+            and left.across + right.across < _CORRIDOR_WIDTH
+        )
         self._width = _track_width(self._width, left, right)
         y_star, slope = self.target(s)
         if corridor:
@@ -194,18 +198,23 @@ class CorridorCenter(ScriptedTeacher):
                 d_ref = max(min(0.6, 0.38 * self._width), min(self._width / 2, 0.45))
                 heading = _follow(wall, self._explore, d_ref, self.gain, self.max_offset)
                 return heading, -self._explore
-        if (self._open_since is not None and s.odometer - self._open_since > 8.0) \
-                or abs(self._map.turned(15.0)) > 2 * math.pi:
+        if (self._open_since is not None and s.odometer - self._open_since > 8.0) or abs(
+            self._map.turned(15.0)
+        ) > 2 * math.pi:
             self._explore = int(self._rng.choice([-1, 1]))
             self._commit = None
-            log.debug("%s: no corridor here, following the %s wall out", self.name,
-                      "left" if self._explore > 0 else "right")
+            log.debug(
+                "%s: no corridor here, following the %s wall out",
+                self.name,
+                "left" if self._explore > 0 else "right",
+            )
             return self.steer(s)
         if corridor:
+            assert left is not None and right is not None  # a corridor has both walls
             self._commit = None
-            axis = wrap_angle(left.direction + wrap_angle(right.direction - left.direction) / 2)  # type: ignore[union-attr]
+            axis = wrap_angle(left.direction + wrap_angle(right.direction - left.direction) / 2)
             self._axis = wrap_angle(th + axis)
-            y = (right.across - left.across) / 2  # type: ignore[union-attr]
+            y = (right.across - left.across) / 2
             return axis + self._sat(math.atan(slope) + self.gain * (y_star - y)), 0
         for side, wall in ((1, s.left), (-1, s.right)):
             if wall is not None and s.wall(-side) is None and s.free_along(wall.tangent) > 1.5:
@@ -251,13 +260,14 @@ class Slalom(CorridorCenter):
 
     name: ClassVar[str] = "slalom"
 
-    amplitude: float = 0.5         # A as a fraction of the corridor half-width
-    wavelength: float = 6.0        # [m] of travel per full left-right-left period
+    amplitude: float = 0.5  # A as a fraction of the corridor half-width
+    wavelength: float = 6.0  # [m] of travel per full left-right-left period
 
     def __post_init__(self) -> None:
         if not (isinstance(self.amplitude, (int, float)) and 0.0 <= self.amplitude <= 0.9):
-            raise ParameterError(f"slalom amplitude must be 0..0.9 of the half-width, "
-                                 f"got {self.amplitude!r}")
+            raise ParameterError(
+                f"slalom amplitude must be 0..0.9 of the half-width, got {self.amplitude!r}"
+            )
         if not (isinstance(self.wavelength, (int, float)) and self.wavelength >= 1.0):
             raise ParameterError(f"slalom wavelength must be >= 1 m, got {self.wavelength!r}")
         super().__post_init__()
@@ -285,4 +295,3 @@ def _track_width(width: float, left: Wall | None, right: Wall | None) -> float:
 def _parallel(left: Wall, right: Wall) -> bool:
     """Whether the fitted lines of the two walls run within ``_CORRIDOR_SKEW`` of each other."""
     return abs(wrap_angle(left.direction - right.direction)) < _CORRIDOR_SKEW
-

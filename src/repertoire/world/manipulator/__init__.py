@@ -53,5 +53,12 @@ def __getattr__(name: str) -> object:
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["TASKS", "ManipAction", "ManipObservation", "MobileManipulator", "Scene",
-           "build_scene", "fixture"]
+__all__ = [
+    "TASKS",
+    "ManipAction",
+    "ManipObservation",
+    "MobileManipulator",
+    "Scene",
+    "build_scene",
+    "fixture",
+]

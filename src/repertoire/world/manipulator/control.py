@@ -18,8 +18,9 @@ from repertoire.errors import ParameterError
 from repertoire.world.geometry import from_frame, to_frame
 
 
-def dls_velocities(jacobian: np.ndarray, twist: np.ndarray, damping: float,
-                   weights: np.ndarray | None = None) -> np.ndarray:
+def dls_velocities(
+    jacobian: np.ndarray, twist: np.ndarray, damping: float, weights: np.ndarray | None = None
+) -> np.ndarray:
     """Joint velocities that track ``twist`` by weighted damped least squares.
 
     ``weights`` (n,) are the mobilities of the joints: ``qdot = W J^T (J W J^T + damping^2 I)^-1 v``
@@ -29,13 +30,15 @@ def dls_velocities(jacobian: np.ndarray, twist: np.ndarray, damping: float,
     jac = np.asarray(jacobian, dtype=float)
     v = np.asarray(twist, dtype=float)
     if jac.ndim != 2 or v.shape != (jac.shape[0],):
-        raise ParameterError(f"twist of shape {v.shape} does not match a Jacobian of shape "
-                             f"{jac.shape}; pass one value per Jacobian row")
+        raise ParameterError(
+            f"twist of shape {v.shape} does not match a Jacobian of shape "
+            f"{jac.shape}; pass one value per Jacobian row"
+        )
     w = np.ones(jac.shape[1]) if weights is None else np.asarray(weights, dtype=float)
     if w.shape != (jac.shape[1],) or np.any(w < 0):
         raise ParameterError("weights must be one non-negative number per joint")
-    jw = jac * w                                   # J W
-    gram = jw @ jac.T + (damping ** 2) * np.eye(jac.shape[0])
+    jw = jac * w  # J W
+    gram = jw @ jac.T + (damping**2) * np.eye(jac.shape[0])
     return jw.T @ np.linalg.solve(gram, v)
 
 
@@ -52,8 +55,13 @@ def radial_dead_band(values: np.ndarray, width: float) -> np.ndarray:
     return values * (1.0 - width / norm)
 
 
-def admittance_twist(wrench_world: np.ndarray, dead_band_force: float, dead_band_torque: float,
-                     gain_lin: float, gain_ang: float) -> np.ndarray:
+def admittance_twist(
+    wrench_world: np.ndarray,
+    dead_band_force: float,
+    dead_band_torque: float,
+    gain_lin: float,
+    gain_ang: float,
+) -> np.ndarray:
     """The twist that makes the tool yield to a measured wrench (arm dragging, force following).
 
     The force and the torque each pass a radial dead band (sensor noise and small contact forces
@@ -63,8 +71,12 @@ def admittance_twist(wrench_world: np.ndarray, dead_band_force: float, dead_band
     wrench = np.asarray(wrench_world, dtype=float)
     if wrench.shape != (6,):
         raise ParameterError(f"a wrench has 6 values (fx, fy, fz, tx, ty, tz), got {wrench.shape}")
-    return np.concatenate((gain_lin * radial_dead_band(wrench[:3], dead_band_force),
-                           gain_ang * radial_dead_band(wrench[3:], dead_band_torque)))
+    return np.concatenate(
+        (
+            gain_lin * radial_dead_band(wrench[:3], dead_band_force),
+            gain_ang * radial_dead_band(wrench[3:], dead_band_torque),
+        )
+    )
 
 
 def twist_tool_to_world(twist_tool: np.ndarray, rot: np.ndarray) -> np.ndarray:
@@ -116,8 +128,15 @@ def rotation_error(target: np.ndarray, current: np.ndarray) -> np.ndarray:
     return angle * axis / s
 
 
-def pose_twist(target_pos: np.ndarray, target_rot: np.ndarray, pos: np.ndarray, rot: np.ndarray,
-               gain: float = 2.0, max_lin: float = 0.25, max_ang: float = 0.8) -> np.ndarray:
+def pose_twist(
+    target_pos: np.ndarray,
+    target_rot: np.ndarray,
+    pos: np.ndarray,
+    rot: np.ndarray,
+    gain: float = 2.0,
+    max_lin: float = 0.25,
+    max_ang: float = 0.8,
+) -> np.ndarray:
     """A world twist that drives the tool toward a target pose (proportional, speed-limited)."""
     v = gain * (np.asarray(target_pos, dtype=float) - np.asarray(pos, dtype=float))
     w = gain * rotation_error(target_rot, rot)

@@ -40,31 +40,35 @@ from repertoire.errors import ParameterError
 from repertoire.world.geometry import from_frame, to_frame
 
 #: which task to pick when a fixture is missing, for the error message
-_FIXTURE_TASKS = {"handle": "door or household", "door": "door or household",
-                  "window": "window or household", "sponge": "window or household",
-                  "objects": "table"}
+_FIXTURE_TASKS = {
+    "handle": "door or household",
+    "door": "door or household",
+    "window": "window or household",
+    "sponge": "window or household",
+    "objects": "table",
+}
 
 
 @dataclass(frozen=True, eq=False)
 class ManipObservation:
     """One synchronous reading of the manipulator's sensors at time ``t``."""
 
-    t: float                         # simulation time [s]
-    dt: float                        # control period: time to the next observation [s]
-    ee_pos: np.ndarray               # (3,) tool-site position, world frame [m]
-    ee_quat: np.ndarray              # (4,) w, x, y, z of world <- tool
-    ee_rot: np.ndarray               # (3, 3) world <- tool
-    ee_twist: np.ndarray             # (6,) measured tool-site twist, world frame [m/s, rad/s]
-    wrench: np.ndarray               # (6,) external wrench ON the tool, tool frame [N, N m];
-                                     # tool gravity and inertia removed, zero when untouched
-    joints: np.ndarray               # (6,) arm joint angles [rad]
-    base: np.ndarray                 # (3,) base x, y [m], yaw [rad]
-    gripper: float                   # finger opening in [0, 1], 1 = open
-    grasped: str | None              # what is held ("handle", an object name) or None
+    t: float  # simulation time [s]
+    dt: float  # control period: time to the next observation [s]
+    ee_pos: np.ndarray  # (3,) tool-site position, world frame [m]
+    ee_quat: np.ndarray  # (4,) w, x, y, z of world <- tool
+    ee_rot: np.ndarray  # (3, 3) world <- tool
+    ee_twist: np.ndarray  # (6,) measured tool-site twist, world frame [m/s, rad/s]
+    wrench: np.ndarray  # (6,) external wrench ON the tool, tool frame [N, N m];
+    # tool gravity and inertia removed, zero when untouched
+    joints: np.ndarray  # (6,) arm joint angles [rad]
+    base: np.ndarray  # (3,) base x, y [m], yaw [rad]
+    gripper: float  # finger opening in [0, 1], 1 = open
+    grasped: str | None  # what is held ("handle", an object name) or None
     task: dict[str, float] = field(default_factory=dict)  # door.angle, handle.angle [rad],
-                                                           # window.wiped [0, 1], door.latched
+    # window.wiped [0, 1], door.latched
     fixtures: dict[str, Any] = field(default_factory=dict)  # what a person sees of the room
-                                                             # now (module docstring), JSON-ready
+    # now (module docstring), JSON-ready
 
     def wrench_world(self) -> np.ndarray:
         """The wrench rotated into the world frame (still about the tool site)."""
@@ -84,36 +88,43 @@ class ManipAction:
     ``cmd.*``). Arrays are converted to float and checked on construction.
     """
 
-    twist: np.ndarray                         # (6,) tool twist to track, world frame, already
-                                              # fused (behavior + operator) [m/s, rad/s]
-    gripper: float | None = None              # finger opening: 1 open, 0 closed, None unchanged
-    hand_force: np.ndarray | None = None      # (6,) wrench a person's hand puts on the tool
-                                              # (fx..tz) about the tool site, world frame
-                                              # [N, N m]; None: nobody touches the tool
-    label: str | None = None                  # the behavior the teacher selected (logged)
-    operator: np.ndarray | None = None        # (6,) raw operator (spacemouse) twist, world
-                                              # frame (logged as cmd.*); None: no operator
+    twist: np.ndarray  # (6,) tool twist to track, world frame, already
+    # fused (behavior + operator) [m/s, rad/s]
+    gripper: float | None = None  # finger opening: 1 open, 0 closed, None unchanged
+    hand_force: np.ndarray | None = None  # (6,) wrench a person's hand puts on the tool
+    # (fx..tz) about the tool site, world frame
+    # [N, N m]; None: nobody touches the tool
+    label: str | None = None  # the behavior the teacher selected (logged)
+    operator: np.ndarray | None = None  # (6,) raw operator (spacemouse) twist, world
+    # frame (logged as cmd.*); None: no operator
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "twist", _six(self.twist, "twist", "vx, vy, vz, wx, wy, wz"))
         if self.hand_force is not None:
-            object.__setattr__(self, "hand_force",
-                               _six(self.hand_force, "hand force", "fx, fy, fz, tx, ty, tz"))
+            object.__setattr__(
+                self, "hand_force", _six(self.hand_force, "hand force", "fx, fy, fz, tx, ty, tz")
+            )
         if self.operator is not None:
-            object.__setattr__(self, "operator",
-                               _six(self.operator, "operator twist", "vx, vy, vz, wx, wy, wz"))
-        if self.gripper is not None and not (isinstance(self.gripper, int | float | np.floating)
-                                             and math.isfinite(self.gripper)):
-            raise ParameterError(f"the gripper command must be a number in [0, 1] (1 open) or "
-                                 f"None, got {self.gripper!r}")
+            object.__setattr__(
+                self, "operator", _six(self.operator, "operator twist", "vx, vy, vz, wx, wy, wz")
+            )
+        if self.gripper is not None and not (
+            isinstance(self.gripper, int | float | np.floating) and math.isfinite(self.gripper)
+        ):
+            raise ParameterError(
+                f"the gripper command must be a number in [0, 1] (1 open) or "
+                f"None, got {self.gripper!r}"
+            )
 
 
 def _six(values: Any, what: str, axes: str) -> np.ndarray:
     """``values`` as a (6,) float array, or ParameterError naming the axes."""
     array = np.asarray(values, dtype=float)
     if array.shape != (6,) or not np.isfinite(array).all():
-        raise ParameterError(f"a {what} is 6 finite numbers ({axes}), world frame; got "
-                             f"{array.shape} {array if array.size <= 6 else ''}")
+        raise ParameterError(
+            f"a {what} is 6 finite numbers ({axes}), world frame; got "
+            f"{array.shape} {array if array.size <= 6 else ''}"
+        )
     return array
 
 
@@ -123,10 +134,13 @@ def fixture(fixtures: Mapping[str, Any], path: str) -> np.ndarray:
     name, _, key = path.partition(".")
     entry = fixtures.get(name)
     if entry is None:
-        raise ParameterError(f"the scene has no {name} (it shows: "
-                             f"{', '.join(sorted(fixtures)) or 'nothing'}); use a task with one "
-                             f"({_FIXTURE_TASKS.get(name, 'see scene.TASKS')})")
+        raise ParameterError(
+            f"the scene has no {name} (it shows: "
+            f"{', '.join(sorted(fixtures)) or 'nothing'}); use a task with one "
+            f"({_FIXTURE_TASKS.get(name, 'see scene.TASKS')})"
+        )
     if key not in entry:
-        raise ParameterError(f"the {name} fixture has no {key!r}; it has "
-                             f"{', '.join(sorted(entry))}")
+        raise ParameterError(
+            f"the {name} fixture has no {key!r}; it has {', '.join(sorted(entry))}"
+        )
     return np.asarray(entry[key], dtype=float)

@@ -21,8 +21,9 @@ from repertoire.errors import ParameterError, RenderingError, UnknownNameError
 
 log = logging.getLogger(__name__)
 
-DEBIAN_GL_PACKAGES = ("libegl1 libgl1 libgles2 libegl-mesa0 libgl1-mesa-dri (EGL) or libosmesa6 "
-                      "(OSMesa)")
+DEBIAN_GL_PACKAGES = (
+    "libegl1 libgl1 libgles2 libegl-mesa0 libgl1-mesa-dri (EGL) or libosmesa6 (OSMesa)"
+)
 
 
 class SceneCamera:
@@ -33,8 +34,9 @@ class SceneCamera:
         self._model = model
         self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
 
-    def render(self, data: mujoco.MjData, camera: str, width: int = 320,
-               height: int = 240) -> np.ndarray:
+    def render(
+        self, data: mujoco.MjData, camera: str, width: int = 320, height: int = 240
+    ) -> np.ndarray:
         """An (height, width, 3) uint8 image from ``camera`` at the state in ``data``."""
         cam = mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
         if cam < 0:
@@ -42,8 +44,10 @@ class SceneCamera:
             raise UnknownNameError(f"unknown camera {camera!r}; choose one of {', '.join(names)}")
         max_w, max_h = int(self._model.vis.global_.offwidth), int(self._model.vis.global_.offheight)
         if not (0 < width <= max_w and 0 < height <= max_h):
-            raise ParameterError(f"image size {width}x{height} is outside 1x1..{max_w}x{max_h}; "
-                                 "ask for a smaller image")
+            raise ParameterError(
+                f"image size {width}x{height} is outside 1x1..{max_w}x{max_h}; "
+                "ask for a smaller image"
+            )
         renderer = self._renderers.get((width, height))
         if renderer is None:
             renderer = self._make(width, height)
@@ -60,7 +64,8 @@ class SceneCamera:
             raise RenderingError(
                 f"no OpenGL backend for camera images (MUJOCO_GL={backend}: "
                 f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}); install the "
-                f"Debian packages {DEBIAN_GL_PACKAGES} and set MUJOCO_GL=egl or osmesa") from exc
+                f"Debian packages {DEBIAN_GL_PACKAGES} and set MUJOCO_GL=egl or osmesa"
+            ) from exc
 
     def close(self) -> None:
         """Free the OpenGL contexts."""

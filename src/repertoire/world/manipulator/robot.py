@@ -54,44 +54,55 @@ from repertoire.world.manipulator.scene import (
 
 log = logging.getLogger(__name__)
 
-MIN_PHYSICS_RATE = 200.0       # [Hz] below this the servos and contacts are not stable
-GRASP_RADIUS = 0.03            # tool site within this of a grasp point when closing [m]
-GRASP_WINDOW = 0.4             # a grasp can catch only this long after the close command [s]
-LATCH_ANGLE = 0.4              # handle angle that frees the door [rad]
-LATCH_CLOSED = 0.02            # door angle below which the latch re-engages [rad]
-WIPE_CELL = 0.02               # wipe grid resolution on the pane [m]
-BASE_SPEED = 0.5               # [m/s]
-BASE_TURN = 0.8                # [rad/s]
-ARM_SPEED = 2.0                # [rad/s] per joint
+MIN_PHYSICS_RATE = 200.0  # [Hz] below this the servos and contacts are not stable
+GRASP_RADIUS = 0.03  # tool site within this of a grasp point when closing [m]
+GRASP_WINDOW = 0.4  # a grasp can catch only this long after the close command [s]
+LATCH_ANGLE = 0.4  # handle angle that frees the door [rad]
+LATCH_CLOSED = 0.02  # door angle below which the latch re-engages [rad]
+WIPE_CELL = 0.02  # wipe grid resolution on the pane [m]
+BASE_SPEED = 0.5  # [m/s]
+BASE_TURN = 0.8  # [rad/s]
+ARM_SPEED = 2.0  # [rad/s] per joint
 # mobility weights of (base x, base y, base yaw, 6 arm joints): the arm does most of the work
 BODY_WEIGHTS = np.array([0.04, 0.04, 0.03, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
 DLS_DAMPING = 0.04
-POSTURE_GAIN = 0.6             # [1/s] null-space pull of the arm toward its home posture
-POSTURE_BAND = 0.3             # [rad] posture errors below this norm are left alone
-LIMIT_MARGIN = 0.05            # [rad] joints stop this far from their limits
+POSTURE_GAIN = 0.6  # [1/s] null-space pull of the arm toward its home posture
+POSTURE_BAND = 0.3  # [rad] posture errors below this norm are left alone
+LIMIT_MARGIN = 0.05  # [rad] joints stop this far from their limits
 
 
 class MobileManipulator:
     """A planar mobile base with a UR5-like arm, parallel gripper and wrist F/T sensor."""
 
-    def __init__(self, task: str = "door", seed: int = DEFAULT_SEED, physics_rate: float = 500.0,
-                 control_rate: float = 50.0) -> None:
+    def __init__(
+        self,
+        task: str = "door",
+        seed: int = DEFAULT_SEED,
+        physics_rate: float = 500.0,
+        control_rate: float = 50.0,
+    ) -> None:
         """Check the rates, build the scene of ``seed`` and reset to the home pose.
 
         ``seed`` is the layout a later ``reset()`` without a seed keeps (see the module
         docstring); ``reset(seed)`` with another seed rebuilds the scene.
         """
         if not math.isfinite(physics_rate) or physics_rate < MIN_PHYSICS_RATE:
-            raise ParameterError(f"physics rate {physics_rate} Hz is too low to be stable; use "
-                                 f"{MIN_PHYSICS_RATE:.0f} Hz or more (500 Hz is the default)")
+            raise ParameterError(
+                f"physics rate {physics_rate} Hz is too low to be stable; use "
+                f"{MIN_PHYSICS_RATE:.0f} Hz or more (500 Hz is the default)"
+            )
         if not math.isfinite(control_rate) or control_rate <= 0 or control_rate > physics_rate:
-            raise ParameterError(f"control rate {control_rate} Hz must be positive and at most "
-                                 f"the physics rate {physics_rate} Hz; lower it")
+            raise ParameterError(
+                f"control rate {control_rate} Hz must be positive and at most "
+                f"the physics rate {physics_rate} Hz; lower it"
+            )
         substeps = physics_rate / control_rate
         if abs(substeps - round(substeps)) > 1e-6:
-            raise ParameterError(f"control rate {control_rate} Hz does not divide the physics "
-                                 f"rate {physics_rate} Hz; pick one that does (e.g. "
-                                 f"{physics_rate / max(1, round(substeps)):g} Hz)")
+            raise ParameterError(
+                f"control rate {control_rate} Hz does not divide the physics "
+                f"rate {physics_rate} Hz; pick one that does (e.g. "
+                f"{physics_rate / max(1, round(substeps)):g} Hz)"
+            )
         self._task = task
         self._seed = int(seed)
         self._physics_rate = float(physics_rate)
@@ -171,8 +182,10 @@ class MobileManipulator:
         fingers to its gripper command (1 open, 0 closed, None unchanged) and let its hand
         wrench push the tool (None: no hand) until the next step."""
         if not isinstance(action, ManipAction):
-            raise ParameterError(f"step() takes a ManipAction, got {type(action).__name__}; wrap "
-                                 "a tool twist as ManipAction(twist, gripper=..., hand_force=...)")
+            raise ParameterError(
+                f"step() takes a ManipAction, got {type(action).__name__}; wrap "
+                "a tool twist as ManipAction(twist, gripper=..., hand_force=...)"
+            )
         twist = action.twist
         m, d, s = self._model, self._data, self._scene
         self._hand = np.zeros(6) if action.hand_force is None else action.hand_force.copy()
@@ -218,7 +231,7 @@ class MobileManipulator:
         posture = np.zeros(9)
         posture[3:] = POSTURE_GAIN * radial_dead_band(self._home - q, POSTURE_BAND)
         for _ in range(3):
-            qdot = _weighted_dls(jac, twist, DLS_DAMPING ** 2, weights)
+            qdot = _weighted_dls(jac, twist, DLS_DAMPING**2, weights)
             mobility = np.where(weights > 0, 1.0 / np.maximum(weights, 1e-9), 0.0)
             qdot += posture - _weighted_dls(jac, jac @ posture, 1e-6, mobility)
             nxt = q + qdot[3:] * self._dt
@@ -228,8 +241,12 @@ class MobileManipulator:
             weights[3:][bad] = 0.0
             posture[3:][bad] = 0.0
             qdot[3:][bad] = 0.0
-        scale = max(1.0, math.hypot(qdot[0], qdot[1]) / BASE_SPEED, abs(qdot[2]) / BASE_TURN,
-                    float(np.max(np.abs(qdot[3:]))) / ARM_SPEED)
+        scale = max(
+            1.0,
+            math.hypot(qdot[0], qdot[1]) / BASE_SPEED,
+            abs(qdot[2]) / BASE_TURN,
+            float(np.max(np.abs(qdot[3:]))) / ARM_SPEED,
+        )
         return qdot / scale
 
     def _apply_hand(self) -> None:
@@ -311,14 +328,16 @@ class MobileManipulator:
         geoms = d.contact.geom[:n]
         sponge, pane = s.ids["sponge"], s.ids["pane"]
         touching = ((geoms[:, 0] == sponge) & (geoms[:, 1] == pane)) | (
-            (geoms[:, 0] == pane) & (geoms[:, 1] == sponge))
+            (geoms[:, 0] == pane) & (geoms[:, 1] == sponge)
+        )
         if not touching.any():
             return
         centre, _, _, tangents = self.window_region()
         rel = d.geom_xpos[sponge] - centre
         u, v = tangents @ rel
-        hit = (((self._wipe_u[:, None] - u) ** 2 + (self._wipe_v[None, :] - v) ** 2)
-               <= SPONGE_HALF ** 2)
+        hit = (
+            (self._wipe_u[:, None] - u) ** 2 + (self._wipe_v[None, :] - v) ** 2
+        ) <= SPONGE_HALF**2
         self._wiped |= hit
 
     def _joint_angle(self, name: str) -> float:
@@ -339,28 +358,39 @@ class MobileManipulator:
         mujoco.mju_mat2Quat(quat, d.site_xmat[site])
         vel = np.zeros(6)
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, site, vel, 0)
-        fingers = (d.qpos[m.jnt_qposadr[s.ids["finger_left"]]]
-                   + d.qpos[m.jnt_qposadr[s.ids["finger_right"]]]) / (2 * FINGER_TRAVEL)
+        fingers = (
+            d.qpos[m.jnt_qposadr[s.ids["finger_left"]]]
+            + d.qpos[m.jnt_qposadr[s.ids["finger_right"]]]
+        ) / (2 * FINGER_TRAVEL)
         wiped = float(self._wiped.mean()) if self._wiped is not None else 0.0
         task = {
             "door.angle": self._joint_angle("door_hinge"),
             "handle.angle": self._joint_angle("handle_hinge"),
-            "door.latched": (float(d.eq_active[s.ids["door_latch"]]) if "door_latch" in s.ids
-                             else 0.0),
+            "door.latched": (
+                float(d.eq_active[s.ids["door_latch"]]) if "door_latch" in s.ids else 0.0
+            ),
             "window.wiped": wiped,
         }
         return ManipObservation(
-            t=float(d.time), dt=self._dt, ee_pos=pos, ee_quat=quat, ee_rot=rot,
+            t=float(d.time),
+            dt=self._dt,
+            ee_pos=pos,
+            ee_quat=quat,
+            ee_rot=rot,
             ee_twist=np.concatenate((vel[3:], vel[:3])),
-            wrench=self.tool_wrench(), joints=d.qpos[s.arm_qpos].copy(),
-            base=d.qpos[s.base_qpos].copy(), gripper=float(np.clip(fingers, 0.0, 1.0)),
-            grasped=self._held, task=task, fixtures=self.fixtures(),
+            wrench=self.tool_wrench(),
+            joints=d.qpos[s.arm_qpos].copy(),
+            base=d.qpos[s.base_qpos].copy(),
+            gripper=float(np.clip(fingers, 0.0, 1.0)),
+            grasped=self._held,
+            task=task,
+            fixtures=self.fixtures(),
         )
 
     def tool_wrench(self) -> np.ndarray:
         """External wrench on the tool subtree about the tool site, tool frame (fx..tz)."""
         d, s = self._data, self._scene
-        ext = d.cfrc_ext[s.tool_bodies].sum(axis=0)          # (torque, force) about the c-point
+        ext = d.cfrc_ext[s.tool_bodies].sum(axis=0)  # (torque, force) about the c-point
         c = d.subtree_com[self._model.body_rootid[s.ids["tool_body"]]]
         site = s.ids["tool_site"]
         p = d.site_xpos[site]
@@ -376,7 +406,7 @@ class MobileManipulator:
         d, m, s = self._data, self._model, self._scene
         fa = m.sensor_adr[s.ids["ft_force"]]
         ta = m.sensor_adr[s.ids["ft_torque"]]
-        return np.concatenate((d.sensordata[fa:fa + 3], d.sensordata[ta:ta + 3]))
+        return np.concatenate((d.sensordata[fa : fa + 3], d.sensordata[ta : ta + 3]))
 
     def render(self, camera: str = "head", width: int = 320, height: int = 240) -> np.ndarray:
         """An (height, width, 3) uint8 image from the ``head`` or ``wrist`` camera."""
@@ -398,17 +428,23 @@ class MobileManipulator:
         out: dict[str, Any] = {}
         if "handle_grasp" in ids:
             site, joint = ids["handle_grasp"], ids["handle_hinge"]
-            out["handle"] = {"grasp_pos": d.site_xpos[site].tolist(),
-                             "grasp_rot": d.site_xmat[site].reshape(3, 3).tolist(),
-                             "pivot": d.xanchor[joint].tolist(), "axis": d.xaxis[joint].tolist()}
+            out["handle"] = {
+                "grasp_pos": d.site_xpos[site].tolist(),
+                "grasp_rot": d.site_xmat[site].reshape(3, 3).tolist(),
+                "pivot": d.xanchor[joint].tolist(),
+                "axis": d.xaxis[joint].tolist(),
+            }
         if "door_hinge" in ids:
             joint = ids["door_hinge"]
             out["door"] = {"hinge": d.xanchor[joint].tolist(), "axis": d.xaxis[joint].tolist()}
         if "window_centre" in ids:
             rot = d.xmat[ids["window_body"]].reshape(3, 3)
-            out["window"] = {"centre": d.site_xpos[ids["window_centre"]].tolist(),
-                             "normal": (-rot[:, 0]).tolist(), "half": list(s.wipe_half),
-                             "tangents": rot[:, 1:].T.tolist()}
+            out["window"] = {
+                "centre": d.site_xpos[ids["window_centre"]].tolist(),
+                "normal": (-rot[:, 0]).tolist(),
+                "half": list(s.wipe_half),
+                "tangents": rot[:, 1:].T.tolist(),
+            }
         if "sponge" in ids:
             out["sponge"] = {"half": SPONGE_HALF}
         objects = [name for name in s.grasp_eq if name != "handle"]
@@ -451,16 +487,20 @@ class MobileManipulator:
     def grasp_point(self, name: str) -> np.ndarray:
         """Where the tool site must be to grasp ``name`` ("handle" or a table object)."""
         if name not in self._scene.grasp_eq:
-            raise UnknownNameError(f"nothing graspable is called {name!r}; choose one of "
-                                   f"{', '.join(self._scene.grasp_eq) or '(none in this task)'}")
+            raise UnknownNameError(
+                f"nothing graspable is called {name!r}; choose one of "
+                f"{', '.join(self._scene.grasp_eq) or '(none in this task)'}"
+            )
         return self._grasp_point(name).copy()
 
     def _require(self, key: str, fixture: str) -> None:
         """ParameterError when the scene lacks the fixture a helper needs."""
         if key not in self._scene.ids:
-            raise ParameterError(f"the {self._task!r} scene has no {fixture}; use a task with "
-                                 f"one (door, household for the door; window, household for the "
-                                 "window)")
+            raise ParameterError(
+                f"the {self._task!r} scene has no {fixture}; use a task with "
+                f"one (door, household for the door; window, household for the "
+                "window)"
+            )
 
     # -- construction -------------------------------------------------------------------------
     def _build(self, scene: Scene) -> None:
@@ -472,8 +512,17 @@ class MobileManipulator:
         self._body_dof = scene.body_dof
         self._jacp = np.zeros((3, m.nv))
         self._jacr = np.zeros((3, m.nv))
-        names = ("base_x", "base_y", "base_yaw", "shoulder_pan", "shoulder_lift", "elbow",
-                 "wrist_1", "wrist_2", "wrist_3")
+        names = (
+            "base_x",
+            "base_y",
+            "base_yaw",
+            "shoulder_pan",
+            "shoulder_lift",
+            "elbow",
+            "wrist_1",
+            "wrist_2",
+            "wrist_3",
+        )
         aid = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n)  # noqa: E731
         self._pos_act = np.array([aid(f"{n}_pos") for n in names])
         self._vel_act = np.array([aid(f"{n}_vel") for n in names])
@@ -494,11 +543,11 @@ class MobileManipulator:
         self._camera = SceneCamera(m)
 
 
-def _weighted_dls(jac: np.ndarray, v: np.ndarray, damping_sq: float,
-                  weights: np.ndarray) -> np.ndarray:
+def _weighted_dls(
+    jac: np.ndarray, v: np.ndarray, damping_sq: float, weights: np.ndarray
+) -> np.ndarray:
     """``control.dls_velocities`` without input checks, for the control loop."""
     jw = jac * weights
     gram = jw @ jac.T
     gram.flat[::7] += damping_sq
     return jw.T @ np.linalg.solve(gram, v)
-

@@ -49,21 +49,27 @@ UR5_DH: tuple[tuple[float, float, float], ...] = (
     (0.0, 0.09465, -math.pi / 2),
     (0.0, 0.0823, 0.0),
 )
-UR5_MASS = (3.7, 8.393, 2.275, 1.219, 1.219, 0.1879)          # [kg]
-UR5_RANGE = ((-2 * math.pi, 2 * math.pi), (-2 * math.pi, 2 * math.pi), (-math.pi, math.pi),
-             (-2 * math.pi, 2 * math.pi), (-2 * math.pi, 2 * math.pi), (-2 * math.pi, 2 * math.pi))
-UR5_ARMATURE = (0.1, 0.1, 0.1, 0.04, 0.04, 0.04)              # reflected rotor inertia [kg m2]
-UR5_DAMPING = (2.0, 2.0, 2.0, 0.5, 0.5, 0.5)                  # [N m s / rad]
-ARM_KP = (3000.0, 3000.0, 2000.0, 500.0, 500.0, 300.0)        # servo stiffness [N m / rad]
-ARM_KV = (200.0, 200.0, 120.0, 12.0, 12.0, 8.0)               # servo damping [N m s / rad]
-ARM_HOME = (0.0, -1.9, 1.9, 0.0, 1.5708, 0.0)                 # tool forward, horizontal [rad]
+UR5_MASS = (3.7, 8.393, 2.275, 1.219, 1.219, 0.1879)  # [kg]
+UR5_RANGE = (
+    (-2 * math.pi, 2 * math.pi),
+    (-2 * math.pi, 2 * math.pi),
+    (-math.pi, math.pi),
+    (-2 * math.pi, 2 * math.pi),
+    (-2 * math.pi, 2 * math.pi),
+    (-2 * math.pi, 2 * math.pi),
+)
+UR5_ARMATURE = (0.1, 0.1, 0.1, 0.04, 0.04, 0.04)  # reflected rotor inertia [kg m2]
+UR5_DAMPING = (2.0, 2.0, 2.0, 0.5, 0.5, 0.5)  # [N m s / rad]
+ARM_KP = (3000.0, 3000.0, 2000.0, 500.0, 500.0, 300.0)  # servo stiffness [N m / rad]
+ARM_KV = (200.0, 200.0, 120.0, 12.0, 12.0, 8.0)  # servo damping [N m s / rad]
+ARM_HOME = (0.0, -1.9, 1.9, 0.0, 1.5708, 0.0)  # tool forward, horizontal [rad]
 ARM_NAMES = ("shoulder_pan", "shoulder_lift", "elbow", "wrist_1", "wrist_2", "wrist_3")
 BASE_NAMES = ("base_x", "base_y", "base_yaw")
-ARM_MOUNT = (0.22, 0.0, 0.55)      # arm base on the mobile base [m]
-TOOL_SITE_Z = 0.15                 # tool site (between the fingertips) beyond the flange [m]
-SPONGE_REACH = 0.035               # sponge face beyond the tool site, along tool z [m]
-SPONGE_HALF = 0.035                # sponge half side [m]
-FINGER_TRAVEL = 0.04               # each finger's stroke [m]
+ARM_MOUNT = (0.22, 0.0, 0.55)  # arm base on the mobile base [m]
+TOOL_SITE_Z = 0.15  # tool site (between the fingertips) beyond the flange [m]
+SPONGE_REACH = 0.035  # sponge face beyond the tool site, along tool z [m]
+SPONGE_HALF = 0.035  # sponge half side [m]
+FINGER_TRAVEL = 0.04  # each finger's stroke [m]
 GRASPABLE_OBJECTS = ("red_box", "green_cylinder", "blue_box")
 
 # collision bits: 1 static world, 2 tool, 4 movable objects
@@ -92,12 +98,12 @@ class Layout:
     """The randomized numbers of one scene; fixtures absent from the task are None."""
 
     seed: int
-    door: Placement | None = None          # local x into the wall, hinge at local y = -width/2
+    door: Placement | None = None  # local x into the wall, hinge at local y = -width/2
     door_width: float = 0.8
     handle_height: float = 1.0
-    window: Placement | None = None        # local x into the wall, pane centred on the origin
-    window_height: float = 1.15            # pane centre height [m]
-    table: Placement | None = None         # table centre, local x away from the robot
+    window: Placement | None = None  # local x into the wall, pane centred on the origin
+    window_height: float = 1.15  # pane centre height [m]
+    table: Placement | None = None  # table centre, local x away from the robot
     objects: dict[str, tuple[float, float]] = field(default_factory=dict)  # table-local x, y
 
 
@@ -110,14 +116,14 @@ class Scene:
     model: mujoco.MjModel
     xml: str
     tasks: tuple[str, ...]
-    ids: dict[str, int]                    # named ids (bodies, sites, joints, geoms, eqs)
-    arm_qpos: np.ndarray                   # (6,) qpos addresses of the arm joints
-    arm_dof: np.ndarray                    # (6,) dof addresses of the arm joints
-    base_qpos: np.ndarray                  # (3,) qpos addresses of base x, y, yaw
-    base_dof: np.ndarray                   # (3,) dof addresses of base x, y, yaw
-    tool_bodies: np.ndarray                # bodies of the tool subtree (behind the F/T sensor)
-    grasp_eq: dict[str, int]               # weld equality per graspable thing
-    wipe_half: tuple[float, float] = (0.25, 0.2)   # wipe region half extents on the pane [m]
+    ids: dict[str, int]  # named ids (bodies, sites, joints, geoms, eqs)
+    arm_qpos: np.ndarray  # (6,) qpos addresses of the arm joints
+    arm_dof: np.ndarray  # (6,) dof addresses of the arm joints
+    base_qpos: np.ndarray  # (3,) qpos addresses of base x, y, yaw
+    base_dof: np.ndarray  # (3,) dof addresses of base x, y, yaw
+    tool_bodies: np.ndarray  # bodies of the tool subtree (behind the F/T sensor)
+    grasp_eq: dict[str, int]  # weld equality per graspable thing
+    wipe_half: tuple[float, float] = (0.25, 0.2)  # wipe region half extents on the pane [m]
 
     @property
     def body_dof(self) -> np.ndarray:
@@ -139,13 +145,18 @@ def draw_layout(task: str, seed: int) -> Layout:
         kwargs["handle_height"] = float(rng.uniform(0.95, 1.08))
     if "window" in fixtures:
         y0 = 1.5 if "door" in fixtures else 0.0
-        kwargs["window"] = Placement(float(rng.uniform(0.86, 0.96)),
-                                     y0 + float(rng.uniform(-0.08, 0.08)),
-                                     float(rng.uniform(-0.12, 0.12)))
+        kwargs["window"] = Placement(
+            float(rng.uniform(0.86, 0.96)),
+            y0 + float(rng.uniform(-0.08, 0.08)),
+            float(rng.uniform(-0.12, 0.12)),
+        )
         kwargs["window_height"] = float(rng.uniform(1.0, 1.15))
     if "table" in fixtures:
-        kwargs["table"] = Placement(float(rng.uniform(0.95, 1.05)), float(rng.uniform(-0.05, 0.05)),
-                                    float(rng.uniform(-0.08, 0.08)))
+        kwargs["table"] = Placement(
+            float(rng.uniform(0.95, 1.05)),
+            float(rng.uniform(-0.05, 0.05)),
+            float(rng.uniform(-0.08, 0.08)),
+        )
         objects: dict[str, tuple[float, float]] = {}
         slots = rng.permutation(np.linspace(-0.18, 0.18, 4))[: len(GRASPABLE_OBJECTS)]
         for name, y in zip(GRASPABLE_OBJECTS, slots):
@@ -162,24 +173,28 @@ def build_scene(task: str = "door", seed: int = 0) -> Scene:
         model = mujoco.MjModel.from_xml_string(xml)
     except ValueError as exc:  # MuJoCo reports compile errors as ValueError
         first = str(exc).splitlines()[0]
-        raise SceneError(f"the {task!r} scene (seed {seed}) failed to compile: {first}; check "
-                         "the MJCF written by scene_xml") from exc
+        raise SceneError(
+            f"the {task!r} scene (seed {seed}) failed to compile: {first}; check "
+            "the MJCF written by scene_xml"
+        ) from exc
     return _index(task, layout, model, xml)
 
 
 def _task_fixtures(task: str) -> tuple[str, ...]:
     """The fixtures of a task, or UnknownNameError listing the tasks."""
     if task not in TASKS:
-        raise UnknownNameError(f"unknown manipulator task {task!r}; choose one of "
-                               f"{', '.join(TASKS)}")
+        raise UnknownNameError(
+            f"unknown manipulator task {task!r}; choose one of {', '.join(TASKS)}"
+        )
     return TASKS[task]
 
 
 def _placed(placement: Placement | None, fixture: str) -> Placement:
     """A fixture's placement, or SceneError when the layout was drawn for a task without it."""
     if placement is None:
-        raise SceneError(f"the layout has no {fixture}; draw it for a task with one "
-                         "(draw_layout(task, seed))")
+        raise SceneError(
+            f"the layout has no {fixture}; draw it for a task with one (draw_layout(task, seed))"
+        )
     return placement
 
 
@@ -197,8 +212,10 @@ def _arm_xml(sponge: bool) -> str:
         lo, hi = UR5_RANGE[i]
         radius = 0.06 if i < 3 else 0.045
         lines.append(f'<body name="{name}_link" gravcomp="1">')
-        lines.append(f'<joint name="{name}" axis="0 0 1" range="{_f(lo, hi)}" '
-                     f'armature="{UR5_ARMATURE[i]}" damping="{UR5_DAMPING[i]}"/>')
+        lines.append(
+            f'<joint name="{name}" axis="0 0 1" range="{_f(lo, hi)}" '
+            f'armature="{UR5_ARMATURE[i]}" damping="{UR5_DAMPING[i]}"/>'
+        )
         segs: list[tuple[tuple[float, ...], tuple[float, ...]]] = []
         if abs(d) > 1e-9:
             segs.append(((0, 0, 0), (0, 0, d)))
@@ -208,8 +225,10 @@ def _arm_xml(sponge: bool) -> str:
             segs.append(((0, 0, -0.02), (0, 0, 0.02)))
         per = mass / len(segs)
         for k, (p0, p1) in enumerate(segs):
-            lines.append(f'<geom name="{name}_g{k}" type="capsule" fromto="{_f(*p0, *p1)}" '
-                         f'size="{radius}" mass="{per:.4f}" rgba="0.55 0.6 0.68 1" {_GHOST}/>')
+            lines.append(
+                f'<geom name="{name}_g{k}" type="capsule" fromto="{_f(*p0, *p1)}" '
+                f'size="{radius}" mass="{per:.4f}" rgba="0.55 0.6 0.68 1" {_GHOST}/>'
+            )
         if i < 5:
             quat = (math.cos(alpha / 2), math.sin(alpha / 2), 0.0, 0.0)
         else:
@@ -234,15 +253,17 @@ def _arm_xml(sponge: bool) -> str:
             f'range="0 {FINGER_TRAVEL}" damping="5" armature="0.01"/>',
             f'<geom name="finger_{side}_g" type="box" size="0.012 0.006 0.035" '
             f'pos="0 {sign * 0.006:.4f} 0.035" mass="0.05" rgba="0.3 0.3 0.35 1" {_TOOL}/>',
-            '</body>',
+            "</body>",
         ]
     if sponge:
         c = TOOL_SITE_Z + SPONGE_REACH / 2
-        tool.append(f'<geom name="sponge" type="box" size="{SPONGE_HALF} {SPONGE_HALF} '
-                    f'{SPONGE_REACH / 2:.4f}" pos="0 0 {c:.4f}" mass="0.03" '
-                    f'rgba="0.95 0.85 0.2 1" friction="0.4 0.005 0.0001" '
-                    f'solref="0.02 1" solimp="0.9 0.95 0.005" {_TOOL}/>')
-    tool.append('</body>')
+        tool.append(
+            f'<geom name="sponge" type="box" size="{SPONGE_HALF} {SPONGE_HALF} '
+            f'{SPONGE_REACH / 2:.4f}" pos="0 0 {c:.4f}" mass="0.03" '
+            f'rgba="0.95 0.85 0.2 1" friction="0.4 0.005 0.0001" '
+            f'solref="0.02 1" solimp="0.9 0.95 0.005" {_TOOL}/>'
+        )
+    tool.append("</body>")
     lines += tool
     lines += ["</frame>\n</body>"] * closers
     return "\n".join(lines)
@@ -274,7 +295,7 @@ def _door_xml(layout: Layout) -> str:
     p = _placed(layout.door, "door")
     w = layout.door_width
     h = layout.handle_height
-    hy = w - 0.08             # handle pivot along the door from the hinge [m]
+    hy = w - 0.08  # handle pivot along the door from the hinge [m]
     return f"""
 <body name="door_frame" pos="{_f(p.x, p.y, 0)}" euler="0 0 {p.yaw:.6f}">
   <geom name="wall_hinge_side" type="box" size="0.06 0.4 1.1" pos="0.06 {-w / 2 - 0.4:.4f} 1.1"
@@ -323,12 +344,14 @@ def _table_xml(layout: Layout) -> str:
     """A table with three small objects and two bins (for the graphical-programming issue)."""
     p = _placed(layout.table, "table")
     top = 0.72
-    parts = [f"""
+    parts = [
+        f"""
 <body name="table" pos="{_f(p.x, p.y, 0)}" euler="0 0 {p.yaw:.6f}">
   <geom name="table_top" type="box" size="0.4 0.5 0.02" pos="0 0 {top - 0.02}"
         rgba="0.7 0.55 0.4 1" {_STATIC}/>
   <geom name="table_leg" type="box" size="0.3 0.4 {(top - 0.04) / 2:.4f}"
-        pos="0 0 {(top - 0.04) / 2:.4f}" rgba="0.5 0.4 0.3 1" {_GHOST}/>"""]
+        pos="0 0 {(top - 0.04) / 2:.4f}" rgba="0.5 0.4 0.3 1" {_GHOST}/>"""
+    ]
     for name, y in (("bin_left", 0.36), ("bin_right", -0.36)):
         parts.append(f"""
   <body name="{name}" pos="0.05 {y} {top}">
@@ -339,9 +362,11 @@ def _table_xml(layout: Layout) -> str:
     <geom type="box" size="0.005 0.1 0.04" pos="-0.095 0 0.04" rgba="0.3 0.5 0.3 1" {_STATIC}/>
   </body>""")
     parts.append("</body>")
-    shapes = {"red_box": ('type="box" size="0.025 0.025 0.025"', 0.025, "0.85 0.15 0.1 1"),
-              "green_cylinder": ('type="cylinder" size="0.028 0.045"', 0.045, "0.15 0.7 0.2 1"),
-              "blue_box": ('type="box" size="0.03 0.02 0.03"', 0.03, "0.15 0.3 0.85 1")}
+    shapes = {
+        "red_box": ('type="box" size="0.025 0.025 0.025"', 0.025, "0.85 0.15 0.1 1"),
+        "green_cylinder": ('type="cylinder" size="0.028 0.045"', 0.045, "0.15 0.7 0.2 1"),
+        "blue_box": ('type="box" size="0.03 0.02 0.03"', 0.03, "0.15 0.3 0.85 1"),
+    }
     rot = p.rotation()
     for name, (lx, ly) in layout.objects.items():
         shape, hz, rgba = shapes[name]
@@ -367,27 +392,41 @@ def scene_xml(task: str, layout: Layout, wipe_half: tuple[float, float] = (0.25,
         bodies.append(_table_xml(layout))
     equality = []
     if "door" in fixtures:
-        equality.append('<joint name="door_latch" joint1="door_hinge" polycoef="0 0 0 0 0" '
-                        'solref="0.02 1"/>')
-        equality.append('<weld name="grasp_handle" body1="tool" body2="handle" active="false" '
-                        'solref="0.02 1" solimp="0.9 0.95 0.001"/>')
+        equality.append(
+            '<joint name="door_latch" joint1="door_hinge" polycoef="0 0 0 0 0" solref="0.02 1"/>'
+        )
+        equality.append(
+            '<weld name="grasp_handle" body1="tool" body2="handle" active="false" '
+            'solref="0.02 1" solimp="0.9 0.95 0.001"/>'
+        )
     for name in layout.objects:
-        equality.append(f'<weld name="grasp_{name}" body1="tool" body2="{name}" active="false" '
-                        'solref="0.02 1" solimp="0.9 0.95 0.001"/>')
+        equality.append(
+            f'<weld name="grasp_{name}" body1="tool" body2="{name}" active="false" '
+            'solref="0.02 1" solimp="0.9 0.95 0.001"/>'
+        )
     actuators = []
     for name, kp, kv in zip(BASE_NAMES, (20000.0, 20000.0, 4000.0), (2500.0, 2500.0, 400.0)):
-        actuators.append(f'<intvelocity name="{name}_pos" joint="{name}" kp="{kp}" '
-                         f'actrange="-100 100"/>')
+        actuators.append(
+            f'<intvelocity name="{name}_pos" joint="{name}" kp="{kp}" actrange="-100 100"/>'
+        )
         actuators.append(f'<velocity name="{name}_vel" joint="{name}" kv="{kv}"/>')
     for name, kp, kv, (lo, hi) in zip(ARM_NAMES, ARM_KP, ARM_KV, UR5_RANGE):
-        actuators.append(f'<intvelocity name="{name}_pos" joint="{name}" kp="{kp}" '
-                         f'actrange="{_f(lo, hi)}" forcerange="-300 300" forcelimited="true"/>')
-        actuators.append(f'<velocity name="{name}_vel" joint="{name}" kv="{kv}" '
-                         f'forcerange="-150 150" forcelimited="true"/>')
-    actuators.append(f'<position name="finger_left_act" joint="finger_left" kp="300" '
-                     f'ctrlrange="0 {FINGER_TRAVEL}"/>')
-    actuators.append(f'<position name="finger_right_act" joint="finger_right" kp="300" '
-                     f'ctrlrange="0 {FINGER_TRAVEL}"/>')
+        actuators.append(
+            f'<intvelocity name="{name}_pos" joint="{name}" kp="{kp}" '
+            f'actrange="{_f(lo, hi)}" forcerange="-300 300" forcelimited="true"/>'
+        )
+        actuators.append(
+            f'<velocity name="{name}_vel" joint="{name}" kv="{kv}" '
+            f'forcerange="-150 150" forcelimited="true"/>'
+        )
+    actuators.append(
+        f'<position name="finger_left_act" joint="finger_left" kp="300" '
+        f'ctrlrange="0 {FINGER_TRAVEL}"/>'
+    )
+    actuators.append(
+        f'<position name="finger_right_act" joint="finger_right" kp="300" '
+        f'ctrlrange="0 {FINGER_TRAVEL}"/>'
+    )
     return f"""<mujoco model="repertoire-{task}-{layout.seed}">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast" cone="pyramidal" gravity="0 0 -9.81"/>
@@ -438,10 +477,15 @@ def _index(task: str, layout: Layout, model: mujoco.MjModel, xml: str) -> Scene:
         "wrist": find(obj.mjOBJ_CAMERA, "wrist"),
     }
     optional = {
-        "door_hinge": obj.mjOBJ_JOINT, "handle_hinge": obj.mjOBJ_JOINT,
-        "handle_body": obj.mjOBJ_BODY, "handle_grasp": obj.mjOBJ_SITE,
-        "door_latch": obj.mjOBJ_EQUALITY, "pane": obj.mjOBJ_GEOM, "sponge": obj.mjOBJ_GEOM,
-        "window_centre": obj.mjOBJ_SITE, "window_body": obj.mjOBJ_BODY,
+        "door_hinge": obj.mjOBJ_JOINT,
+        "handle_hinge": obj.mjOBJ_JOINT,
+        "handle_body": obj.mjOBJ_BODY,
+        "handle_grasp": obj.mjOBJ_SITE,
+        "door_latch": obj.mjOBJ_EQUALITY,
+        "pane": obj.mjOBJ_GEOM,
+        "sponge": obj.mjOBJ_GEOM,
+        "window_centre": obj.mjOBJ_SITE,
+        "window_body": obj.mjOBJ_BODY,
     }
     names = {"handle_body": "handle", "window_body": "window"}
     for key, kind in optional.items():
@@ -458,12 +502,18 @@ def _index(task: str, layout: Layout, model: mujoco.MjModel, xml: str) -> Scene:
     tool = ids["tool_body"]
     tool_bodies = [b for b in range(model.nbody) if _descends(model, b, tool)]
     return Scene(
-        task=task, layout=layout, model=model, xml=xml, tasks=TASKS[task], ids=ids,
+        task=task,
+        layout=layout,
+        model=model,
+        xml=xml,
+        tasks=TASKS[task],
+        ids=ids,
         arm_qpos=np.array([model.jnt_qposadr[j] for j in arm_j]),
         arm_dof=np.array([model.jnt_dofadr[j] for j in arm_j]),
         base_qpos=np.array([model.jnt_qposadr[j] for j in base_j]),
         base_dof=np.array([model.jnt_dofadr[j] for j in base_j]),
-        tool_bodies=np.array(tool_bodies), grasp_eq=grasp_eq,
+        tool_bodies=np.array(tool_bodies),
+        grasp_eq=grasp_eq,
     )
 
 

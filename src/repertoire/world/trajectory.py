@@ -1,7 +1,9 @@
 """Trajectory metrics any run can be scored with: path length, clearance, goal reached.
 
-    >>> demo = Demonstration.read("run.parquet")
-    >>> path_length(demo.poses()), min_clearance(world.grid, demo.poses(), PIONEER_3DX)
+They live in the world layer because recording a run (demonstration) reports them too.
+
+>>> demo = Demonstration.read("run.parquet")
+>>> path_length(demo.poses()), min_clearance(world.grid, demo.poses(), PIONEER_3DX)
 """
 
 from __future__ import annotations

@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from repertoire.evaluation.trajectory import (
+from repertoire.world.grid import OccupancyGrid
+from repertoire.world.mobile import PIONEER_3DX
+from repertoire.world.trajectory import (
     footprint_clearance,
     goal_distance,
     min_clearance,
     path_length,
 )
-from repertoire.world.grid import OccupancyGrid
-from repertoire.world.mobile import PIONEER_3DX
 
 
 def walled_grid() -> OccupancyGrid:
