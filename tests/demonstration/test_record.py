@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from repertoire.behaviors.controller import command_vector
+from repertoire.demonstration.columns import NAV
 from repertoire.demonstration.record import NavLog, Recorder, navigation_repertoire
-from repertoire.demonstration.schema import NAV
 from repertoire.world.mobile import DiffDriveRobot
 from repertoire.world.observation import Command
 from repertoire.world.worlds import load_world

@@ -159,7 +159,7 @@ def door_run():
 
 
 def test_manip_rows_hold_the_observation_and_the_action_by_column_name(door_run):
-    from repertoire.demonstration.schema import MANIP
+    from repertoire.demonstration.columns import MANIP
 
     run, seen, _ = door_run
     demo = run.demonstration
@@ -176,7 +176,7 @@ def test_manip_rows_hold_the_observation_and_the_action_by_column_name(door_run)
 
 
 def test_manip_metadata_has_every_declared_key_and_the_reset_fixtures(door_run):
-    from repertoire.demonstration.schema import MANIP
+    from repertoire.demonstration.columns import MANIP
 
     run, seen, robot = door_run
     meta = run.demonstration.meta

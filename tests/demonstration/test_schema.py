@@ -5,15 +5,8 @@ from pathlib import Path
 import pyarrow as pa
 import pytest
 
-from repertoire.demonstration.schema import (
-    MANIP,
-    NAV,
-    REGENERATE,
-    SCHEMAS,
-    find_column,
-    markdown,
-    schema_for,
-)
+from repertoire.demonstration.columns import MANIP, NAV, SCHEMAS, find_column, schema_for
+from repertoire.demonstration.format_doc import REGENERATE, markdown
 from repertoire.errors import DemonstrationError
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "demonstration-format.md"
@@ -21,7 +14,7 @@ DOC = Path(__file__).resolve().parents[2] / "docs" / "demonstration-format.md"
 
 def test_the_committed_doc_is_the_rendered_schema():
     assert DOC.read_text(encoding="utf-8") == markdown(), (
-        f"docs/demonstration-format.md is out of date with demonstration/schema.py; "
+        f"docs/demonstration-format.md is out of date with demonstration/columns.py; "
         f"regenerate it with `{REGENERATE}`"
     )
 
@@ -101,7 +94,7 @@ def test_check_names_the_missing_column_of_a_manip_file():
 
 
 def test_the_module_prints_the_doc(capsys, tmp_path):
-    from repertoire.demonstration.schema import main
+    from repertoire.demonstration.format_doc import main
 
     assert main([]) == 0 and capsys.readouterr().out == markdown()
     assert main(["--out", str(tmp_path / "f.md")]) == 0

@@ -106,7 +106,7 @@ def test_bad_arguments():
 
 
 def test_feature_channels_are_the_manipulation_schema_columns():
-    from repertoire.demonstration.schema import MANIP
+    from repertoire.demonstration.columns import MANIP
     from repertoire.learning import features
 
     declared = set(MANIP.names())

@@ -7,7 +7,7 @@ One row per control step; row i holds the observation at pose i and the command 
 Column names are flat and dotted (``pose.x``, ``vote.avoid.x``, ``active.avoid``); the schema
 metadata key ``repertoire`` holds JSON describing the recording (format, kind, rate, robot,
 world, teacher, seed, software, sensors). The columns of each kind are declared once in
-``demonstration.schema`` (``NAV``, ``MANIP``): ``read`` validates a file against its kind's
+``demonstration.columns`` (``NAV``, ``MANIP``): ``read`` validates a file against its kind's
 declaration, ``from_columns`` gives declared columns their declared types, and
 docs/demonstration-format.md is rendered from it. Every learner reads this one table.
 """
@@ -26,14 +26,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from repertoire.demonstration.schema import (
-    FORMAT,
-    NAV,
-    Schema,
-    check_table,
-    find_column,
-    list_array,
-)
+from repertoire.demonstration.columns import NAV, check_table, find_column
+from repertoire.demonstration.schema import FORMAT, Schema, list_array
 from repertoire.errors import DemonstrationError
 from repertoire.files import atomic_path
 
@@ -90,7 +84,7 @@ class Demonstration:
     def read(cls, path: str | os.PathLike[str]) -> Demonstration:
         """Read a demonstration Parquet file; a file without our metadata gets defaults.
 
-        The table is checked against its kind's schema (``schema.check_table``): a missing
+        The table is checked against its kind's schema (``columns.check_table``): a missing
         required column or a column of the wrong type is a one-line DemonstrationError.
         """
         path = Path(path)

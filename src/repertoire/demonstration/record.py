@@ -12,7 +12,7 @@
       +-- every primitive's ------+--> row i: pose_i, obs_i, votes_i, active_i, cmd_i
           (precondition, vote)
 
-The row's columns are ``schema.NAV`` bound to the repertoire's primitives. The command source
+The row's columns are ``columns.NAV`` bound to the repertoire's primitives. The command source
 is a teacher or a FusionPolicy: anything with ``reset(seed)`` and ``__call__(obs) -> Command``.
 Recording stops early when the robot reaches a goal target.
 """
@@ -27,9 +27,10 @@ import numpy as np
 
 from repertoire.behaviors.controller import HEADING_GAIN, command_vector
 from repertoire.behaviors.primitive import Primitive, make, names
+from repertoire.demonstration.columns import NAV
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.demonstration.recorder import Recorder, Recording
-from repertoire.demonstration.schema import NAV, Schema
+from repertoire.demonstration.schema import Schema
 from repertoire.world.base import describe_source
 from repertoire.world.mobile import DiffDriveRobot
 from repertoire.world.observation import Command, Observation

@@ -13,7 +13,7 @@
       +--> row i: t, ee pose and twist, wrench, joints, gripper, task state, cmd_i, label_i
                                       robot.step(action_i) --> obs_{i+1}
 
-The row's columns are ``schema.MANIP``; the diagram executor (``programs.sequencer``) logs its
+The row's columns are ``columns.MANIP``; the diagram executor (``programs.sequencer``) logs its
 runs through the same ``ManipLog`` and ``manip_metadata``, so an execution reads like a
 demonstration. The run ends when the teacher is ``done`` (its whole sequence performed).
 """
@@ -28,9 +28,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from repertoire.demonstration.columns import MANIP
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.demonstration.recorder import Recorder, Recording
-from repertoire.demonstration.schema import MANIP, Schema
+from repertoire.demonstration.schema import Schema
 from repertoire.errors import ParameterError
 from repertoire.world.base import describe_source
 

@@ -10,7 +10,7 @@
 Each ``Feature`` declares the demonstration channels it reads, so a demonstration that holds
 only some of them (say position and velocity, no wrist force) gets every feature it can and
 ``FeatureTable.missing`` names the rest. The channel names are not spelled out here: they are
-column groups of the manipulation schema (``demonstration.schema.MANIP``), declared once there.
+column groups of the manipulation schema (``demonstration.columns.MANIP``), declared once there.
 The paper's four (plane, eq. 2; line, eq. 3; velocity, eq. 4; force, eq. 5) come first, then
 the ones a careful engineer adds: torque, angular velocity, norms, tool-frame twists (rotated
 by ``world.geometry.rotate``), force-velocity relations, the operator's command and how far the
@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from repertoire.demonstration.schema import MANIP
+from repertoire.demonstration.columns import MANIP
 from repertoire.errors import DemonstrationError, ParameterError, UnknownNameError
 from repertoire.world.geometry import rotate
 
