@@ -93,7 +93,8 @@ def main() -> None:
     args = parser.parse_args()
     logging.basicConfig(level=logging.ERROR)
     from repertoire.learning.features import POSITION, channels_of, extract
-    from repertoire.learning.recognition import COLUMN_FEATURE, BehaviorRecognizer, vote
+    from repertoire.learning.recognition import COLUMN_FEATURE, BehaviorRecognizer
+    from repertoire.learning.vote import vote
 
     train = [record(task, s) for task in ("door", "window") for s in range(args.train)]
     model = BehaviorRecognizer(svm=args.svm, random_state=0).fit(train)

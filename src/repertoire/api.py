@@ -477,13 +477,9 @@ def recognize(
         >>> recognize(model, door).summary()["sequence"][0]
         'stand-still'
     """
-    from repertoire.learning.recognition import (
-        BehaviorRecognizer as _Recognizer,
-    )
-    from repertoire.learning.recognition import (
-        check_vote,
-        recognition_scores,
-    )
+    from repertoire.learning.recognition import BehaviorRecognizer as _Recognizer
+    from repertoire.learning.recognition_scores import recognition_scores
+    from repertoire.learning.vote import check_vote
 
     check_vote(window, hits)  # hits > window fails before any reading
     if not (isinstance(max_pause, int | float) and max_pause >= 0 and math.isfinite(max_pause)):

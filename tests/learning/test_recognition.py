@@ -17,15 +17,10 @@ from repertoire.errors import (
     RepertoireError,
 )
 from repertoire.learning.diagram import segment_edit_distance
-from repertoire.learning.recognition import (
-    BehaviorRecognizer,
-    ModelVersionWarning,
-    TreeSelection,
-    label_scores,
-    labels_of,
-    recognition_scores,
-    vote,
-)
+from repertoire.learning.recognition import BehaviorRecognizer, ModelVersionWarning, labels_of
+from repertoire.learning.recognition_scores import label_scores, recognition_scores
+from repertoire.learning.tree_selection import TreeSelection
+from repertoire.learning.vote import vote
 
 HOUSEHOLD = [
     "stand-still",

@@ -83,11 +83,11 @@ def boundary_errors(t: np.ndarray, truth: np.ndarray, found: np.ndarray) -> tupl
 def score(t: np.ndarray, truth: np.ndarray, raw: np.ndarray, final: np.ndarray) -> dict[str, Any]:
     """Frame accuracies, exact sequence, edit distance and boundary errors of one test.
 
-    The first three are ``learning.recognition.label_scores`` (what ``repertoire recognize``
+    The first three are ``learning.recognition_scores.label_scores`` (what ``repertoire recognize``
     prints, unrounded), with the sequence read off the final labels, so the baselines, which
     have no diagram, are scored the same way as the recognizer.
     """
-    from repertoire.learning.recognition import label_scores
+    from repertoire.learning.recognition_scores import label_scores
 
     truth, final = np.asarray(truth).astype(str), np.asarray(final).astype(str)
     labels = label_scores(truth, raw, final)
@@ -229,8 +229,9 @@ def run_recognition(
     """Record, train, test, execute, and write the report to ``out``."""
     from repertoire.evaluation.report import HtmlReport
     from repertoire.learning.baselines import SupervisedHMM, WindowedForest
-    from repertoire.learning.recognition import MAX_PAUSE, BehaviorRecognizer, post_process
+    from repertoire.learning.recognition import BehaviorRecognizer
     from repertoire.learning.switching import learn_conditions
+    from repertoire.learning.vote import MAX_PAUSE, post_process
     from repertoire.programs.sequencer import DiagramExecutor
     from repertoire.world.manipulator.robot import MobileManipulator
 

@@ -4,7 +4,8 @@
     $ repertoire record manip --task window --seed 1 --out window1.parquet
     $ repertoire record manip --task household --seed 5 --out household5.parquet
 
-    >>> from repertoire.learning.recognition import BehaviorRecognizer, recognition_scores
+    >>> from repertoire.learning.recognition import BehaviorRecognizer
+    >>> from repertoire.learning.recognition_scores import recognition_scores
     >>> model = BehaviorRecognizer(svm="linear", random_state=0)
     >>> model.fit(["door1.parquet", "window1.parquet"]).score("household5.parquet")  # ~0.97
     >>> result = model.recognize("household5.parquet", window=15, hits=13)
@@ -23,7 +24,7 @@ Training is the paper's pipeline, per sample::
                     SVM builds on)
       GridSearchCV(Pipeline, C (and gamma) grid, cv=GroupKFold over the demonstrations)
 
-and recognition adds the post-processing::
+and recognition adds the post-processing (``vote``)::
 
     raw labels --vote: sliding-window counts (eqs. 8-9) + hit threshold (eq. 10)--> final labels
       --BehaviorDiagram.from_labels, short pauses joined--> diagram
@@ -59,15 +60,16 @@ from typing import Any
 import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.exceptions import NotFittedError as SklearnNotFittedError
-from sklearn.feature_selection import SelectorMixin
-from sklearn.utils.validation import check_is_fitted, validate_data
+from sklearn.utils.validation import check_is_fitted
 
 from repertoire.demonstration.dataset import FORMAT as DEMO_FORMAT
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.errors import DemonstrationError, ModelError, NotFittedError, ParameterError
 from repertoire.files import atomic_path, provenance
-from repertoire.learning.diagram import BehaviorDiagram, DiagramSegment, segment_edit_distance
+from repertoire.learning.diagram import BehaviorDiagram
 from repertoire.learning.features import FEATURES, FeatureTable, extract
+from repertoire.learning.tree_selection import TreeSelection
+from repertoire.learning.vote import MAX_PAUSE, check_vote, first_appearance, post_process
 from repertoire.version import __version__
 
 log = logging.getLogger(__name__)
@@ -107,96 +109,6 @@ class ModelVersionWarning(UserWarning):
     """A model file was written by another version of the software."""
 
 
-# -- post-processing -----------------------------------------------------------------------------
-def check_vote(window: int, hits: int, length: int | None = None) -> None:
-    """Raise ParameterError unless 1 <= hits <= window (<= length, when given)."""
-    for name, value in (("window", window), ("hits", hits)):
-        if isinstance(value, bool) or int(value) != value or value < 1:
-            raise ParameterError(f"vote {name} must be a whole number >= 1, got {value}")
-    if hits > window:
-        raise ParameterError(
-            f"hits {hits} is greater than the vote window {window}; use "
-            f"hits <= window (the paper uses window 15, hits 13)"
-        )
-    if length is not None and window > length:
-        raise ParameterError(
-            f"vote window {window} is longer than the demonstration "
-            f"({length} samples); use a window of at most {length}"
-        )
-
-
-def vote(
-    raw_labels: Sequence[str] | np.ndarray,
-    window: int = 15,
-    hits: int = 13,
-    labels: Sequence[str] | None = None,
-    compensate: bool = False,
-) -> np.ndarray:
-    """Final labels: change only when a class has >= hits of the last window raw votes (eq. 10).
-
-    ``compensate`` (offline use) moves every change back by hits - 1 samples, the delay the
-    vote adds, so the final labels line up with the raw ones instead of lagging them.
-    """
-    raw = np.asarray(raw_labels).astype(str)
-    check_vote(window, hits, len(raw))
-    order = first_appearance(raw, labels if labels is not None else ())
-    values, inverse = np.unique(raw, return_inverse=True)
-    codes = np.array([order.index(v) for v in values.tolist()], dtype=np.intp)[inverse]
-    onehot = np.zeros((len(raw) + 1, len(order)), dtype=np.int32)
-    onehot[np.arange(1, len(raw) + 1), codes] = 1
-    totals = np.cumsum(onehot, axis=0)  # eq. 9 unrolled: c_k = S_k - S_{k-n}
-    rows = np.arange(1, len(raw) + 1)
-    counts = totals[rows] - totals[np.maximum(rows - int(window), 0)]  # eq. 8
-    best = np.argmax(counts, axis=1)
-    reached = counts[np.arange(len(raw)), best] >= hits
-    last = np.maximum.accumulate(np.where(reached, np.arange(len(raw)), -1))
-    final = np.where(last >= 0, best[np.maximum(last, 0)], codes[0])
-    if compensate and hits > 1:
-        final = np.concatenate([final[hits - 1 :], np.repeat(final[-1:], hits - 1)])
-    return np.asarray(order)[final]
-
-
-#: Stand-still shorter than this [s] between two segments of one behavior is a hesitation inside
-#: it. Our scripted teachers hesitate for up to 0.9 s; a person guiding an arm pauses for about as
-#: long. The paper's task sequences have no stand-still between two segments of one behavior.
-MAX_PAUSE = 1.0
-
-
-def post_process(
-    raw: Sequence[str] | np.ndarray,
-    t: Sequence[float] | np.ndarray,
-    window: int = 15,
-    hits: int = 13,
-    labels: Sequence[str] | None = None,
-    compensate: bool = True,
-    max_pause: float = MAX_PAUSE,
-    task: str | None = None,
-) -> tuple[np.ndarray, BehaviorDiagram]:
-    """Final labels and the diagram of per-sample raw labels: the paper's post-processing.
-
-    The vote (``vote``; ``compensate`` undoes its delay), then the diagram of the final labels,
-    each segment with its ``confidence`` (the fraction of its raw labels that agree), and a
-    stand-still shorter than ``max_pause`` [s] between two segments of one behavior joined with
-    them (``BehaviorDiagram.without_pauses``; 0 keeps every pause). Any per-sample classifier's
-    labels can be post-processed this way, not only the SVM's.
-    """
-    raw = np.asarray(raw).astype(str)
-    t = np.asarray(t, dtype=float)
-    final = vote(raw, window, hits, labels, compensate=compensate)
-    rough = BehaviorDiagram.from_labels(t, final, task=task)
-    change = np.concatenate([[0], np.flatnonzero(final[1:] != final[:-1]) + 1, [len(final)]])
-    segments = [
-        DiagramSegment(
-            s.label, s.start, s.end, {"confidence": round(float(np.mean(raw[a:b] == s.label)), 4)}
-        )
-        for s, a, b in zip(rough.segments, change[:-1], change[1:], strict=True)
-    ]
-    diagram = BehaviorDiagram(segments, task).without_pauses(max_pause)
-    if len(diagram) < len(segments):
-        final = diagram.labels_at(t).astype(final.dtype)
-    return final, diagram
-
-
 @dataclass
 class Recognition:
     """What recognition found in one demonstration: per-sample labels and the diagram."""
@@ -206,57 +118,6 @@ class Recognition:
     t: np.ndarray
     diagram: BehaviorDiagram
     missing_features: dict[str, list[str]] = field(default_factory=dict)
-
-
-# -- scores against the demonstrated labels ------------------------------------------------------
-def label_scores(
-    truth: Sequence[str] | np.ndarray,
-    raw: Sequence[str] | np.ndarray,
-    final: Sequence[str] | np.ndarray,
-    sequence: Sequence[str] | None = None,
-) -> dict[str, Any]:
-    """Frame accuracies of raw and final labels, the true sequence, and the edit distance.
-
-    ``sequence`` is the recognised behavior sequence (a diagram's); by default the final
-    labels with repeats collapsed. Values are unrounded; ``recognition_scores`` rounds them.
-    """
-    from repertoire.demonstration.record_manip import label_sequence
-
-    truth, raw, final = (np.asarray(v).astype(str) for v in (truth, raw, final))
-    if not len(truth) == len(raw) == len(final):
-        raise ParameterError(
-            f"{len(truth)} true labels but {len(raw)} raw and {len(final)} "
-            "final ones; score labels of one demonstration"
-        )
-    true_sequence = label_sequence(truth)
-    found = label_sequence(final) if sequence is None else list(sequence)
-    return {
-        "frame_accuracy_raw": float(np.mean(raw == truth)),
-        "frame_accuracy_final": float(np.mean(final == truth)),
-        "true_sequence": true_sequence,
-        "segment_edit_distance": int(segment_edit_distance(found, true_sequence)),
-    }
-
-
-def recognition_scores(result: Recognition, demo: Any) -> dict[str, Any]:
-    """How well ``result`` matches the labels of the demonstration it was recognised in.
-
-    ``frame_accuracy_raw`` and ``frame_accuracy_final`` (fraction of rows whose raw / final
-    label is the demonstrated one, rounded to 4 digits), ``true_sequence`` (the demonstrated
-    behaviors with repeats collapsed) and ``segment_edit_distance`` (Levenshtein distance of
-    the diagram's sequence to it): the figures ``repertoire recognize`` prints.
-    """
-    demo = as_demonstration(demo)
-    if not demo.has("label"):
-        raise DemonstrationError(
-            f"{demo.name} has no 'label' column, so there is nothing to "
-            "score the recognition against; score a labelled recording"
-        )
-    truth = np.asarray(demo.column("label")).astype(str)
-    scores = label_scores(truth, result.raw, result.final, result.diagram.sequence)
-    for key in ("frame_accuracy_raw", "frame_accuracy_final"):
-        scores[key] = round(scores[key], 4)
-    return scores
 
 
 # -- input handling ------------------------------------------------------------------------------
@@ -324,13 +185,6 @@ def times_of(demo: Demonstration) -> np.ndarray:
     return demo.column("t") if demo.has("t") else np.arange(len(demo)) / demo.rate
 
 
-def first_appearance(values: np.ndarray, start: Sequence[str] = ()) -> list[str]:
-    """``start`` followed by the values not in it, in order of first appearance."""
-    order = list(start)
-    order += [v for v in dict.fromkeys(values.tolist()) if v not in order]
-    return order
-
-
 def balanced_rows(y: np.ndarray, cap: int) -> np.ndarray:
     """At most ``cap`` evenly spaced rows per class (consecutive rows are near duplicates)."""
     keep = []
@@ -340,60 +194,6 @@ def balanced_rows(y: np.ndarray, cap: int) -> np.ndarray:
             rows = rows[np.linspace(0, len(rows) - 1, cap).round().astype(int)]
         keep.append(rows)
     return np.sort(np.concatenate(keep))
-
-
-# -- the pipeline's selection step ---------------------------------------------------------------
-class TreeSelection(SelectorMixin, BaseEstimator):
-    """Feature selection by a decision tree: keep the columns the tree finds important.
-
-    The paper selects features with a C4.5 decision tree; this grows scikit-learn's CART with
-    entropy splits (C4.5's information gain) and keeps the columns whose importance exceeds
-    ``min_importance`` (0: every column the tree splits on). When none does, the most important
-    column is kept, so the SVM always has one. ``select=False`` keeps every column (the tree is
-    still grown, for its importances).
-    """
-
-    def __init__(
-        self,
-        min_importance: float = 0.0,
-        min_samples_leaf: int = 5,
-        select: bool = True,
-        random_state: int | None = None,
-    ) -> None:
-        self.min_importance = min_importance  # keep columns whose importance exceeds it
-        self.min_samples_leaf = min_samples_leaf  # tree leaves hold at least this many rows
-        self.select = select  # False: keep every column
-        self.random_state = random_state
-
-    def fit(self, X: np.ndarray, y: np.ndarray) -> TreeSelection:
-        """Grow the tree on (X, y) and choose the columns."""
-        from sklearn.tree import DecisionTreeClassifier
-
-        X, y = validate_data(self, X, y)
-        self.tree_ = DecisionTreeClassifier(
-            criterion="entropy",
-            min_samples_leaf=self.min_samples_leaf,
-            random_state=self.random_state,
-        ).fit(X, y)
-        importances = self.tree_.feature_importances_
-        if self.select:
-            support = importances > self.min_importance
-            if not support.any():
-                support[np.argmax(importances)] = True
-        else:
-            support = np.ones(len(importances), dtype=bool)
-        self.support_ = support
-        return self
-
-    @property
-    def feature_importances_(self) -> np.ndarray:
-        """The tree's (normalised, impurity-decrease) importance of every input column."""
-        check_is_fitted(self)
-        return self.tree_.feature_importances_
-
-    def _get_support_mask(self) -> np.ndarray:
-        check_is_fitted(self)
-        return self.support_
 
 
 # -- the recognizer ------------------------------------------------------------------------------
