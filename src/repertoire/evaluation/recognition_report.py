@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from repertoire.evaluation.progress import Ticker
 from repertoire.files import atomic_path, write_text
 
 log = logging.getLogger(__name__)
@@ -253,13 +254,7 @@ def run_recognition(
         + ["forest", "forest + vote", "hmm"]
     )
     total = len(train_spec) + len(test_spec) + len(methods) + len(exec_spec) + 1
-    done = 0
-
-    def tick() -> None:
-        nonlocal done
-        done += 1
-        if progress is not None:
-            progress(done, total)
+    tick = Ticker(total, progress)
 
     train, test = [], []
     for task, s in train_spec:

@@ -47,6 +47,7 @@ from repertoire.demonstration.teachers import make_teacher
 from repertoire.errors import ParameterError, UnknownNameError
 from repertoire.evaluation import metrics
 from repertoire.evaluation.plots import plot_run
+from repertoire.evaluation.progress import Ticker
 from repertoire.evaluation.report import HtmlReport
 from repertoire.files import write_text
 from repertoire.learning.coverage import COVERAGE_MARGIN
@@ -517,13 +518,7 @@ def run_scenario(
         (out / sub).mkdir(parents=True, exist_ok=True)
     tests = [dataclasses.replace(t, runs=runs) if runs else t for t in spec.tests]
     total = len(spec.demos) * (1 + sum(t.runs for t in tests))
-    done = 0
-
-    def tick() -> None:
-        nonlocal done
-        done += 1
-        if progress is not None:
-            progress(done, total)
+    tick = Ticker(total, progress)
 
     demos: dict[str, Demonstration] = {}
     policies: dict[str, FusionPolicy] = {}
