@@ -7,13 +7,15 @@ The README's scenario tables are this script's output, not pasted by hand. After
 
 with NAME one of scenario1, scenario2, scenario3, and replace the table under `### NAME`
 with what it prints. Rows keep the order of the results' `tests` (pooled over seeds for
-scenario 2 and 3); cells are written as the experiments print them: floats to 3 decimals,
-a missing value as `-`. Standard library only.
+scenario 2 and 3); cells are written as the experiments print them
+(`evaluation.report.cell`): floats to 3 decimals, a missing value as `-`.
 """
 
 import json
 import sys
 from pathlib import Path
+
+from repertoire.evaluation.report import cell  # the experiments' own cell format
 
 COMMON = ["policy", "test"]
 TURNS = ["turn_left", "turn_right", "turn_straight"]
@@ -42,17 +44,6 @@ COLUMNS = {
         "median_offset_m",
     ],
 }
-
-
-def cell(value):
-    """As `repertoire.evaluation.report.cell`: None as `-`, floats to 3 decimals."""
-    if value is None:
-        return "-"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, float):
-        return f"{value:.3f}"
-    return str(value)
 
 
 def table(name: str, results: dict) -> str:

@@ -11,6 +11,7 @@ import pickle
 import numpy as np
 import pytest
 import sklearn.exceptions
+from fusion_data import WEIGHTS, arrays
 from sklearn.base import clone
 from sklearn.utils.estimator_checks import (
     check_do_not_raise_errors_in_init_or_set_params,
@@ -39,28 +40,11 @@ from repertoire.learning.synthetic import (
 from repertoire.world.mobile import DiffDriveRobot
 from repertoire.world.worlds import load_world
 
-WEIGHTS = {"avoid": 1.0, "attract": 0.5, "wander": 0.2}
-
-
-def arrays(demo: Demonstration) -> tuple[np.ndarray, np.ndarray]:
-    """Votes (T, N, 2) and demonstrated directions (T, 2) of a demonstration."""
-    votes = np.stack([demo.votes(n) for n in demo.primitives], axis=1)
-    return votes, np.column_stack((demo.column("cmd.x"), demo.column("cmd.y")))
-
 
 def only_context(estimator: FusionEstimator) -> dict[str, float]:
     """The weights of a fit that saw a single context."""
     (fit,) = estimator.contexts_.values()
     return fit.weights
-
-
-@pytest.fixture(scope="module")
-def synthetic() -> tuple[Demonstration, Demonstration]:
-    """A training and a held-out demonstration of WEIGHTS, moderate ambiguity and noise."""
-    rng = np.random.default_rng(0)
-    return tuple(
-        synthetic_demonstration(WEIGHTS, 300, ambiguity=0.5, noise=0.05, rng=rng) for _ in range(2)
-    )
 
 
 # -- the estimator on synthetic data -------------------------------------------------------------

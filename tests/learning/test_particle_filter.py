@@ -4,29 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from fusion_data import WEIGHTS, arrays
 
-from repertoire.demonstration.dataset import Demonstration
 from repertoire.errors import ParameterError
 from repertoire.learning.fusion_estimator import weight_cosine
 from repertoire.learning.particle_filter import ESTIMATORS, FilterResult, run_filter
-from repertoire.learning.synthetic import synthetic_demonstration
-
-WEIGHTS = {"avoid": 1.0, "attract": 0.5, "wander": 0.2}
-
-
-def arrays(demo: Demonstration) -> tuple[np.ndarray, np.ndarray]:
-    """Votes (T, N, 2) and demonstrated directions (T, 2) of a demonstration."""
-    votes = np.stack([demo.votes(n) for n in demo.primitives], axis=1)
-    return votes, np.column_stack((demo.column("cmd.x"), demo.column("cmd.y")))
-
-
-@pytest.fixture(scope="module")
-def synthetic() -> tuple[Demonstration, Demonstration]:
-    """A training and a held-out demonstration of WEIGHTS, moderate ambiguity and noise."""
-    rng = np.random.default_rng(0)
-    return tuple(
-        synthetic_demonstration(WEIGHTS, 300, ambiguity=0.5, noise=0.05, rng=rng) for _ in range(2)
-    )
 
 
 # -- the filter kernel ---------------------------------------------------------------------------
