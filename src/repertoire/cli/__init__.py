@@ -37,6 +37,7 @@ _FLAGS = {
     "seeds": "--seed",
     "real_map": "--map",
     "demos": "DEMOS",
+    "svm": "--svm",
 }
 
 

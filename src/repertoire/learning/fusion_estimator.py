@@ -184,7 +184,8 @@ class FusionEstimator(BaseEstimator):
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ParameterError(
-                    f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}"
+                    f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}",
+                    param=name,
                 )
         rules = {
             "n_particles": (
@@ -229,7 +230,7 @@ class FusionEstimator(BaseEstimator):
         }
         for name, (value, ok, rule) in rules.items():
             if isinstance(value, bool) or not ok(value):
-                raise ParameterError(f"{name} must be {rule}, got {value!r}")
+                raise ParameterError(f"{name} must be {rule}, got {value!r}", param=name)
 
     # -- fitting ------------------------------------------------------------------------------
     def _warn_if_short(self, demos: list[Demonstration]) -> None:

@@ -288,20 +288,26 @@ class BehaviorRecognizer(BaseEstimator):
 
     def _check_params(self) -> None:
         if self.svm not in SVM_KINDS:
-            raise ParameterError(f"unknown svm {self.svm!r}; pick one of {', '.join(SVM_KINDS)}")
+            raise ParameterError(
+                f"unknown svm {self.svm!r}; pick one of {', '.join(SVM_KINDS)}", param="svm"
+            )
         if isinstance(self.window, bool) or int(self.window) != self.window or self.window < 2:
             raise ParameterError(
-                f"feature window must be a whole number of samples >= 2, got {self.window}"
+                f"feature window must be a whole number of samples >= 2, got {self.window}",
+                param="window",
             )
         for name in ("C", "gamma"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise ParameterError(
                     f"{name} must be a positive number or None (chosen by "
-                    f"cross-validation), got {value}"
+                    f"cross-validation), got {value}",
+                    param=name,
                 )
         if self.max_samples < 10:
-            raise ParameterError(f"max_samples must be >= 10, got {self.max_samples}")
+            raise ParameterError(
+                f"max_samples must be >= 10, got {self.max_samples}", param="max_samples"
+            )
 
     def _tables(
         self, demos: Any
