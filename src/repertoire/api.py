@@ -26,11 +26,12 @@ import math
 import os
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from repertoire.errors import ParameterError, PoseError, UnknownNameError
+from repertoire.world.base import describe_source
 
 if TYPE_CHECKING:
     from repertoire.behaviors.policy import FusionPolicy
@@ -108,7 +109,7 @@ def record_nav(
     from repertoire.demonstration.teachers import make_teacher
 
     source = make_teacher(teacher) if isinstance(teacher, str) else teacher
-    label = teacher if isinstance(teacher, str) else _source_name(source)
+    label = teacher if isinstance(teacher, str) else describe_source(source)
     return _drive(
         world,
         source,
@@ -196,9 +197,8 @@ def _drive(
         )
     robot = DiffDriveRobot(where, sensor_noise=float(sensor_noise))
     recorder = Recorder(robot, NavLog(repertoire_for(source)))
-    on_step = progress
     return recorder.record(
-        source, steps=steps, seed=seed, start=pose, meta={"teacher": label}, on_step=on_step
+        source, steps=steps, seed=seed, start=pose, meta={"teacher": label}, on_step=progress
     )
 
 
@@ -210,7 +210,6 @@ class LearnedPolicy:
     estimator: FusionEstimator
     demonstrations: list[Demonstration]
     agreement: dict[str, float]  # per demonstration: mean cosine of fused and shown direction
-    extra: dict[str, Any] = field(default_factory=dict)
 
     def save(self, path: PathLike) -> Path:
         """Write the policy JSON atomically; the file alone can drive a robot."""
@@ -230,7 +229,6 @@ class LearnedPolicy:
             "primitives": list(est.primitives_),
             "contexts": len(est.contexts_),
             "agreement": self.agreement,
-            **self.extra,
         }
 
 
@@ -266,8 +264,7 @@ def learn_fusion(
     if primitives is not None:
         _check_primitives(primitives)
     estimator = _Estimator(**{"random_state": DEFAULT_SEED, **estimator_params})
-    done: Callable[[int, int], None] | None = progress
-    estimator.fit(table, progress=done)
+    estimator.fit(table, progress=progress)
     agreement = {d.name: round(float(estimator.score(d)), 4) for d in table}
     return LearnedPolicy(estimator.policy_, estimator, table, agreement)
 
@@ -319,9 +316,8 @@ def record_manip(
         )
     robot = MobileManipulator(task=task, physics_rate=physics_rate, control_rate=rate)
     recorder = Recorder(robot, ManipLog())
-    on_step = progress
     began = time.perf_counter()
-    run = recorder.record(teacher, steps=steps_for(robot, max_seconds), seed=seed, on_step=on_step)
+    run = recorder.record(teacher, steps=steps_for(robot, max_seconds), seed=seed, on_step=progress)
     wall = time.perf_counter() - began
     run.extra["real_time_factor"] = round(run.seconds / wall, 1) if wall > 0 else None
     return run
@@ -710,9 +706,3 @@ def _demonstrations(demos: Any) -> list[Demonstration]:
     for d in table:
         d.require_rows(1)
     return table
-
-
-def _source_name(source: Any) -> str:
-    from repertoire.world.base import describe_source
-
-    return describe_source(source)

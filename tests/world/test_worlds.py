@@ -220,8 +220,7 @@ def test_shared_maps_default_starts_are_free_and_deterministic(shared_maps):
     from repertoire.world.mobile import DiffDriveRobot
 
     yamls = sorted(shared_maps.glob("*/*.yaml"))
-    if not yamls:
-        pytest.skip("no map YAML under ../shared/data/maps")
+    assert yamls, "../shared/data/maps holds no map YAML; the shared data is incomplete"
     for yaml in yamls:
         world = load_world(str(yaml))
         pose = world.start_pose()
