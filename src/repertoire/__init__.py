@@ -11,7 +11,8 @@
 The data flows one way, demonstrate -> learn -> compose -> execute, and the subpackages follow
 that order: ``world`` (simulators and the robot contract), ``behaviors`` (the primitive
 repertoire and its fusion), ``demonstration`` (teachers, recording, the Parquet format),
-``learning`` (fusion estimation, recognition), ``programs`` (executing behaviors),
+``learning`` (fusion estimation, recognition), ``programs`` (behavior programs: typed
+ports, trainable action primitives, the XML behavior database, planning, the executor),
 ``evaluation`` (metrics, experiments, reports). The names below are the public API
 (``repertoire.api``); they are imported on first use, so ``import repertoire`` stays fast.
 """
@@ -45,6 +46,28 @@ _EXPORTS: dict[str, str] = {
         ),
         "repertoire.api",
     ),
+    **dict.fromkeys(
+        (
+            "load_database",
+            "load_program",
+            "check_program",
+            "check_database",
+            "run_program",
+            "train_program",
+            "plan",
+            "feedback",
+            "store_behavior",
+            "import_pddl",
+            "export_pddl",
+            "export_btcpp",
+        ),
+        "repertoire.program_api",
+    ),
+    "Program": "repertoire.programs.database",
+    "BehaviorDatabase": "repertoire.programs.database",
+    "ProgramRun": "repertoire.programs.executor",
+    "ActionPrimitive": "repertoire.programs.actions",
+    "register_primitive": "repertoire.programs.actions",
     "Demonstration": "repertoire.demonstration.dataset",
     "Run": "repertoire.demonstration.record",
     "ManipRun": "repertoire.demonstration.record_manip",
@@ -106,4 +129,21 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports
     from repertoire.learning.diagram import BehaviorDiagram
     from repertoire.learning.fusion_estimator import FusionEstimator
     from repertoire.learning.recognition import BehaviorRecognizer
+    from repertoire.program_api import (
+        check_database,
+        check_program,
+        export_btcpp,
+        export_pddl,
+        feedback,
+        import_pddl,
+        load_database,
+        load_program,
+        plan,
+        run_program,
+        store_behavior,
+        train_program,
+    )
+    from repertoire.programs.actions import ActionPrimitive, register_primitive
+    from repertoire.programs.database import BehaviorDatabase, Program
+    from repertoire.programs.executor import ProgramRun
     from repertoire.programs.sequencer import ExecutionRun

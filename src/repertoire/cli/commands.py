@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from repertoire import api
+from repertoire.cli.programs import cmd_db, cmd_plan, cmd_program
 from repertoire.errors import ParameterError, PoseError
 
 
@@ -277,4 +278,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "experiment": cmd_experiment,
     "demo": cmd_demo,
     "recognize": cmd_recognize,
+    "program": cmd_program,
+    "plan": cmd_plan,
+    "db": cmd_db,
 }

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from repertoire import api
+from repertoire.cli.programs import add_parsers as add_program_parsers
 from repertoire.version import __version__
 
 
@@ -354,4 +355,5 @@ def build_parser() -> argparse.ArgumentParser:
         help="a real ROS map YAML to drive in too (default: willow_garage from "
         "../shared/data/maps when present)",
     )
+    add_program_parsers(sub, _Parser)
     return parser
