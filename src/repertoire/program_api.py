@@ -395,6 +395,18 @@ def export_btcpp(program: Program, database: BehaviorDatabase | None, out: PathL
     return write_text(target, export(program.body, db, name=program.name))
 
 
+def _read_problem(path: Path, database: BehaviorDatabase) -> Any:
+    """A PDDL problem over the database's domain (written out as PDDL for the reader)."""
+    import tempfile
+
+    from repertoire.programs.pddl import domain_pddl, read_problem
+
+    with tempfile.TemporaryDirectory() as tmp:
+        domain = Path(tmp) / "domain.pddl"
+        domain.write_text(domain_pddl(database.domain()), encoding="utf-8")
+        return read_problem(path, domain)
+
+
 def plan(
     database: BehaviorDatabase,
     *,
@@ -413,9 +425,7 @@ def plan(
     if problem is not None:
         if state is not None or goal is not None:
             raise ParameterError("give a problem file or --state/--goal, not both", param="problem")
-        from repertoire.programs.pddl import read_problem_for
-
-        parsed = read_problem_for(Path(problem), database.domain())
+        parsed = _read_problem(Path(problem), database)
     else:
         if goal is None:
             raise ParameterError("give --goal FACTS (or --problem FILE)", param="goal")

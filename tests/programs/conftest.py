@@ -1,24 +1,11 @@
-"""Fixtures for the programs tests: drives to two places, recorded once per session."""
+"""Fixtures for the programs tests."""
 
 from pathlib import Path
 
 import pytest
 
-import repertoire as rp
-
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "programs"
 WORLD = "two-corridors"
-
-
-@pytest.fixture(scope="session")
-def drives(tmp_path_factory) -> dict[str, Path]:
-    """Two keep-left drives from the start of two-corridors: a short one and a long one."""
-    folder = tmp_path_factory.mktemp("drives")
-    out = {}
-    for name, steps in (("near", 150), ("far", 300)):
-        run = rp.record_nav(WORLD, "keep-left", steps=steps, seed=1)
-        out[name] = run.demonstration.write(folder / f"{name}.parquet")
-    return out
 
 
 @pytest.fixture

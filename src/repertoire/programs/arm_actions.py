@@ -101,7 +101,7 @@ class MoveArm(ActionPrimitive):
     spacing: ClassVar[float] = 0.03  # [m] between waypoints
     limit: ClassVar[int] = 60  # waypoints at most
     reach: ClassVar[float] = 0.02  # [m] a waypoint nearer than this is passed
-    tolerance: ClassVar[float] = 0.01  # [m] at the last waypoint counts as there
+    tolerance: ClassVar[float] = 0.005  # [m] at the last waypoint counts as there
     max_force: ClassVar[float] = 60.0  # [N] felt beyond this: a collision, stop
 
     def train(self, demonstration: Path) -> dict[str, str]:

@@ -339,7 +339,8 @@ def database_from_element(root: Element, source: str) -> BehaviorDatabase:
 
 
 def _check_type_chain(types: dict[str, str | None], name: str, r: _Reader, root: Element) -> None:
-    seen, current = set(), name
+    seen: set[str] = set()
+    current: str | None = name
     while current is not None:
         if current in seen:
             raise r.fail(root, f"type {name} is its own supertype; fix the TYPE parents")

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+import os
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -217,7 +218,7 @@ class ProgramRun:
         self.emit("run_resumed")
         return self._loop()
 
-    def train(self, node: str, demonstration: str | Path) -> Training:
+    def train(self, node: str, demonstration: str | os.PathLike[str]) -> Training:
         """Teach the primitive at node path ``node`` from a demonstration file."""
         instance = self.instances.get(node) or self._instance_for(node)
         training = instance.teach(Path(demonstration), self.program.workspace, key=node)
@@ -278,7 +279,7 @@ class ProgramRun:
         def add(graph: Graph, prefix: str, into: list[str], depth: int) -> None:
             for node in graph.nodes.values():
                 path = f"{prefix}{node.id}"
-                entry = {
+                entry: dict[str, Any] = {
                     "id": path,
                     "status": self.statuses.get(path, Status.IDLE.value),
                     "name": node.id,
@@ -796,6 +797,17 @@ def training_for(program: Program, path: str, frames: list[Frame]) -> Training |
     return None
 
 
+def node_paths(program: Program, database: BehaviorDatabase) -> list[str]:
+    """Every node's path in the program, nested behaviors' nodes included."""
+    found: list[str] = []
+
+    def visit(path: str, node: Node) -> None:
+        found.append(path)
+
+    walk(program.body, database, visit)
+    return found
+
+
 def find_primitive(program: Program, database: BehaviorDatabase, path: str) -> ActionPrimitive:
     """A fresh instance of the primitive at node path ``path`` ("pp1/arm"), with its training."""
     frames = [Frame(program.body, "")]
@@ -804,9 +816,9 @@ def find_primitive(program: Program, database: BehaviorDatabase, path: str) -> A
     for depth, part in enumerate(parts):
         node = frames[-1].graph.nodes.get(part)
         if node is None:
-            found: list[str] = []
-            walk(program.body, database, lambda p, n, into=found: into.append(p))
-            raise RunError(f"the program has no node {path!r}{did_you_mean(path, found)}")
+            raise RunError(
+                f"the program has no node {path!r}{did_you_mean(path, node_paths(program, database))}"
+            )
         if depth < len(parts) - 1:
             behavior = database.behaviors.get(node.behavior or "")
             if behavior is None or behavior.body is None:
@@ -819,7 +831,7 @@ def find_primitive(program: Program, database: BehaviorDatabase, path: str) -> A
 
 
 def train_node(
-    program: Program, database: BehaviorDatabase, path: str, demonstration: str | Path
+    program: Program, database: BehaviorDatabase, path: str, demonstration: str | os.PathLike[str]
 ) -> Training:
     """Teach the primitive at ``path`` outside a run; the program keeps the new training."""
     instance = find_primitive(program, database, path)

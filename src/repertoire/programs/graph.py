@@ -359,8 +359,8 @@ class _Checker:
                         f"{node.ref} has no input {given.port!r}{did_you_mean(given.port, names)}",
                         given.line,
                     )
-            for port in inputs:
-                self.check_input(node, port, node.inputs.get(port.name), entries)
+            for declared in inputs:
+                self.check_input(node, declared, node.inputs.get(declared.name), entries)
 
     def check_input(
         self, node: Node, port: Port, given: Input | None, entries: dict[str, tuple[str, str]]
@@ -508,10 +508,10 @@ def wire_refusal(
         other = graph.nodes[other_id]
         if other_id not in checker.ports:
             continue
-        for port in checker.ports[other_id][0]:
-            given = other.inputs.get(port.name)
+        for declared in checker.ports[other_id][0]:
+            given = other.inputs.get(declared.name)
             if given is not None and given.source == source and other_id != target_node:
-                checker.wire_refusal(source, other, port, entries)
+                checker.wire_refusal(source, other, declared, entries)
     return checker.wire_refusal(source, node, match[0], entries)
 
 

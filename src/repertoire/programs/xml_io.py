@@ -12,6 +12,7 @@ always gives the same bytes (attributes in the order given, two-space indent, LF
 
 from __future__ import annotations
 
+import os
 import xml.sax
 import xml.sax.handler
 from dataclasses import dataclass, field
@@ -48,7 +49,7 @@ class Element:
         """The first child with ``tag``, or None."""
         return next((c for c in self.children if c.tag == tag), None)
 
-    def child(self, tag: str, *, text: str = "", **attrib: str) -> Element:
+    def child(self, tag: str, *, text: str = "", **attrib: str | None) -> Element:
         """Append and return a new child (attributes in the order given; None values dropped)."""
         element = Element(tag, {k: v for k, v in attrib.items() if v is not None}, text)
         self.children.append(element)
@@ -116,7 +117,7 @@ def parse_xml(data: bytes, source: str) -> Element:
     return builder.root
 
 
-def read_xml(path: str | Path, *, what: str) -> Element:
+def read_xml(path: str | os.PathLike[str], *, what: str) -> Element:
     """Read and parse an XML file; a missing or unreadable file is a one-line ``XmlError``."""
     path = Path(path)
     if not path.is_file():
