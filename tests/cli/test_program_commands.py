@@ -30,7 +30,8 @@ BAD = {
         r"line 4: .*/w\.seconds: type mismatch: w\.seconds is a Number but a\.reached is a Place",
     ),
     "cycle": (
-        '<PROGRAM><BODY start="a">\n<NODE id="a" primitive="WAIT"/>\n<NODE id="b" primitive="WAIT"/>\n'
+        '<PROGRAM><BODY start="a">\n<NODE id="a" primitive="WAIT"/>\n'
+        '<NODE id="b" primitive="WAIT"/>\n'
         '<NEXT from="a" to="b"/><NEXT from="b" to="a"/></BODY></PROGRAM>',
         r"line 3: .*/b: control cycle a -> b -> a",
     ),

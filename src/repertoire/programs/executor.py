@@ -39,8 +39,8 @@ from __future__ import annotations
 
 import itertools
 import logging
-import os
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -816,9 +816,8 @@ def find_primitive(program: Program, database: BehaviorDatabase, path: str) -> A
     for depth, part in enumerate(parts):
         node = frames[-1].graph.nodes.get(part)
         if node is None:
-            raise RunError(
-                f"the program has no node {path!r}{did_you_mean(path, node_paths(program, database))}"
-            )
+            hint = did_you_mean(path, node_paths(program, database))
+            raise RunError(f"the program has no node {path!r}{hint}")
         if depth < len(parts) - 1:
             behavior = database.behaviors.get(node.behavior or "")
             if behavior is None or behavior.body is None:
