@@ -137,3 +137,134 @@ def test_feedback_changes_the_cost_in_the_database(cli, tmp_path):
         "program", "feedback", "--db", "kitchen.xml", "--behavior", "GO_TO_STOR", "--reward", "1"
     )
     assert bad.code == 2 and "did you mean GO_TO_STORE" in bad.err
+
+
+SHARED = sorted(
+    (domain.name, problem.stem)
+    for domain in (PDDL.iterdir() if PDDL.is_dir() else [])
+    if domain.is_dir()
+    for problem in domain.glob("*.pddl")
+    if problem.stem != "domain"
+)
+
+
+def test_the_shared_pddl_data_is_beside_the_clone():
+    assert PDDL.is_dir() and len(SHARED) >= 12, "../shared/data/pddl is missing"
+
+
+@pytest.mark.parametrize(("domain", "problem"), SHARED)
+def test_every_shared_problem_imports_plans_and_validates_through_the_cli(
+    cli, tmp_path, domain, problem
+):
+    imported = cli("db", "import-pddl", PDDL / domain / "domain.pddl", "--out", "db.xml")
+    assert imported.code == 0, imported.err
+    result = cli("plan", "--db", "db.xml", "--problem", PDDL / domain / f"{problem}.pddl", "--json")
+    assert result.code == 0, result.err
+    plan = json.loads(result.out)
+    assert plan["valid"] is True and plan["plan"] and plan["planner"].startswith("fast-downward")
+    reference = PDDL / domain / f"{problem}.plan"
+    if (
+        reference.is_file()
+    ):  # the reference plans are not all optimal; a satisficing plan may cost more
+        stated = float(reference.read_text().split("cost =")[1].split()[0])
+        assert plan["cost"] <= 1.25 * stated
+
+
+def test_import_then_export_gives_a_domain_that_imports_again(cli, tmp_path):
+    assert cli("db", "import-pddl", PDDL / "storage" / "domain.pddl", "--out", "db.xml").code == 0
+    exported = cli("db", "export-pddl", "db.xml", "--out", "out")
+    assert exported.code == 0, exported.err
+    again = cli("db", "import-pddl", "out/domain.pddl", "--out", "again.xml")
+    assert again.code == 0, again.err
+    first, second = rp.load_database(tmp_path / "db.xml"), rp.load_database(tmp_path / "again.xml")
+    assert [b.signature for b in first.behaviors.values()] == [
+        b.signature for b in second.behaviors.values()
+    ]
+
+
+def test_plan_from_facts_and_an_unreachable_goal(cli, tmp_path):
+    shutil.copy(EXAMPLES / "kitchen.xml", tmp_path / "kitchen.xml")
+    ok = cli(
+        "plan", "--db", "kitchen.xml", "--state", "(at office)", "--goal", "(poured)", "--json"
+    )
+    assert ok.code == 0, ok.err
+    assert [s[0] for s in json.loads(ok.out)["plan"]][-1] == "POUR_MILK"
+    # nothing puts the milk back in the fridge: no behavior's effect reaches the goal
+    shutil.copy(EXAMPLES / "kitchen.xml", tmp_path / "k2.xml")
+    db = rp.load_database(tmp_path / "k2.xml")
+    from repertoire.programs.strips import Predicate, TypedName
+
+    db.predicates["in-fridge"] = Predicate("in-fridge", (TypedName("?x", "item"),))
+    db.write(tmp_path / "k2.xml")
+    bad = cli("plan", "--db", "k2.xml", "--state", "(at office)", "--goal", "(in-fridge milk)")
+    assert bad.code == 2
+    assert len(bad.err.strip().splitlines()) == 1 and "(in-fridge milk)" in bad.err
+    typo = cli("plan", "--db", "kitchen.xml", "--state", "(at office)", "--goal", "(pored)")
+    assert typo.code == 2 and "did you mean poured" in typo.err
+
+
+def test_a_malformed_pddl_domain_is_one_line(cli, tmp_path):
+    (tmp_path / "d.pddl").write_text("(define (domain x) (:action a :parameters (?x) ")
+    result = cli("db", "import-pddl", "d.pddl", "--out", "db.xml")
+    assert result.code == 2 and len(result.err.strip().splitlines()) == 1
+    assert "d.pddl" in result.err and not (tmp_path / "db.xml").exists()
+
+
+def test_export_btcpp_writes_a_tree_py_trees_reads(cli, tmp_path):
+    from repertoire.programs.btcpp import check_btcpp
+
+    (tmp_path / "good.xml").write_text(GOOD)
+    result = cli("program", "export-btcpp", "good.xml", "--out", "tree.xml")
+    assert result.code == 0, result.err
+    text = (tmp_path / "tree.xml").read_text()
+    assert '<root BTCPP_format="4"' in text and "<TreeNodesModel>" in text
+    assert check_btcpp(text) == []
+
+
+def test_store_a_trained_behavior_under_a_new_name(cli, tmp_path, drives):
+    shutil.copy(EXAMPLES / "kitchen.xml", tmp_path / "kitchen.xml")
+    (tmp_path / "go.xml").write_text(
+        '<PROGRAM><STATE>(at office)</STATE><BODY><NODE id="go" behavior="GO_TO_STORE" args="office"/>'
+        "</BODY></PROGRAM>"
+    )
+    demos = tmp_path / "demos"
+    demos.mkdir()
+    shutil.copy(drives["far"], demos / "drive.parquet")
+    run = cli(
+        "program",
+        "run",
+        "go.xml",
+        "--db",
+        "kitchen.xml",
+        "--world",
+        "two-corridors",
+        "--train-from",
+        demos,
+    )
+    assert run.code == 0, run.err
+    stored = cli(
+        "program",
+        "store",
+        "go.xml",
+        "--db",
+        "kitchen.xml",
+        "--node",
+        "go",
+        "--as",
+        "GO_TO_STORE.TAUGHT",
+    )
+    assert stored.code == 0, stored.err
+    behavior = rp.load_database(tmp_path / "kitchen.xml").get("GO_TO_STORE.TAUGHT")
+    assert behavior.trained and behavior.signature.effect
+    twice = cli(
+        "program",
+        "store",
+        "go.xml",
+        "--db",
+        "kitchen.xml",
+        "--node",
+        "go",
+        "--as",
+        "GO_TO_STORE.TAUGHT",
+    )
+    assert twice.code == 2 and "exists already" in twice.err

@@ -141,12 +141,17 @@ def problem_from_facts(
         if isinstance(objects, Mapping)
         else {o.name: o.type for o in objects or ()}
     )
-    constants = {c.name for c in domain.constants}
+    constants = {c.name: c.type for c in domain.constants}
     seen: dict[str, list[tuple[str, Atom]]] = defaultdict(list)
     for atom in (*init, *goal):
         for name, typ in _argument_types(domain, atom):
             if name not in constants:
                 seen[name].append((typ, atom))
+            elif typ not in domain.ancestors(constants[name]):
+                raise PlanningError(
+                    f"{atom}: {name} is of type {constants[name]}, but {atom.predicate} takes "
+                    f"type {typ} there; name an object of that type"
+                )
     typed = []
     for name in sorted(set(seen) | set(given)):
         typed.append(TypedName(name, _most_specific(domain, name, seen.get(name, []), given)))
@@ -165,6 +170,13 @@ def _argument_types(domain: Domain, atom: Atom) -> list[tuple[str, str]]:
         if arg.startswith("?"):
             raise PlanningError(f"fact {atom} has a variable {arg}; facts name objects")
     pred = domain.predicates.get(atom.predicate)
+    if pred is None and atom.predicate != EQUALITY and domain.predicates:
+        from repertoire.programs.ports import did_you_mean
+
+        raise PlanningError(
+            f"fact {atom} uses the unknown predicate {atom.predicate}"
+            f"{did_you_mean(atom.predicate, domain.predicates)}"
+        )
     if pred is None:
         return [(arg, ROOT_TYPE) for arg in atom.args]
     if len(pred.params) != len(atom.args):
