@@ -224,8 +224,8 @@ def test_export_btcpp_writes_a_tree_py_trees_reads(cli, tmp_path):
 def test_store_a_trained_behavior_under_a_new_name(cli, tmp_path, drives):
     shutil.copy(EXAMPLES / "kitchen.xml", tmp_path / "kitchen.xml")
     (tmp_path / "go.xml").write_text(
-        '<PROGRAM><STATE>(at office)</STATE><BODY><NODE id="go" behavior="GO_TO_STORE" args="office"/>'
-        "</BODY></PROGRAM>"
+        "<PROGRAM><STATE>(at office)</STATE><BODY>"
+        '<NODE id="go" behavior="GO_TO_STORE" args="office"/></BODY></PROGRAM>'
     )
     demos = tmp_path / "demos"
     demos.mkdir()

@@ -32,3 +32,14 @@ def test_scenario2_example(tmp_path):
     rows = _main("scenario2")(["--out", str(tmp_path), "--runs", "1"])
     assert rows and all(r["runs"] == 1 for r in rows)
     assert (tmp_path / "report.html").is_file()
+
+
+def test_pour_milk_example(tmp_path):
+    summary = _main("pour_milk")(["--out", str(tmp_path)])
+    first, refined = summary["first"], summary["after_penalty"]
+    assert first["status"] == refined["status"] == "succeeded"
+    assert first["plans"] == [["GO_TO_KITCHEN", "FETCH_MILK_IN_KITCHEN"]]
+    assert first["taught"] == ["GO_TO_KITCHEN"]
+    assert refined["plans"] == [["GO_TO_STORE", "FETCH_MILK_IN_STORE"]]
+    assert refined["taught"] == ["GO_TO_STORE"]
+    assert (tmp_path / "tree.xml").is_file()

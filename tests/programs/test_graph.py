@@ -193,3 +193,20 @@ def test_check_raises_one_line_with_the_count():
     graph.edges.append(Edge("right", "gone"))
     with pytest.raises(GraphError, match=r"and 1 more problems"):
         check(graph)
+
+
+def test_connect_makes_a_wire_only_when_it_fits():
+    from repertoire.programs.graph import connect
+
+    graph = sort_graph()
+    graph.nodes["same"].inputs = {}
+    connect(graph, "look.image", "same.image")
+    assert graph.nodes["same"].inputs["image"].source == "look.image"
+    with pytest.raises(GraphError, match="cannot wire look.image into left.place: type mismatch"):
+        connect(graph, "look.image", "left.place")
+    assert graph.nodes["left"].inputs["place"].value == "1,2,0"  # left as it was
+
+
+def test_an_unknown_behavior_without_a_database_says_to_give_one():
+    graph = Graph("a", {"a": Node("a", behavior="POUR_MILK")})
+    assert "give the behavior database: --db" in messages(graph)[0]

@@ -181,9 +181,12 @@ def node_ports(node: Node, resolver: Resolver) -> tuple[tuple[Port, ...], tuple[
     if node.behavior is not None:
         names = list(resolver.behavior_names())
         if node.behavior not in names:
-            raise UnknownNameError(
-                f"unknown behavior {node.behavior!r}{did_you_mean(node.behavior, names)}"
+            hint = (
+                did_you_mean(node.behavior, names)
+                if names
+                else " (give the behavior database: --db)"
             )
+            raise UnknownNameError(f"unknown behavior {node.behavior!r}{hint}")
         body = resolver.behavior_graph(node.behavior)
         if body is None:
             return (), ()
@@ -513,6 +516,21 @@ def wire_refusal(
             if given is not None and given.source == source and other_id != target_node:
                 checker.wire_refusal(source, other, declared, entries)
     return checker.wire_refusal(source, node, match[0], entries)
+
+
+def connect(graph: Graph, source: str, target: str, resolver: Resolver | None = None) -> Input:
+    """Wire ``source`` ("node.port" or "$input") into ``target`` ("node.port"), if it fits.
+
+    The wire is checked as it is made (the editor's drop): a refusal raises ``GraphError`` with
+    the reason ``wire_refusal`` gives, and the graph is left as it was.
+    """
+    refusal = wire_refusal(graph, source, target, resolver)
+    if refusal is not None:
+        raise GraphError(f"cannot wire {source} into {target}: {refusal}")
+    node_id, _, port = target.rpartition(".")
+    wire = Input(port, source=source)
+    graph.nodes[node_id].inputs[port] = wire
+    return wire
 
 
 def walk(
