@@ -558,7 +558,7 @@ def _make_engine(planner: str) -> Any:
 def _private_sas(engine_class: type) -> type:
     """``engine_class`` translating into a SAS file beside its plan file, not ./output.sas."""
 
-    class PrivateSas(engine_class):  # type: ignore[misc, valid-type]
+    class PrivateSas(engine_class):
         def _base_cmd(self, plan_filename: str) -> list[str]:
             cmd: list[str] = super()._base_cmd(plan_filename)
             sas = str(Path(plan_filename).with_name("output.sas"))
