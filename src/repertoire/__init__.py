@@ -67,7 +67,7 @@ _EXPORTS: dict[str, str] = {
     "BehaviorDatabase": "repertoire.programs.database",
     "ProgramRun": "repertoire.programs.executor",
     "ActionPrimitive": "repertoire.programs.actions",
-    "register_primitive": "repertoire.programs.actions",
+    "register_primitive": "repertoire.programs.registry",
     "Demonstration": "repertoire.demonstration.dataset",
     "Run": "repertoire.demonstration.record",
     "ManipRun": "repertoire.demonstration.record_manip",
@@ -143,7 +143,8 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports
         store_behavior,
         train_program,
     )
-    from repertoire.programs.actions import ActionPrimitive, register_primitive
+    from repertoire.programs.actions import ActionPrimitive
     from repertoire.programs.database import BehaviorDatabase, Program
     from repertoire.programs.executor import ProgramRun
+    from repertoire.programs.registry import register_primitive
     from repertoire.programs.sequencer import ExecutionRun

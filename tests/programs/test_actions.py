@@ -4,17 +4,10 @@ from typing import ClassVar
 
 import pytest
 
-from repertoire.programs import actions
-from repertoire.programs.actions import (
-    ActionPrimitive,
-    Status,
-    Step,
-    Tick,
-    primitive_class,
-    primitives,
-    register_primitive,
-)
+from repertoire.programs import registry
+from repertoire.programs.actions import ActionPrimitive, Status, Step, Tick
 from repertoire.programs.ports import Port, PortError
+from repertoire.programs.registry import primitive_class, primitives, register_primitive
 
 
 def tick(inputs=None, elapsed=0.0):
@@ -109,7 +102,7 @@ def test_third_party_primitives_plug_in_by_entry_point(monkeypatch):
         def load(self):
             raise ImportError("no module named vendor.broken")
 
-    monkeypatch.setattr(actions, "_ENTRY_POINTS_LOADED", False)
-    monkeypatch.setattr(actions.metadata, "entry_points", lambda group: [EntryPoint(), Broken()])
+    monkeypatch.setattr(registry, "_ENTRY_POINTS_LOADED", False)
+    monkeypatch.setattr(registry.metadata, "entry_points", lambda group: [EntryPoint(), Broken()])
     assert "VENDOR_BEEP" in primitives()  # the broken plug-in is logged, not fatal
     assert primitive_class("VENDOR_BEEP").describe()["doc"] == "A vendor's beep."

@@ -9,7 +9,7 @@ from typing import ClassVar
 
 import pytest
 
-from repertoire.programs.actions import ActionPrimitive, Status, Step, register_primitive
+from repertoire.programs.actions import ActionPrimitive, Status, Step
 from repertoire.programs.btcpp import BtcppError, check_btcpp, export_btcpp
 from repertoire.programs.graph import (
     Edge,
@@ -22,6 +22,7 @@ from repertoire.programs.graph import (
     walk,
 )
 from repertoire.programs.ports import Port
+from repertoire.programs.registry import register_primitive
 
 lxml_etree = pytest.importorskip("lxml.etree")
 

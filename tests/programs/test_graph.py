@@ -4,7 +4,7 @@ from typing import ClassVar
 
 import pytest
 
-from repertoire.programs.actions import ActionPrimitive, Status, Step, register_primitive
+from repertoire.programs.actions import ActionPrimitive, Status, Step
 from repertoire.programs.database import BehaviorDatabase
 from repertoire.programs.graph import (
     Edge,
@@ -18,6 +18,7 @@ from repertoire.programs.graph import (
     wire_refusal,
 )
 from repertoire.programs.ports import Port
+from repertoire.programs.registry import register_primitive
 
 
 @register_primitive

@@ -16,11 +16,10 @@ py_trees' ``initialise``/``update`` split; the framework does the bookkeeping::
     ...     outputs = (Port("done", "Bool"),)
     ...     def run(self, tick):
     ...         return Step(Status.SUCCESS, outputs={"done": True})
-    >>> register_primitive(Beep)
+    >>> register_primitive(Beep)            # repertoire.programs.registry
 
 Training belongs to the instance: two MOVE_TO nodes in one program keep two ``Training``
-records, each referring to its own demonstration file in the workspace. Third-party primitives
-plug in through the ``repertoire.primitives`` entry point group (``name = "module:Class"``).
+records, each referring to its own demonstration file in the workspace.
 """
 
 from __future__ import annotations
@@ -32,18 +31,16 @@ import logging
 import shutil
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
 
-from repertoire.errors import RepertoireError, UnknownNameError
-from repertoire.programs.ports import PORT_TYPES, Port, PortError, did_you_mean
+from repertoire.errors import RepertoireError
+from repertoire.programs.ports import PORT_TYPES, Port
 
 log = logging.getLogger(__name__)
 
-ENTRY_POINT_GROUP = "repertoire.primitives"
 MOBILE = "mobile"
 MANIPULATOR = "manipulator"
 
@@ -225,59 +222,3 @@ class ActionPrimitive(abc.ABC):
             "trainable": demo is not None,
             "demonstration": None if demo is None else {"kind": demo.kind, "prompt": demo.prompt},
         }
-
-
-_REGISTRY: dict[str, type[ActionPrimitive]] = {}
-_ENTRY_POINTS_LOADED = False
-
-
-def register_primitive(cls: type[ActionPrimitive]) -> type[ActionPrimitive]:
-    """Add a primitive class to the registry (usable as a class decorator)."""
-    name = getattr(cls, "name", None)
-    if not isinstance(name, str) or not name:
-        raise PortError(f"{cls.__qualname__} has no name; set the class attribute name")
-    for ports, direction in ((cls.inputs, "input"), (cls.outputs, "output")):
-        names = [p.name for p in ports]
-        doubled = sorted({n for n in names if names.count(n) > 1})
-        if doubled:
-            raise PortError(f"{name} declares the {direction} {doubled[0]} twice")
-    existing = _REGISTRY.get(name)
-    if existing is not None and existing is not cls:
-        raise PortError(f"a primitive called {name} is already registered ({existing.__module__})")
-    _REGISTRY[name] = cls
-    return cls
-
-
-def _load_builtins() -> None:
-    from repertoire.programs import arm_actions, core_actions, mobile_actions  # noqa: F401
-
-
-def _load_entry_points() -> None:
-    global _ENTRY_POINTS_LOADED
-    if _ENTRY_POINTS_LOADED:
-        return
-    _ENTRY_POINTS_LOADED = True
-    _load_builtins()
-    for entry in metadata.entry_points(group=ENTRY_POINT_GROUP):
-        try:
-            cls = entry.load()
-            register_primitive(cls)
-        except Exception as exc:  # a broken plug-in must not break the framework
-            log.warning("primitive plug-in %s could not be loaded: %s", entry.value, exc)
-
-
-def primitives() -> dict[str, type[ActionPrimitive]]:
-    """Every registered primitive, built-in and plugged in, by name."""
-    _load_entry_points()
-    return dict(sorted(_REGISTRY.items()))
-
-
-def primitive_class(name: str) -> type[ActionPrimitive]:
-    """The primitive called ``name``; an unknown name is refused with the closest names."""
-    _load_entry_points()
-    try:
-        return _REGISTRY[name]
-    except KeyError:
-        raise UnknownNameError(
-            f"unknown primitive {name!r}{did_you_mean(name, _REGISTRY)}"
-        ) from None

@@ -29,7 +29,6 @@ from repertoire.programs.actions import (
     Step,
     Tick,
     TrainingError,
-    register_primitive,
 )
 from repertoire.programs.ports import Port, Pose
 
@@ -87,7 +86,6 @@ def _clip(vector: np.ndarray, limit: float) -> np.ndarray:
     return vector if norm <= limit else vector * (limit / norm)
 
 
-@register_primitive
 class MoveArm(ActionPrimitive):
     """Move the arm along the path the person dragged it through."""
 
@@ -172,7 +170,6 @@ class _Gripper(ActionPrimitive):
         return ManipAction(twist=np.zeros(6), gripper=self.opening)
 
 
-@register_primitive
 class OpenGripper(_Gripper):
     """Open the gripper fully."""
 
@@ -185,7 +182,6 @@ class OpenGripper(_Gripper):
         return Step(Status.RUNNING, self.action())
 
 
-@register_primitive
 class CloseGripper(_Gripper):
     """Close the gripper; says whether it is holding something."""
 
@@ -201,3 +197,7 @@ class CloseGripper(_Gripper):
             held = tick.obs.grasped or ""
             return Step(Status.SUCCESS, self.action(), {"holding": bool(held), "held": held})
         return Step(Status.RUNNING, self.action())
+
+
+#: the primitives this module adds to the registry
+BUILTINS: tuple[type[ActionPrimitive], ...] = (MoveArm, OpenGripper, CloseGripper)

@@ -313,7 +313,7 @@ class _Exporter:
             )
 
     def use_primitive(self, node: Node, ports: tuple[tuple[Port, ...], tuple[Port, ...]]) -> None:
-        from repertoire.programs.actions import primitive_class
+        from repertoire.programs.registry import primitive_class
 
         assert node.primitive is not None
         if node.primitive in self.primitives:

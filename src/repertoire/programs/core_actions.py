@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from typing import ClassVar
 
-from repertoire.programs.actions import ActionPrimitive, Status, Step, Tick, register_primitive
+from repertoire.programs.actions import ActionPrimitive, Status, Step, Tick
 from repertoire.programs.ports import Port
 
 
-@register_primitive
 class Wait(ActionPrimitive):
     """Hold still for a number of seconds."""
 
@@ -24,7 +23,6 @@ class Wait(ActionPrimitive):
         return Step(Status.RUNNING)
 
 
-@register_primitive
 class Not(ActionPrimitive):
     """The opposite of a decision: true becomes false and false becomes true."""
 
@@ -34,3 +32,7 @@ class Not(ActionPrimitive):
 
     def run(self, tick: Tick) -> Step:
         return Step(Status.SUCCESS, outputs={"result": not bool(tick.inputs["value"])})
+
+
+#: the primitives this module adds to the registry
+BUILTINS: tuple[type[ActionPrimitive], ...] = (Wait, Not)

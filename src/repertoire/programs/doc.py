@@ -11,8 +11,8 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from repertoire.programs.actions import primitives
 from repertoire.programs.ports import PORT_TYPES
+from repertoire.programs.registry import primitives
 
 DOC_PATH = "docs/behavior-programs.md"
 REGENERATE = f"python -m repertoire.programs.doc --out {DOC_PATH}"
@@ -27,8 +27,9 @@ wires **action primitives** into **behaviors**, the primitives that need it are 
 demonstration when the program first reaches them, behaviors live in an **XML behavior
 database** with STRIPS preconditions and effects, and a **planner** chains them. The paper's
 four control levels map onto our layers: robot behaviors (`world/`, `behaviors/`), action
-primitives (`programs/actions.py` and the `*_actions.py` modules), behaviors built from them
-(`programs/graph.py`), and tasks reached by planning over the database (`programs/planner.py`).
+primitives (`programs/actions.py`, `registry.py` and the `*_actions.py` modules), behaviors
+built from them (`programs/graph.py`), and tasks reached by planning over the database
+(`programs/planner.py`).
 
 ## Files
 

@@ -55,7 +55,6 @@ from repertoire.programs.actions import (
     Step,
     Tick,
     Training,
-    primitive_class,
 )
 from repertoire.programs.database import Behavior, BehaviorDatabase, Program
 from repertoire.programs.graph import (
@@ -71,6 +70,7 @@ from repertoire.programs.graph import (
     walk,
 )
 from repertoire.programs.ports import PORT_TYPES, Port, did_you_mean
+from repertoire.programs.registry import primitive_class
 from repertoire.programs.robots import idle_action, robot_kind
 from repertoire.programs.strips import Atom, PlanningError, apply, format_atoms, holds
 

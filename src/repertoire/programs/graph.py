@@ -174,7 +174,7 @@ class NoBehaviors:
 def node_ports(node: Node, resolver: Resolver) -> tuple[tuple[Port, ...], tuple[Port, ...]]:
     """A node's input and output ports; an unknown primitive or behavior gets "did you mean"."""
     if node.primitive is not None:
-        from repertoire.programs.actions import primitive_class
+        from repertoire.programs.registry import primitive_class
 
         cls = primitive_class(node.primitive)
         return cls.inputs, cls.outputs

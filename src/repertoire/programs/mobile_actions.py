@@ -33,7 +33,6 @@ from repertoire.programs.actions import (
     Step,
     Tick,
     TrainingError,
-    register_primitive,
 )
 from repertoire.programs.ports import PORT_TYPES, Place, Port
 from repertoire.world.geometry import wrap_angle
@@ -87,7 +86,6 @@ def _parse_points(text: str) -> np.ndarray:
     return np.array([[float(v) for v in p.split(",")] for p in text.split(";") if p])
 
 
-@register_primitive
 class MoveTo(ActionPrimitive):
     """Drive the base to a place: one demonstrated by driving there, or one wired in."""
 
@@ -164,7 +162,6 @@ class MoveTo(ActionPrimitive):
         return Step(Status.RUNNING, vector_to_command(vector, speed=speed, omega_max=OMEGA_MAX))
 
 
-@register_primitive
 class AtPlace(ActionPrimitive):
     """Whether the base is within a radius of a place (a decision for a branch)."""
 
@@ -180,3 +177,7 @@ class AtPlace(ActionPrimitive):
         place, radius = tick.inputs["place"], float(tick.inputs.get("radius", 0.5))
         x, y = float(tick.obs.pose[0]), float(tick.obs.pose[1])
         return Step(Status.SUCCESS, outputs={"at": math.hypot(place.x - x, place.y - y) <= radius})
+
+
+#: the primitives this module adds to the registry
+BUILTINS: tuple[type[ActionPrimitive], ...] = (MoveTo, AtPlace)
