@@ -23,6 +23,7 @@ import json
 import logging
 import math
 import os
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -30,9 +31,11 @@ from typing import Any
 from repertoire.errors import ParameterError, RepertoireError
 from repertoire.files import write_text
 from repertoire.programs.actions import Training
+from repertoire.programs.checkpoint import restore_run, save_run
 from repertoire.programs.database import Behavior, BehaviorDatabase, Program
-from repertoire.programs.executor import MAX_SECONDS, ProgramRun, RunError, train_node
+from repertoire.programs.executor import MAX_SECONDS, ProgramRun
 from repertoire.programs.graph import Problem, validate
+from repertoire.programs.instances import RunError, train_node
 from repertoire.programs.strips import Atom, PlanningError, parse_atoms
 
 log = logging.getLogger(__name__)
@@ -216,7 +219,7 @@ def _restore(
         ) from None
     if not isinstance(data, dict):
         raise RunError(f"the saved run {saved} is not ours; delete it or pass --restart")
-    return ProgramRun.restore(
+    return restore_run(
         data, program, robot, database=database, on_event=on_event, snapshots=snapshots
     )
 
@@ -225,7 +228,7 @@ def _save_or_clear(run: ProgramRun, saved: Path, where: dict[str, Any]) -> None:
     if run.database_changed and run.database.path is not None:
         run.database.write(run.database.path)
     if run.status == "paused":
-        write_text(saved, json.dumps({**run.checkpoint(), **where}))
+        write_text(saved, json.dumps({**save_run(run), **where}))
     else:
         saved.unlink(missing_ok=True)
 
@@ -322,6 +325,12 @@ def store_behavior(
     """
     from dataclasses import replace
 
+    if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_.\-]*", name):
+        raise ParameterError(
+            f"behavior name {name!r} must start with a letter and hold only letters, digits, "
+            "'_', '.' and '-' (e.g. PICK_UP.MILK)",
+            param="name",
+        )
     if name in database.behaviors:
         raise ParameterError(
             f"a behavior called {name} exists already; pick another name", param="name"

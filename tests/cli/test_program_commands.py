@@ -268,3 +268,31 @@ def test_store_a_trained_behavior_under_a_new_name(cli, tmp_path, drives):
         "GO_TO_STORE.TAUGHT",
     )
     assert twice.code == 2 and "exists already" in twice.err
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("--max-seconds", "0"), "--max-seconds: max_seconds must be in"),
+        (("--max-seconds", "1e9"), "--max-seconds: max_seconds must be in"),
+        (("--seed", "-1"), "--seed"),
+        (("--world", "nowhere"), "nowhere"),
+        (("--state", "(at"), "--state: state: cannot read"),
+    ],
+)
+def test_bad_run_parameters_are_one_line_and_leave_nothing(cli, tmp_path, args, message):
+    (tmp_path / "good.xml").write_text(GOOD)
+    world = () if "--world" in args else ("--world", "two-corridors")
+    result = cli("program", "run", "good.xml", *world, *args)
+    assert result.code == 2, result.err
+    assert message in result.err and len(result.err.strip().splitlines()) == 1
+    assert not (tmp_path / ".runs").exists()
+
+
+def test_a_stored_behavior_needs_a_proper_name(cli, tmp_path):
+    shutil.copy(EXAMPLES / "kitchen.xml", tmp_path / "kitchen.xml")
+    (tmp_path / "p.xml").write_text(
+        '<PROGRAM><BODY><NODE id="w" primitive="WAIT"/></BODY></PROGRAM>'
+    )
+    result = cli("program", "store", "p.xml", "--db", "kitchen.xml", "--as", "two words")
+    assert result.code == 2 and result.err.count("\n") == 1 and "--as" in result.err

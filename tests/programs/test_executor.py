@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 
 import repertoire as rp
+from repertoire.programs.checkpoint import restore_run, save_run
 from repertoire.programs.database import Behavior, BehaviorDatabase, Program
-from repertoire.programs.executor import ProgramRun, RunError
+from repertoire.programs.executor import ProgramRun
 from repertoire.programs.graph import Edge, Graph, GraphError, Input, InterfacePort, Node
+from repertoire.programs.instances import RunError
 from repertoire.programs.strips import Signature
 from repertoire.world.mobile import DiffDriveRobot
 
@@ -205,8 +207,8 @@ def test_a_saved_run_resumes_in_a_new_robot_at_the_same_state(tmp_path, drives):
     run.start()
     run.train("a", drives["near"])
     assert run.resume() == "paused"
-    saved = json.loads(json.dumps(run.checkpoint()))
-    again = ProgramRun.restore(saved, Program.read(prog.write()), robot(), snapshots=False)
+    saved = json.loads(json.dumps(save_run(run)))
+    again = restore_run(saved, Program.read(prog.write()), robot(), snapshots=False)
     assert np.array_equal(again.obs.pose, run.obs.pose)
     assert again.request.node == "b"
     again.train("b", drives["far"])
@@ -217,10 +219,10 @@ def test_an_edited_program_does_not_resume_a_stale_run(tmp_path, drives):
     prog = program(tmp_path, Graph("a", {"a": Node("a", primitive="MOVE_TO")}))
     run = ProgramRun(prog, robot(), seed=1, snapshots=False)
     run.start()
-    saved = run.checkpoint()
+    saved = save_run(run)
     prog.body.nodes["a"].retries = 2
     with pytest.raises(RunError, match="was edited"):
-        ProgramRun.restore(saved, prog, robot())
+        restore_run(saved, prog, robot())
 
 
 def test_a_program_for_the_arm_is_refused_on_the_mobile_robot(tmp_path):

@@ -38,6 +38,7 @@ _FLAGS = {
     "real_map": "--map",
     "demos": "DEMOS",
     "svm": "--svm",
+    "name": "--as",
 }
 
 

@@ -29,26 +29,24 @@ node finished with status and outputs, training requested, trained, plan made, f
 ``snapshot`` events shaped like py_trees_js's (``{timestamp, visited_path, behaviours: {id:
 {id, status, name, children, data}}}``) for a live view.
 
-**Resuming in another process.** ``checkpoint()`` stores the frames, the blackboard values
-(literal port types), the symbolic state and the actions sent so far; ``ProgramRun.restore``
-resets a fresh robot with the same seed and replays those actions, which reproduces the
-simulator's state exactly, then goes on from the paused node.
+A paused run can be saved and resumed in another process (``checkpoint.save_run`` and
+``restore_run``); ``frames`` holds the run's stack, ``instances`` finds a node path's primitive
+and its training.
 """
 
 from __future__ import annotations
 
-import itertools
 import logging
 import math
 import os
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from repertoire.errors import ParameterError, RepertoireError
+from repertoire.errors import ParameterError
 from repertoire.programs.actions import (
     ActionPrimitive,
     Status,
@@ -57,6 +55,7 @@ from repertoire.programs.actions import (
     Training,
 )
 from repertoire.programs.database import Behavior, BehaviorDatabase, Program
+from repertoire.programs.frames import Frame, plan_graph
 from repertoire.programs.graph import (
     BRANCH,
     FAILURE_EDGE,
@@ -69,7 +68,8 @@ from repertoire.programs.graph import (
     split_source,
     walk,
 )
-from repertoire.programs.ports import PORT_TYPES, Port, did_you_mean
+from repertoire.programs.instances import RunError, find_primitive, training_for
+from repertoire.programs.ports import PORT_TYPES, Port
 from repertoire.programs.registry import primitive_class
 from repertoire.programs.robots import idle_action, robot_kind
 from repertoire.programs.strips import Atom, PlanningError, apply, format_atoms, holds
@@ -77,11 +77,8 @@ from repertoire.programs.strips import Atom, PlanningError, apply, format_atoms,
 log = logging.getLogger(__name__)
 
 MAX_SECONDS = 600.0  # [s] of simulated time a run may take by default
+MAX_SECONDS_LIMIT = 86_400.0  # [s] the longest run one may ask for: a simulated day
 _INSTANT_LIMIT = 100_000  # node transitions without a robot step: a bug, not a program
-
-
-class RunError(RepertoireError):
-    """A run cannot start, resume or be trained as asked (wrong robot, unknown node, ...)."""
 
 
 @dataclass(frozen=True)
@@ -102,41 +99,6 @@ class TrainingRequest:
             "prompt": self.prompt,
             "robot": self.robot,
         }
-
-
-@dataclass
-class Frame:
-    """One body being run: its graph, where it sits in the program, and its blackboard."""
-
-    graph: Graph
-    prefix: str  # node path prefix, "" for the program, "pp1/" inside node pp1
-    behavior: Behavior | None = None  # whose body this is (None: the program or a plan)
-    inputs: dict[str, Any] = field(default_factory=dict)  # the body's own input values
-    node: str | None = None  # the node being run
-    attempts: int = 0
-    values: dict[str, Any] = field(default_factory=dict)  # "node.port" -> value
-    started: float = 0.0  # [s] when the current node started
-    planned: set[str] = field(default_factory=set)  # nodes whose preconditions were planned for
-    replanned: set[str] = field(default_factory=set)
-    plan: list[tuple[str, tuple[str, ...]]] | None = None  # a plan frame's steps
-    purpose: str = "body"  # body | plan | replan
-
-    @property
-    def path(self) -> str:
-        return f"{self.prefix}{self.node}" if self.node else self.prefix.rstrip("/")
-
-
-def plan_graph(steps: list[tuple[str, tuple[str, ...]]]) -> Graph:
-    """A plan as a body: one behavior node per step, in a success chain."""
-    ids = [f"{i + 1}-{name}" for i, (name, _) in enumerate(steps)]
-    nodes = {
-        node_id: Node(node_id, behavior=name, args=args)
-        for node_id, (name, args) in zip(ids, steps)
-    }
-    from repertoire.programs.graph import Edge
-
-    edges = [Edge(a, b) for a, b in itertools.pairwise(ids)]
-    return Graph(ids[0], nodes, edges)
 
 
 class ProgramRun:
@@ -160,9 +122,9 @@ class ProgramRun:
         self.database = database or BehaviorDatabase()
         self.seed = int(seed)
         self.max_seconds = float(max_seconds)
-        if not math.isfinite(self.max_seconds) or self.max_seconds <= 0:
+        if not math.isfinite(self.max_seconds) or not 0 < self.max_seconds <= MAX_SECONDS_LIMIT:
             raise ParameterError(
-                "max_seconds must be a positive number of seconds", param="max_seconds"
+                f"max_seconds must be in (0, {MAX_SECONDS_LIMIT:g}] seconds", param="max_seconds"
             )
         self.planner = planner
         self.on_event = on_event
@@ -220,7 +182,7 @@ class ProgramRun:
 
     def train(self, node: str, demonstration: str | os.PathLike[str]) -> Training:
         """Teach the primitive at node path ``node`` from a demonstration file."""
-        instance = self.instances.get(node) or self._instance_for(node)
+        instance = self.instances.get(node) or self.instance_for(node)
         training = instance.teach(Path(demonstration), self.program.workspace, key=node)
         owner = self._planned_owner(node)
         if owner is None:
@@ -382,14 +344,15 @@ class ProgramRun:
             return False
         stepped = False
         if step.action is not None or step.status is Status.RUNNING:
-            self._send(step.action if step.action is not None else idle_action(self.robot))
+            self.send(step.action if step.action is not None else idle_action(self.robot))
             stepped = True
         if step.status is Status.RUNNING:
             return stepped
         self._finish(frame, node, path, step, instance)
         return stepped
 
-    def _send(self, action: Any) -> None:
+    def send(self, action: Any) -> None:
+        """Step the robot with ``action`` and keep it (a saved run replays them)."""
         self.obs = self.robot.step(action)
         self.actions.append(action)
 
@@ -641,7 +604,7 @@ class ProgramRun:
         assert node.primitive is not None
         return primitive_class(node.primitive)(training_for(self.program, path, self.frames))
 
-    def _instance_for(self, path: str) -> ActionPrimitive:
+    def instance_for(self, path: str) -> ActionPrimitive:
         """The primitive at node path ``path`` (for training before, during or after a run)."""
         if self.frames and path.startswith(self.frames[-1].prefix):
             frame = self.frames[-1]
@@ -664,180 +627,6 @@ class ProgramRun:
 
         walk(graph, self.database, visit)
 
-    # -- checkpoints -----------------------------------------------------------------------
-    def checkpoint(self) -> dict[str, Any]:
-        """The paused run as JSON-ready data (see the module docstring)."""
-        if self.status != "paused":
-            raise RunError(f"only a paused run can be saved (this one is {self.status})")
-        frames = []
-        for f in self.frames:
-            frames.append(
-                {
-                    "prefix": f.prefix,
-                    "behavior": f.behavior.name if f.behavior is not None else None,
-                    "inputs": {k: _store(v, k) for k, v in f.inputs.items()},
-                    "node": f.node,
-                    "attempts": f.attempts,
-                    "values": {k: _store(v, k) for k, v in f.values.items()},
-                    "started": f.started,
-                    "planned": sorted(f.planned),
-                    "replanned": sorted(f.replanned),
-                    "plan": [[n, list(a)] for n, a in f.plan] if f.plan is not None else None,
-                    "purpose": f.purpose,
-                }
-            )
-        return {
-            "program": self.program.name,
-            "body": body_digest(self.program),
-            "seed": self.seed,
-            "kind": self.kind,
-            "facts": format_atoms(self.facts),
-            "frames": frames,
-            "actions": [_action_row(a) for a in self.actions],
-            "statuses": self.statuses,
-            "request": self.request.to_json() if self.request else None,
-            "planner": self.planner,
-            "max_seconds": self.max_seconds,
-        }
-
-    @classmethod
-    def restore(
-        cls,
-        data: dict[str, Any],
-        program: Program,
-        robot: Any,
-        *,
-        database: BehaviorDatabase | None = None,
-        on_event: Callable[[dict[str, Any]], None] | None = None,
-        snapshots: bool = True,
-    ) -> ProgramRun:
-        """A paused run rebuilt from ``checkpoint()`` data: the robot is replayed to its state."""
-        from repertoire.programs.strips import parse_atoms
-
-        try:
-            run = cls(
-                program,
-                robot,
-                database=database,
-                seed=int(data["seed"]),
-                state=parse_atoms(str(data["facts"])),
-                max_seconds=float(data["max_seconds"]),
-                planner=str(data["planner"]),
-                on_event=on_event,
-                snapshots=snapshots,
-            )
-            if data["body"] != body_digest(program):
-                raise RunError(
-                    f"{program.name} was edited since its run paused; start it again (--restart)"
-                )
-            if data["kind"] != run.kind:
-                raise RunError(f"the paused run was on the {data['kind']}, not the {run.kind}")
-            run.obs = robot.reset(seed=run.seed)
-            for row in data["actions"]:
-                run._send(_action_from_row(row, run.kind))
-            db = run.database
-            for f in data["frames"]:
-                behavior = db.get(f["behavior"]) if f["behavior"] else None
-                if f["plan"] is not None:
-                    graph = plan_graph([(n, tuple(a)) for n, a in f["plan"]])
-                elif behavior is not None and behavior.body is not None:
-                    graph = behavior.body
-                else:
-                    graph = program.body
-                frame = Frame(
-                    graph,
-                    f["prefix"],
-                    behavior,
-                    {k: _load(v) for k, v in f["inputs"].items()},
-                    f["node"],
-                    int(f["attempts"]),
-                    {k: _load(v) for k, v in f["values"].items()},
-                    float(f["started"]),
-                    set(f["planned"]),
-                    set(f["replanned"]),
-                    [(n, tuple(a)) for n, a in f["plan"]] if f["plan"] is not None else None,
-                    f["purpose"],
-                )
-                if frame.node not in graph.nodes:
-                    raise RunError("the program changed since the run paused; start it again")
-                run.frames.append(frame)
-            run.statuses = dict(data["statuses"])
-            request = data["request"]
-            run.request = TrainingRequest(**request) if request else None
-        except (KeyError, TypeError, ValueError) as exc:
-            raise RunError(
-                f"the saved run is not readable ({type(exc).__name__}: {exc}); start again"
-            ) from None
-        run.status = "paused"
-        if run.request is not None:
-            run.instances[run.request.node] = run._instance_for(run.request.node)
-        return run
-
-
-def body_digest(program: Program) -> str:
-    """A hash of the program's body (not its training): whether a paused run still fits it."""
-    import hashlib
-
-    from repertoire.programs.database import graph_element
-    from repertoire.programs.xml_io import to_xml
-
-    return hashlib.sha256(to_xml(graph_element(program.body)).encode()).hexdigest()
-
-
-def training_for(program: Program, path: str, frames: list[Frame]) -> Training | None:
-    """An instance's training: the program's record for its path, else the record of a
-    trained behavior it sits in (one stored with its training, like PICK_UP.MILK)."""
-    if path in program.training:
-        return program.training[path]
-    for frame in reversed(frames):
-        if frame.behavior is not None and path.startswith(frame.prefix):
-            found = frame.behavior.training.get(path[len(frame.prefix) :])
-            if found is not None:
-                return found
-    return None
-
-
-def node_paths(program: Program, database: BehaviorDatabase) -> list[str]:
-    """Every node's path in the program, nested behaviors' nodes included."""
-    found: list[str] = []
-
-    def visit(path: str, node: Node) -> None:
-        found.append(path)
-
-    walk(program.body, database, visit)
-    return found
-
-
-def find_primitive(program: Program, database: BehaviorDatabase, path: str) -> ActionPrimitive:
-    """A fresh instance of the primitive at node path ``path`` ("pp1/arm"), with its training."""
-    frames = [Frame(program.body, "")]
-    parts = path.split("/")
-    node = None
-    for depth, part in enumerate(parts):
-        node = frames[-1].graph.nodes.get(part)
-        if node is None:
-            hint = did_you_mean(path, node_paths(program, database))
-            raise RunError(f"the program has no node {path!r}{hint}")
-        if depth < len(parts) - 1:
-            behavior = database.behaviors.get(node.behavior or "")
-            if behavior is None or behavior.body is None:
-                raise RunError(f"node {'/'.join(parts[: depth + 1])} holds no nodes")
-            frames.append(Frame(behavior.body, "/".join(parts[: depth + 1]) + "/", behavior))
-    assert node is not None
-    if node.primitive is None:
-        raise RunError(f"node {path} is a {node.kind}, not a primitive; train one of its nodes")
-    return primitive_class(node.primitive)(training_for(program, path, frames))
-
-
-def train_node(
-    program: Program, database: BehaviorDatabase, path: str, demonstration: str | os.PathLike[str]
-) -> Training:
-    """Teach the primitive at ``path`` outside a run; the program keeps the new training."""
-    instance = find_primitive(program, database, path)
-    training = instance.teach(Path(demonstration), program.workspace, key=path)
-    program.training[path] = training
-    return training
-
 
 def frame_has_recovery(frame: Frame, node: Node) -> bool:
     return frame.graph.successor(node.id, FAILURE_EDGE) is not None
@@ -859,45 +648,3 @@ def _describe(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return {"array": list(value.shape), "dtype": str(value.dtype)}
     return type(value).__name__
-
-
-def _store(value: Any, key: str) -> dict[str, str]:
-    for type_name in ("Place", "Pose", "Bool", "Number", "Text"):
-        port_type = PORT_TYPES[type_name]
-        if port_type.check(value):
-            return {"type": type_name, "text": port_type.format(value)}
-    raise RunError(
-        f"{key} holds a {type(value).__name__}, which a saved run cannot keep; resume this run "
-        "in the same process (the API's ProgramRun.train and resume)"
-    )
-
-
-def _load(stored: dict[str, str]) -> Any:
-    return PORT_TYPES[stored["type"]].parse(stored["text"])
-
-
-def _action_row(action: Any) -> list[float | None]:
-    if hasattr(action, "twist"):
-        hand = action.hand_force
-        return [
-            *map(float, action.twist),
-            None if action.gripper is None else float(action.gripper),
-            *(map(float, hand) if hand is not None else [None] * 6),
-        ]
-    v, omega = action
-    return [float(v), float(omega)]
-
-
-def _action_from_row(row: list[Any], kind: str) -> Any:
-    if kind == "mobile":
-        from repertoire.world.observation import Command
-
-        return Command(float(row[0]), float(row[1]))
-    from repertoire.world.manipulator.observation import ManipAction
-
-    hand = None if row[7] is None else np.asarray(row[7:13], dtype=float)
-    return ManipAction(
-        twist=np.asarray(row[:6], dtype=float),
-        gripper=None if row[6] is None else float(row[6]),
-        hand_force=hand,
-    )
