@@ -56,9 +56,21 @@ def load_program(path: PathLike) -> Program:
     return Program.read(path)
 
 
-def check_program(program: Program, database: BehaviorDatabase | None = None) -> list[Problem]:
-    """Every problem that would stop ``program`` from running (empty: it can run)."""
-    problems = validate(program.body, database or BehaviorDatabase(), where=program.name)
+def check_program(
+    program: Program,
+    database: BehaviorDatabase | None = None,
+    *,
+    state: str | list[Atom] | None = None,
+) -> list[Problem]:
+    """Every problem that would stop ``program`` from running (empty: it can run).
+
+    Beyond the graph (``graph.validate``) and the training files, with a database and a start
+    state (``state``, else the program's STATE) it checks each nested behavior's preconditions:
+    one that no chain of behaviors can make true from that state (delete relaxation) is an
+    unsatisfiable goal, named with the node.
+    """
+    db = database or BehaviorDatabase()
+    problems = validate(program.body, db, where=program.name)
     workspace = program.workspace
     for node, training in sorted(program.training.items()):
         if not (workspace / training.source).is_file():
@@ -69,7 +81,41 @@ def check_program(program: Program, database: BehaviorDatabase | None = None) ->
                     f"{workspace}; train the node again",
                 )
             )
+    facts = _facts(state, "state") if state is not None else list(program.state)
+    if not problems and database is not None and facts:
+        problems.extend(_unreachable_preconditions(program, database, facts))
     return problems
+
+
+def _unreachable_preconditions(
+    program: Program, database: BehaviorDatabase, facts: list[Atom]
+) -> list[Problem]:
+    """Behavior nodes of the program whose preconditions no plan can reach from ``facts``."""
+    from repertoire.programs.planner import problem_from_facts, unreachable_goals
+    from repertoire.programs.strips import format_atoms
+
+    found: list[Problem] = []
+    for node in program.body.nodes.values():
+        if node.behavior is None:
+            continue
+        where = f"{program.name}/{node.id}"
+        try:
+            precond, _ = database.get(node.behavior).signature.grounded(node.args)
+            problem = problem_from_facts(database.domain(), facts, precond)
+            missing = unreachable_goals(problem)
+        except PlanningError as exc:
+            found.append(Problem(where, str(exc), node.line))
+            continue
+        if missing:
+            found.append(
+                Problem(
+                    where,
+                    f"unsatisfiable goal: {node.behavior}'s precondition {format_atoms(missing)} "
+                    "cannot be reached from the start state; no behavior's effect makes it true",
+                    node.line,
+                )
+            )
+    return found
 
 
 def check_database(database: BehaviorDatabase) -> list[Problem]:
@@ -144,7 +190,7 @@ def run_program(
     from repertoire.api import check_seed
 
     check_seed(seed)
-    problems = check_program(program, database)
+    problems = check_program(program, database, state=state)
     if problems:
         _raise_first(problems)
     robot = make_robot(world, task)

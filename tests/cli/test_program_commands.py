@@ -296,3 +296,23 @@ def test_a_stored_behavior_needs_a_proper_name(cli, tmp_path):
     )
     result = cli("program", "store", "p.xml", "--db", "kitchen.xml", "--as", "two words")
     assert result.code == 2 and result.err.count("\n") == 1 and "--as" in result.err
+
+
+def test_a_program_with_an_unsatisfiable_goal_exits_2_naming_the_node(cli, tmp_path):
+    shutil.copy(EXAMPLES / "kitchen.xml", tmp_path / "kitchen.xml")
+    (tmp_path / "p.xml").write_text(
+        "<PROGRAM><STATE>(at office)</STATE><BODY>\n"
+        '<NODE id="pour" behavior="POUR_MILK"/>\n<NODE id="again" behavior="POUR_MILK"/>\n'
+        '<NEXT from="pour" to="again"/></BODY></PROGRAM>'
+    )
+    assert cli("program", "check", "p.xml", "--db", "kitchen.xml").code == 0
+    # nobody holds the milk and no behavior fetches it once the fetching behaviors are gone
+    db = rp.load_database(tmp_path / "kitchen.xml")
+    for name in ("FETCH_MILK_IN_KITCHEN", "FETCH_MILK_IN_STORE"):
+        del db.behaviors[name]
+    db.write(tmp_path / "kitchen.xml")
+    for command in (("check", "p.xml"), ("run", "p.xml", "--world", "two-corridors")):
+        result = cli("program", *command, "--db", "kitchen.xml")
+        assert result.code == 2, result.err
+        assert len(result.err.strip().splitlines()) == 1
+        assert "line 2: p/pour: unsatisfiable goal" in result.err and "(holding milk)" in result.err

@@ -211,3 +211,13 @@ def test_connect_makes_a_wire_only_when_it_fits():
 def test_an_unknown_behavior_without_a_database_says_to_give_one():
     graph = Graph("a", {"a": Node("a", behavior="POUR_MILK")})
     assert "give the behavior database: --db" in messages(graph)[0]
+
+
+def test_input_states_are_the_editors_green_and_grey_for_one_output():
+    from repertoire.programs.graph import input_states
+
+    states = input_states(sort_graph(), "look.image")
+    assert states["same.image"] is None  # green: an Image input takes a HandImage
+    assert "type mismatch" in states["left.place"]  # grey, with the reason as its tooltip
+    assert set(states) == {"same.image", "if.condition", "left.place", "right.place"}
+    assert "Bool" in states["if.condition"] and "HandImage" in states["if.condition"]

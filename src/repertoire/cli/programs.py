@@ -42,6 +42,7 @@ def add_parsers(sub: Any, parser_class: type[argparse.ArgumentParser]) -> None:
     check = actions.add_parser("check", help="validate a program against the database")
     check.add_argument("program", type=Path)
     check.add_argument("--db", type=Path, help="the behavior database (XML)")
+    check.add_argument("--state", help="start facts (default: the program's STATE)")
 
     run = actions.add_parser("run", help="run a program; pauses (exit 3) where one needs training")
     run.add_argument("program", type=Path)
@@ -200,7 +201,7 @@ def cmd_program(args: argparse.Namespace) -> int:
     database = _database(args.db)
     program = program_api.load_program(args.program)
     if args.action == "check":
-        problems = program_api.check_program(program, database)
+        problems = program_api.check_program(program, database, state=args.state)
         if problems:
             more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
             raise ParameterError(f"{args.program}: {problems[0]}{more}")

@@ -518,6 +518,20 @@ def wire_refusal(
     return checker.wire_refusal(source, node, match[0], entries)
 
 
+def input_states(
+    graph: Graph, source: str, resolver: Resolver | None = None
+) -> dict[str, str | None]:
+    """For every input ("node.port") of the graph: None where ``source`` may be wired into it
+    (the editor's green input), else the reason it may not (grey, with this tooltip)."""
+    checker = _Checker(graph, resolver or NoBehaviors(), "program", ())
+    checker.resolve_nodes()
+    return {
+        f"{node_id}.{port.name}": wire_refusal(graph, source, f"{node_id}.{port.name}", resolver)
+        for node_id, (inputs, _) in checker.ports.items()
+        for port in inputs
+    }
+
+
 def connect(graph: Graph, source: str, target: str, resolver: Resolver | None = None) -> Input:
     """Wire ``source`` ("node.port" or "$input") into ``target`` ("node.port"), if it fits.
 
