@@ -15,7 +15,7 @@ DOMAINS = ["barman", "blocksworld", "childsnack", "sokoban", "storage"]
 def pddl_dir() -> Path:
     """../shared/data/pddl beside the clone; the tests that need it skip where it is absent."""
     if not PDDL.is_dir():
-        pytest.skip("../shared/data/pddl is not beside the clone")
+        pytest.fail("../shared/data/pddl is not beside the clone (CI lays it out there)")
     return PDDL
 
 

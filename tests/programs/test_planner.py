@@ -60,7 +60,7 @@ HOME = """
 def shared():
     """Read each shared problem once: {(domain, problem): Problem}."""
     if not PDDL.is_dir():
-        pytest.skip("../shared/data/pddl is not beside the clone")
+        pytest.fail("../shared/data/pddl is not beside the clone (CI lays it out there)")
     return {
         (d, p): read_problem(PDDL / d / f"{p}.pddl", PDDL / d / "domain.pddl") for d, p in PROBLEMS
     }
