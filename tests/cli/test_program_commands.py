@@ -139,17 +139,16 @@ def test_feedback_changes_the_cost_in_the_database(cli, tmp_path):
     assert bad.code == 2 and "did you mean GO_TO_STORE" in bad.err
 
 
+# the first problem of each shared domain through the CLI (tests/programs plans every one)
 SHARED = sorted(
-    (domain.name, problem.stem)
+    (domain.name, min(p.stem for p in domain.glob("*.pddl") if p.stem != "domain"))
     for domain in (PDDL.iterdir() if PDDL.is_dir() else [])
     if domain.is_dir()
-    for problem in domain.glob("*.pddl")
-    if problem.stem != "domain"
 )
 
 
 def test_the_shared_pddl_data_is_beside_the_clone():
-    assert PDDL.is_dir() and len(SHARED) >= 12, "../shared/data/pddl is missing"
+    assert PDDL.is_dir() and len(SHARED) >= 5, "../shared/data/pddl is missing"
 
 
 @pytest.mark.parametrize(("domain", "problem"), SHARED)
