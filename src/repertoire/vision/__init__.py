@@ -1,0 +1,1 @@
+"""Object learning from camera images: differencing segmentation, SIFT models, histograms."""
