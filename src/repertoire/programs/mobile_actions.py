@@ -35,7 +35,7 @@ from repertoire.programs.actions import (
     TrainingError,
 )
 from repertoire.programs.ports import PORT_TYPES, Place, Port
-from repertoire.world.geometry import wrap_angle
+from repertoire.world.geometry import unit, wrap_angle
 from repertoire.world.observation import Command
 
 SPEED = 0.4  # [m/s] cruise speed
@@ -149,13 +149,14 @@ class MoveTo(ActionPrimitive):
         target = self._route[self._next]
         theta = float(obs.pose[2])
         dx, dy = target - here
-        pull = np.array(
-            [
-                math.cos(theta) * dx + math.sin(theta) * dy,
-                -math.sin(theta) * dx + math.cos(theta) * dy,
-            ]
+        pull = unit(
+            np.array(
+                [
+                    math.cos(theta) * dx + math.sin(theta) * dy,
+                    -math.sin(theta) * dx + math.cos(theta) * dy,
+                ]
+            )
         )
-        pull /= max(float(np.hypot(*pull)), 1e-9)
         vector = pull + AVOID_GAIN * Avoid(distance=0.7).vote(obs)
         left = math.hypot(place.x - here[0], place.y - here[1])
         speed = min(SPEED, 0.15 + 0.5 * left)
