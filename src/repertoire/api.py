@@ -535,8 +535,10 @@ def run_experiment(
     """Reproduce one of the papers' experiments into ``out`` (report.html, results.json).
 
     ``name`` is ``scenario1``..``scenario3`` (the fusion paper; several ``seeds`` pool their
-    runs) or ``recognition`` (the recognition paper; one seed). ``learning`` passes
-    ``method``, ``n_particles`` and ``coverage_margin`` to the scenarios' estimator.
+    runs), ``recognition`` (the recognition paper; one seed), or ``sort`` and
+    ``status-check`` (the programs paper's tasks; one seed; ``objects`` is a list of
+    ``ObjectSpec`` for sort, ``fixture`` "door" or "button" for status-check). ``learning``
+    passes ``method``, ``n_particles`` and ``coverage_margin`` to the scenarios' estimator.
     Returns the scenario's, the pooled or the recognition result (each with ``rows`` and
     ``report``).
     """
@@ -545,6 +547,8 @@ def run_experiment(
         raise ParameterError("seeds is empty; pass at least one seed, such as 0", param="seeds")
     if runs is not None and (not isinstance(runs, int) or runs < 1):
         raise ParameterError(f"runs must be at least 1, got {runs!r}", param="runs")
+    if name in MANIPULATION_EXPERIMENTS:
+        return _run_manipulation(name, Path(out), seeds, runs, progress, learning)
     if name == "recognition":
         from repertoire.evaluation.recognition_report import run_recognition
 
@@ -565,7 +569,8 @@ def run_experiment(
 
     if name not in SCENARIOS:  # an unknown name fails before any work
         raise UnknownNameError(
-            f"unknown experiment {name!r}; choose one of: {', '.join([*SCENARIOS, 'recognition'])}"
+            f"unknown experiment {name!r}; choose one of: "
+            f"{', '.join([*SCENARIOS, 'recognition', *MANIPULATION_EXPERIMENTS])}"
         )
     allowed = {"method", "n_particles", "coverage_margin"}
     unknown = sorted(set(learning) - allowed)
@@ -578,6 +583,43 @@ def run_experiment(
     if len(seeds) == 1:
         return run_scenario(name, out, seed=seeds[0], runs=runs, progress=progress, **learning)
     return run_scenario_seeds(name, out, seeds, runs=runs, progress=progress, **learning)
+
+
+#: the programs paper's tasks on the mobile manipulator, and their own parameters
+MANIPULATION_EXPERIMENTS = {"sort": ("objects",), "status-check": ("fixture",)}
+
+
+def _run_manipulation(
+    name: str,
+    out: Path,
+    seeds: Sequence[int],
+    runs: int | None,
+    progress: Progress | None,
+    options: dict[str, Any],
+) -> Any:
+    """The sort and status-check experiments (one seed each; their own options only)."""
+    if len(seeds) != 1:
+        raise ParameterError(
+            f"the {name} experiment takes one seed, got {','.join(map(str, seeds))}; run it "
+            "once per seed",
+            param="seeds",
+        )
+    allowed = MANIPULATION_EXPERIMENTS[name]
+    unknown = sorted(k for k, v in options.items() if k not in allowed and v is not None)
+    if unknown:
+        raise ParameterError(
+            f"the {name} experiment has no parameter {unknown[0]!r}"
+            + (f"; it takes {', '.join(allowed)}" if allowed else ""),
+            param=unknown[0],
+        )
+    given = {k: v for k, v in options.items() if v is not None}
+    if name == "sort":
+        from repertoire.evaluation.sort_task import run_sort
+
+        return run_sort(out, seed=seeds[0], runs=runs or 10, progress=progress, **given)
+    from repertoire.evaluation.status_task import run_status_check
+
+    return run_status_check(out, seed=seeds[0], runs=runs or 10, progress=progress, **given)
 
 
 def run_demo(

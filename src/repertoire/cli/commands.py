@@ -15,6 +15,7 @@ from typing import Any
 
 from repertoire import api
 from repertoire.cli.programs import cmd_db, cmd_plan, cmd_program
+from repertoire.cli.vision import cmd_vision
 from repertoire.errors import ParameterError, PoseError
 
 
@@ -220,15 +221,25 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     out = args.out or Path("runs") / f"{args.name}-{dt.datetime.now():%Y%m%d-%H%M%S}"
     seeds = args.seed
     label = f"{args.name}, seed{'s' if len(seeds) > 1 else ''} {','.join(map(str, seeds))}"
+    options = _given(args, "method", "n_particles", "coverage_margin", "objects", "fixture")
+    if "objects" in options:
+        from repertoire.world.manipulator.photos import parse_object
+
+        options["objects"] = [parse_object(text) for text in options["objects"]]
     with _progress(label) as progress:
         result = api.run_experiment(
-            args.name,
-            out,
-            seeds=seeds,
-            runs=args.runs,
-            progress=progress,
-            **_given(args, "method", "n_particles", "coverage_margin"),
+            args.name, out, seeds=seeds, runs=args.runs, progress=progress, **options
         )
+    if args.name in api.MANIPULATION_EXPERIMENTS:
+        if args.json:
+            print(json.dumps(result.summary))
+        else:
+            print(text_table(_summary_rows(result.summary), title=f"{args.name}: test runs"))
+            print(f"\nreport: {result.report}")
+        return 0
+    if args.json:
+        print(json.dumps({"report": str(result.report), "rows": result.rows}, default=str))
+        return 0
     if args.name == "recognition":
         print(text_table(result.rows, title="recognition on held-out seeds and styles"))
         print()
@@ -252,6 +263,14 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         )
     print(f"\nreport: {result.report}")
     return 0
+
+
+def _summary_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
+    """An experiment summary as table rows: one per nested part (such as a placement kind),
+    and one of the top-level figures."""
+    parts = [{"part": k, **v} for k, v in summary.items() if isinstance(v, dict)]
+    top = {k: v for k, v in summary.items() if not isinstance(v, dict | list)}
+    return [*parts, {"part": "all", **top}]
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -281,4 +300,5 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "program": cmd_program,
     "plan": cmd_plan,
     "db": cmd_db,
+    "vision": cmd_vision,
 }

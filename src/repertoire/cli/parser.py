@@ -20,6 +20,7 @@ from typing import Any, NoReturn
 
 from repertoire import api
 from repertoire.cli.programs import add_parsers as add_program_parsers
+from repertoire.cli.vision import add_parsers as add_vision_parsers
 from repertoire.version import __version__
 
 
@@ -301,7 +302,9 @@ def build_parser() -> argparse.ArgumentParser:
     show.add_argument("--map", help="map to draw under the path (default: the recorded world)")
 
     experiment = sub.add_parser("experiment", help="reproduce one of the papers' experiments")
-    experiment.add_argument("name", help="scenario1, scenario2, scenario3 or recognition")
+    experiment.add_argument(
+        "name", help="scenario1, scenario2, scenario3, recognition, sort or status-check"
+    )
     experiment.add_argument("--out", type=Path, help="output folder (default runs/<name>-<stamp>/)")
     experiment.add_argument(
         "--seed",
@@ -333,6 +336,25 @@ def build_parser() -> argparse.ArgumentParser:
         default=argparse.SUPPRESS,
         help=f"scenarios: the estimator's coverage margin, or off (see learn fusion; {estimator})",
     )
+    experiment.add_argument(
+        "--object",
+        dest="objects",
+        action="append",
+        metavar="NAME=IMAGE",
+        default=argparse.SUPPRESS,
+        help="sort: an object and its photograph (a PNG or JPEG file, or a photo bundled with "
+        "scikit-image such as coffee); give it twice, the first goes to the left bin "
+        "(default: rice=coffee raisins=chelsea)",
+    )
+    experiment.add_argument(
+        "--fixture",
+        choices=("door", "button"),
+        default=argparse.SUPPRESS,
+        help="status-check: what to check, the door (open or closed) or the lamp (lit or not)",
+    )
+    experiment.add_argument(
+        "--json", action="store_true", help="print the summary as one JSON line"
+    )
 
     demo = sub.add_parser("demo", help="record, drive and report the whole pipeline")
     demo.add_argument("--out", type=Path, help="output folder (default runs/<timestamp>/)")
@@ -356,4 +378,5 @@ def build_parser() -> argparse.ArgumentParser:
         "../shared/data/maps when present)",
     )
     add_program_parsers(sub, _Parser)
+    add_vision_parsers(sub, _Parser)
     return parser

@@ -192,17 +192,24 @@ class Recorder(Generic[RunT]):
         seed: int | None = None,
         meta: Mapping[str, Any] | None = None,
         on_step: Callable[[int, int], None] | None = None,
+        reset: bool = True,
         **reset_options: Any,
     ) -> RunT:
         """Reset robot and source with ``seed``, then run at most ``steps`` control steps.
 
         ``reset_options`` go to ``robot.reset`` (the mobile robot's ``start`` pose); ``meta``
         is merged into the metadata last; ``on_step(rows, steps)`` is called after each step.
+        ``reset=False`` records from where the robot is now (a person teaching a paused
+        program moves the robot from where the program left it); the source is still reset.
         """
         if not (isinstance(steps, int) and steps >= 1):
             raise ParameterError(f"steps must be a whole number >= 1, got {steps!r}")
         robot, step_log = self.robot, self.log
-        obs = robot.reset(seed=seed, **reset_options)
+        if reset:
+            obs = robot.reset(seed=seed, **reset_options)
+        else:  # the manipulator's observation(), the mobile robot's observe()
+            now = getattr(robot, "observation", None) or getattr(robot, "observe")
+            obs = now()
         source.reset(seed)
         step_log.begin(robot, source, obs)
         rows = Rows(step_log.schema)

@@ -65,7 +65,7 @@ class Demonstrate:
 
     kind: str  # drive | drag-arm | show-object | show-background | point-camera
     prompt: str  # one sentence for the person
-    robot: str  # MOBILE or MANIPULATOR: whose recording trains it
+    robot: str | None  # MOBILE or MANIPULATOR: whose recording trains it; None: either
 
 
 @dataclass
@@ -91,6 +91,13 @@ class Tick:
     elapsed: float  # [s] since this node started
     dt: float  # [s] control period
     rng: np.random.Generator
+    workspace: Path | None = None  # the program's folder: training files are relative to it
+
+    def training_file(self, training: Training) -> Path:
+        """The stored demonstration of ``training`` (a path relative to the workspace)."""
+        if self.workspace is None:
+            raise TrainingError("this run has no workspace to read training files from")
+        return Path(self.workspace) / training.source
 
 
 @dataclass

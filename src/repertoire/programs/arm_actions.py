@@ -15,7 +15,7 @@ CLOSE_GRIPPER reports whether it is holding something.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -81,6 +81,13 @@ def _rotation_error(target: np.ndarray, current: np.ndarray) -> np.ndarray:
     return (rot(target) * rot(current).inv()).as_rotvec()
 
 
+def _truthy(value: object) -> bool:
+    """A Bool port's value, also when it arrives as its text literal."""
+    if isinstance(value, str):
+        return value.strip().lower() in ("true", "yes", "1")
+    return bool(value)
+
+
 def _clip(vector: np.ndarray, limit: float) -> np.ndarray:
     norm = float(np.linalg.norm(vector))
     return vector if norm <= limit else vector * (limit / norm)
@@ -91,6 +98,15 @@ class MoveArm(ActionPrimitive):
 
     name: ClassVar[str] = "MOVE_ARM"
     robot: ClassVar[str | None] = MANIPULATOR
+    inputs: ClassVar[tuple[Port, ...]] = (
+        Port(
+            "relative",
+            "Bool",
+            "replay the drag from where the tool is now, turned with it (after a VISUAL_SERVO)",
+            required=False,
+            default="false",
+        ),
+    )
     outputs: ClassVar[tuple[Port, ...]] = (Port("pose", "Pose", "where the tool ended"),)
     demonstration: ClassVar[Demonstrate | None] = Demonstrate(
         "drag-arm", "drag the gripper along the motion to the pose it should reach", MANIPULATOR
@@ -117,11 +133,35 @@ class MoveArm(ActionPrimitive):
         ]
         self._path = np.asarray(rows)
         self._next = 0
+        self._anchored = False
+
+    def _anchor(self, obs: Any) -> None:
+        """Move the taught path so it starts at the tool's pose now, turned as the tool is.
+
+        Right after teaching, the tool is still where the person's drag ended: then the path
+        stays where it was shown (there is nothing left to replay).
+        """
+        from scipy.spatial.transform import Rotation
+
+        if np.linalg.norm(np.asarray(obs.ee_pos, dtype=float) - self._path[-1, :3]) < self.reach:
+            return
+
+        xyzw = [1, 2, 3, 0]  # our quaternions are w-first, SciPy's w-last
+        start = Rotation.from_quat(self._path[0, 3:][xyzw])
+        turn = Rotation.from_quat(np.asarray(obs.ee_quat, dtype=float)[xyzw]) * start.inv()
+        offsets = self._path[:, :3] - self._path[0, :3]
+        quats = (turn * Rotation.from_quat(self._path[:, 3:][:, xyzw])).as_quat()
+        here = np.asarray(obs.ee_pos, dtype=float)
+        self._path = np.column_stack([here + turn.apply(offsets), quats[:, [3, 0, 1, 2]]])
 
     def run(self, tick: Tick) -> Step:
         from repertoire.world.manipulator.observation import ManipAction
 
         obs = tick.obs
+        if not self._anchored:
+            self._anchored = True
+            if _truthy(tick.inputs.get("relative", False)):
+                self._anchor(obs)
         if float(np.linalg.norm(obs.wrench[:3])) > self.max_force:
             return Step(Status.FAILURE, message="MOVE_ARM felt a collision and stopped")
         here = np.asarray(obs.ee_pos, dtype=float)
@@ -199,5 +239,26 @@ class CloseGripper(_Gripper):
         return Step(Status.RUNNING, self.action())
 
 
+class ReleaseObject(_Gripper):
+    """Open the gripper over the drop place and wait until the object has left it."""
+
+    name: ClassVar[str] = "RELEASE_OBJECT"
+    opening: ClassVar[float] = 1.0
+    outputs: ClassVar[tuple[Port, ...]] = (
+        Port("released", "Text", "what was let go ('' when nothing was held)"),
+    )
+
+    def reset(self) -> None:
+        super().reset()
+        self._held: str | None = None
+
+    def run(self, tick: Tick) -> Step:
+        if self._held is None:
+            self._held = tick.obs.grasped or ""
+        if self.settled(tick) and not tick.obs.grasped:
+            return Step(Status.SUCCESS, self.action(), {"released": self._held})
+        return Step(Status.RUNNING, self.action())
+
+
 #: the primitives this module adds to the registry
-BUILTINS: tuple[type[ActionPrimitive], ...] = (MoveArm, OpenGripper, CloseGripper)
+BUILTINS: tuple[type[ActionPrimitive], ...] = (MoveArm, OpenGripper, CloseGripper, ReleaseObject)

@@ -155,10 +155,14 @@ def _load(stored: dict[str, str]) -> Any:
 def _action_row(action: Any) -> list[float | None]:
     if hasattr(action, "twist"):
         hand = action.hand_force
+        head = getattr(action, "head", None)
+        base = getattr(action, "base", None)
         return [
             *map(float, action.twist),
             None if action.gripper is None else float(action.gripper),
             *(map(float, hand) if hand is not None else [None] * 6),
+            *(map(float, head) if head is not None else [None] * 2),
+            *(map(float, base) if base is not None else [None] * 3),
         ]
     v, omega = action
     return [float(v), float(omega)]
@@ -172,8 +176,15 @@ def _action_from_row(row: list[Any], kind: str) -> Any:
     from repertoire.world.manipulator.observation import ManipAction
 
     hand = None if row[7] is None else np.asarray(row[7:13], dtype=float)
+    extra: dict[str, Any] = {}
+    if len(row) >= 18:  # runs saved before the pan-tilt head and base commands have 13
+        if row[13] is not None:
+            extra["head"] = (float(row[13]), float(row[14]))
+        if row[15] is not None:
+            extra["base"] = np.asarray(row[15:18], dtype=float)
     return ManipAction(
         twist=np.asarray(row[:6], dtype=float),
         gripper=None if row[6] is None else float(row[6]),
         hand_force=hand,
+        **extra,
     )

@@ -1,4 +1,4 @@
-"""Primitives every robot has: waiting, and negating a decision."""
+"""Primitives every robot has: waiting, negating a decision, picking the better of two scores."""
 
 from __future__ import annotations
 
@@ -34,5 +34,31 @@ class Not(ActionPrimitive):
         return Step(Status.SUCCESS, outputs={"result": not bool(tick.inputs["value"])})
 
 
+class MostSimilar(ActionPrimitive):
+    """Which of two labelled scores is higher ("the most similar training image wins").
+
+    Ties go to the first label; ``margin`` is how clear the decision was (a - b).
+    """
+
+    name: ClassVar[str] = "MOST_SIMILAR"
+    inputs: ClassVar[tuple[Port, ...]] = (
+        Port("a", "Number", "the first score (a similarity)"),
+        Port("b", "Number", "the second score"),
+        Port("label_a", "Text", "what the first score stands for", required=False, default="a"),
+        Port("label_b", "Text", "what the second score stands for", required=False, default="b"),
+    )
+    outputs: ClassVar[tuple[Port, ...]] = (
+        Port("label", "Text", "the label of the higher score"),
+        Port("first", "Bool", "whether the first score won"),
+        Port("margin", "Number", "a - b"),
+    )
+
+    def run(self, tick: Tick) -> Step:
+        a, b = float(tick.inputs["a"]), float(tick.inputs["b"])
+        first = a >= b
+        label = str(tick.inputs.get("label_a", "a") if first else tick.inputs.get("label_b", "b"))
+        return Step(Status.SUCCESS, outputs={"label": label, "first": first, "margin": a - b})
+
+
 #: the primitives this module adds to the registry
-BUILTINS: tuple[type[ActionPrimitive], ...] = (Wait, Not)
+BUILTINS: tuple[type[ActionPrimitive], ...] = (Wait, Not, MostSimilar)

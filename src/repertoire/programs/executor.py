@@ -116,8 +116,10 @@ class ProgramRun:
         planner: str = "auto",
         on_event: Callable[[dict[str, Any]], None] | None = None,
         snapshots: bool = True,
+        prepare: Callable[[Any, Any], Any] | None = None,
     ) -> None:
         self.program = program
+        self.prepare = prepare  # (robot, obs) -> obs: sets the scene up after the reset
         self.robot = robot
         self.database = database or BehaviorDatabase()
         self.seed = int(seed)
@@ -153,6 +155,8 @@ class ProgramRun:
         if self.status != "ready":
             raise RunError(f"this run has already started ({self.status}); make a new one")
         self.obs = self.robot.reset(seed=self.seed)
+        if self.prepare is not None:
+            self.obs = self.prepare(self.robot, self.obs)
         self.frames = [Frame(self.program.body, "", node=self.program.body.start, started=self.t)]
         self.emit(
             "run_started",
@@ -330,13 +334,20 @@ class ProgramRun:
             self.emit("node_started", node=path, kind="primitive", ref=node.primitive)
             self._set_status(path, Status.RUNNING)
         tick = Tick(
-            self.obs, self.robot, values, self.t - frame.started, 1.0 / self.robot.rate, self._rng
+            self.obs,
+            self.robot,
+            values,
+            self.t - frame.started,
+            1.0 / self.robot.rate,
+            self._rng,
+            self.program.workspace,
         )
         step = instance.tick(tick)
         if step.status is Status.NEEDS_DEMONSTRATION:
             demo = cls.demonstration
             assert demo is not None
-            self.request = TrainingRequest(path, cls.name, demo.kind, demo.prompt, demo.robot)
+            who = demo.robot or robot_kind(self.robot)  # None: the robot the program runs on
+            self.request = TrainingRequest(path, cls.name, demo.kind, demo.prompt, who)
             self.status = "paused"
             instance.start()
             self._set_status(path, Status.NEEDS_DEMONSTRATION)

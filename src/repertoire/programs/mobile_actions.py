@@ -2,15 +2,24 @@
 
 MOVE_TO is the paper's navigation primitive. Untrained, it stops and asks the person to drive
 the robot to the place (with the keys, a gamepad, or a recorded teleoperation). From that
-drive it learns the place (where the drive ended) and a *roadmap*: waypoints dropped along the
+drive it learns the place (where the drive ended) and a *roadmap*: nodes dropped along the
 driven path every ``spacing`` metres, as the paper's robot drops roadmap nodes while it is
-driven. Running, it follows the roadmap from the waypoint nearest to where it stands, steering
-toward the next waypoint with the laser's ``avoid`` field added, and succeeds within
+driven, connected to the node before them and to every other node within ``link`` metres (so
+a drive that crossed itself gives shortcuts). Running, it takes the shortest roadmap path
+(Dijkstra, ``scipy.sparse.csgraph``) from the node nearest to where it stands to the place,
+steering toward the next node with the laser's avoid field added, and succeeds within
 ``tolerance`` of the place. A place wired into its ``place`` input overrides the trained one
 (the robot then drives straight at it, avoiding obstacles; no training needed).
 
-Localisation: MOVE_TO reads the robot's map pose (``obs.pose``), where the paper's robot used
-its laser SLAM; the reactive primitives underneath still see only their sensors.
+Both robots have it: the mobile robot's drive is a ``record nav`` recording (``pose.*``), the
+mobile manipulator's a manipulator recording whose base moved (``base.*``); the manipulator's
+base is driven like a differential drive (forward speed and turn rate, no sideways motion, as
+on the paper's PowerBot) and at the place it turns to the taught heading, since what its
+cameras see there depends on it.
+
+Localisation: MOVE_TO reads the robot's map pose (``obs.pose``, or ``obs.base`` on the
+manipulator), where the paper's robot used its laser SLAM; the reactive avoidance underneath
+sees only the laser.
 """
 
 from __future__ import annotations
@@ -26,6 +35,7 @@ from repertoire.behaviors.navigation import Avoid
 from repertoire.demonstration.dataset import Demonstration
 from repertoire.errors import DemonstrationError
 from repertoire.programs.actions import (
+    MANIPULATOR,
     MOBILE,
     ActionPrimitive,
     Demonstrate,
@@ -35,10 +45,15 @@ from repertoire.programs.actions import (
     TrainingError,
 )
 from repertoire.programs.ports import PORT_TYPES, Place, Port
+from repertoire.programs.robots import robot_kind
 from repertoire.world.geometry import unit, wrap_angle
 from repertoire.world.observation import Command
 
 SPEED = 0.4  # [m/s] cruise speed
+_BASE_COLUMNS = ("base.x", "base.y", "base.yaw")
+BASE_SPEED = 0.3  # [m/s] the manipulator's base cruise speed
+BASE_TURN = 0.6  # [rad/s] its turn rate at most
+HEADING_TOLERANCE = 0.04  # [rad] the manipulator faces the taught heading this closely
 OMEGA_MAX = 1.5  # [rad/s]
 AVOID_GAIN = 1.5  # weight of the avoid field against the unit pull to the next waypoint
 
@@ -51,24 +66,34 @@ def _place_of(pose: np.ndarray) -> Place:
 
 
 def read_drive(path: Path) -> np.ndarray:
-    """The driven poses (n, 3) of a mobile-robot demonstration; refuses other recordings."""
+    """The driven poses (n, 3) of a drive: a mobile-robot recording (``pose.*``) or a
+    manipulator recording whose base moved (``base.*``); refuses other recordings."""
     try:
         demo = Demonstration.read(path)
     except DemonstrationError as exc:
         raise TrainingError(str(exc)) from None
-    if not demo.has("pose.x"):
+    if demo.has("pose.x"):
+        poses = np.asarray(demo.poses(), dtype=float)
+    elif all(demo.has(c) for c in _BASE_COLUMNS):
+        poses = np.column_stack([demo.column(c) for c in _BASE_COLUMNS]).astype(float)
+    else:
         raise TrainingError(
-            f"{path} is not a drive of the mobile robot (no pose columns); record one with "
-            "`repertoire record nav`"
+            f"{path} is not a drive (no pose.* or base.* columns); record one with "
+            "`repertoire record nav`, or drive the manipulator's base"
         )
-    poses = np.asarray(demo.poses(), dtype=float)
     if len(poses) < 2 or not np.isfinite(poses).all():
         raise TrainingError(f"{path} holds no usable drive (fewer than 2 finite poses)")
+    if float(np.hypot(*(poses[-1, :2] - poses[0, :2]))) < 1e-3 and _path_length(poses) < 1e-3:
+        raise TrainingError(f"{path} never moves the base; drive the robot to the place")
     return poses
 
 
+def _path_length(poses: np.ndarray) -> float:
+    return float(np.hypot(*np.diff(poses[:, :2], axis=0).T).sum())
+
+
 def roadmap(poses: np.ndarray, spacing: float) -> np.ndarray:
-    """Waypoints every ``spacing`` metres along a driven path, ending at its last pose."""
+    """Roadmap nodes every ``spacing`` metres along a driven path, ending at its last pose."""
     points = [poses[0, :2]]
     for p in poses[1:, :2]:
         if np.hypot(*(p - points[-1])) >= spacing:
@@ -76,6 +101,30 @@ def roadmap(poses: np.ndarray, spacing: float) -> np.ndarray:
     if np.hypot(*(poses[-1, :2] - points[-1])) > 1e-6:
         points.append(poses[-1, :2])
     return np.asarray(points)
+
+
+def roadmap_route(nodes: np.ndarray, start: np.ndarray, link: float) -> np.ndarray:
+    """The shortest roadmap path from the node nearest ``start`` to the last node (the place).
+
+    Edges join each node to the one dropped before it (the driven path) and to any node within
+    ``link`` metres; their length is the straight distance.
+    """
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    gaps = np.hypot(*(nodes[:, None, :] - nodes[None, :, :]).transpose(2, 0, 1))
+    n = len(nodes)
+    near = gaps <= link
+    chain = np.zeros_like(near)
+    chain[np.arange(n - 1), np.arange(1, n)] = True
+    linked = (near | chain | chain.T) & ~np.eye(n, dtype=bool)
+    graph = csr_matrix(np.where(linked, np.maximum(gaps, 1e-9), 0.0))
+    first = int(np.argmin(np.hypot(*(nodes - start).T)))
+    _, previous = dijkstra(graph, directed=False, indices=first, return_predecessors=True)
+    route = [n - 1]
+    while route[-1] != first and previous[route[-1]] >= 0:
+        route.append(int(previous[route[-1]]))
+    return nodes[route[::-1]]
 
 
 def _format_points(points: np.ndarray) -> str:
@@ -90,18 +139,20 @@ class MoveTo(ActionPrimitive):
     """Drive the base to a place: one demonstrated by driving there, or one wired in."""
 
     name: ClassVar[str] = "MOVE_TO"
-    robot: ClassVar[str | None] = MOBILE
+    robot: ClassVar[str | None] = None  # the mobile robot and the manipulator's base
     inputs: ClassVar[tuple[Port, ...]] = (
         Port("place", "Place", "where to go; unwired: the place it was taught", required=False),
     )
     outputs: ClassVar[tuple[Port, ...]] = (Port("reached", "Place", "where the robot stopped"),)
     demonstration: ClassVar[Demonstrate | None] = Demonstrate(
-        "drive", "drive the robot to the place it should go, then stop recording", MOBILE
+        "drive", "drive the robot to the place it should go, then stop recording", None
     )
     timeout: ClassVar[float] = 120.0
     spacing: ClassVar[float] = 0.75  # [m] between roadmap waypoints
     tolerance: ClassVar[float] = 0.35  # [m] from the place counts as there
     reach: ClassVar[float] = 0.6  # [m] a waypoint closer than this is passed
+    link: ClassVar[float] = 1.2  # [m] roadmap nodes this close are joined
+    base_tolerance: ClassVar[float] = 0.06  # [m] the manipulator stops this close
 
     def needs_training(self, inputs: dict[str, Any]) -> bool:  # type: ignore[override]
         return inputs.get("place") is None and self.training is None
@@ -116,51 +167,94 @@ class MoveTo(ActionPrimitive):
     def reset(self) -> None:
         self._route: np.ndarray | None = None
         self._next = 0
+        self._arrived = False
 
     def _plan(self, here: np.ndarray, place: Place, wired: bool) -> None:
         goal = np.array([place.x, place.y])
         if wired or self.training is None:
             self._route = goal[None, :]
         else:
-            route = _parse_points(self.training.values["roadmap"])
-            # start at the waypoint nearest to here, then go on along the taught route
-            start = int(np.argmin(np.hypot(*(route - here).T)))
-            self._route = np.vstack([route[start:], goal[None, :]])
+            nodes = _parse_points(self.training.values["roadmap"])
+            self._route = np.vstack([roadmap_route(nodes, here, self.link), goal[None, :]])
         self._next = 0
 
-    def run(self, tick: Tick) -> Step:
-        obs = tick.obs
-        wired = tick.inputs.get("place") is not None
-        if wired:
-            place = tick.inputs["place"]
-        else:
-            assert self.training is not None
-            place = PORT_TYPES["Place"].parse(self.training.values["place"])
-        here = np.asarray(obs.pose[:2], dtype=float)
-        if self._route is None:
-            self._plan(here, place, wired)
+    def _place(self, tick: Tick) -> tuple[Place, bool]:
+        if tick.inputs.get("place") is not None:
+            return tick.inputs["place"], True
+        assert self.training is not None
+        return PORT_TYPES["Place"].parse(self.training.values["place"]), False
+
+    def _target(self, here: np.ndarray) -> np.ndarray:
         assert self._route is not None
-        if math.hypot(place.x - here[0], place.y - here[1]) <= self.tolerance:
-            return Step(Status.SUCCESS, Command(0.0, 0.0), {"reached": _place_of(obs.pose)})
         while self._next < len(self._route) - 1 and (
             np.hypot(*(self._route[self._next] - here)) < self.reach
         ):
             self._next += 1
-        target = self._route[self._next]
-        theta = float(obs.pose[2])
-        dx, dy = target - here
-        pull = unit(
-            np.array(
-                [
-                    math.cos(theta) * dx + math.sin(theta) * dy,
-                    -math.sin(theta) * dx + math.cos(theta) * dy,
-                ]
-            )
-        )
+        return self._route[self._next]
+
+    def run(self, tick: Tick) -> Step:
+        if robot_kind(tick.robot) == MANIPULATOR:
+            return self._run_base(tick)
+        obs = tick.obs
+        place, wired = self._place(tick)
+        here = np.asarray(obs.pose[:2], dtype=float)
+        if self._route is None:
+            self._plan(here, place, wired)
+        if math.hypot(place.x - here[0], place.y - here[1]) <= self.tolerance:
+            return Step(Status.SUCCESS, Command(0.0, 0.0), {"reached": _place_of(obs.pose)})
+        pull = _pull(self._target(here) - here, float(obs.pose[2]))
         vector = pull + AVOID_GAIN * Avoid(distance=0.7).vote(obs)
         left = math.hypot(place.x - here[0], place.y - here[1])
         speed = min(SPEED, 0.15 + 0.5 * left)
         return Step(Status.RUNNING, vector_to_command(vector, speed=speed, omega_max=OMEGA_MAX))
+
+    def _run_base(self, tick: Tick) -> Step:
+        """The manipulator: drive its base along the route, then face the taught heading."""
+        from repertoire.world.manipulator.observation import ManipAction
+
+        pose = np.asarray(tick.obs.base, dtype=float)
+        place, wired = self._place(tick)
+        here = pose[:2]
+        if self._route is None:
+            self._plan(here, place, wired)
+        left = math.hypot(place.x - here[0], place.y - here[1])
+        if left <= self.base_tolerance or (self._arrived and left <= 2 * self.base_tolerance):
+            self._arrived = True
+            turn = wrap_angle(place.theta - float(pose[2])) if not wired else 0.0
+            if abs(turn) <= HEADING_TOLERANCE:
+                stop = ManipAction(twist=np.zeros(6), base=np.zeros(3))
+                return Step(Status.SUCCESS, stop, {"reached": _place_of(pose)})
+            omega = float(np.clip(1.5 * turn, -BASE_TURN, BASE_TURN))
+            return Step(
+                Status.RUNNING, ManipAction(twist=np.zeros(6), base=np.array([0, 0, omega]))
+            )
+        pull = _pull(self._target(here) - here, float(pose[2]))
+        vector = pull + AVOID_GAIN * _laser_avoid(tick.robot, distance=0.6)
+        speed = min(BASE_SPEED, 0.05 + 0.6 * left)
+        command = vector_to_command(vector, speed=speed, omega_max=BASE_TURN)
+        base = np.array([command.v, 0.0, command.omega])
+        return Step(Status.RUNNING, ManipAction(twist=np.zeros(6), base=base))
+
+
+def _pull(delta: np.ndarray, theta: float) -> np.ndarray:
+    """The unit direction to a target ``delta`` away (world), in the robot frame at ``theta``."""
+    c, s = math.cos(theta), math.sin(theta)
+    return unit(np.array([c * delta[0] + s * delta[1], -s * delta[0] + c * delta[1]]))
+
+
+def _laser_avoid(robot: Any, distance: float) -> np.ndarray:
+    """The avoid field (as ``behaviors.navigation.Avoid``) from the manipulator base's laser."""
+    from repertoire.world.manipulator.laser import laser_angles
+
+    ranges = np.asarray(robot.laser(), dtype=float)
+    angles = laser_angles(len(ranges))
+    near = ranges < distance
+    if not near.any():
+        return np.zeros(2)
+    d = ranges[near]
+    points = np.column_stack([np.cos(angles[near]), np.sin(angles[near])])
+    push = -(points * (1.0 / d - 1.0 / distance)[:, None]).sum(axis=0)
+    return unit(push) * min(1.0, (distance - float(d.min())) / (distance / 2))
 
 
 class AtPlace(ActionPrimitive):

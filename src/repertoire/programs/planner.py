@@ -265,6 +265,8 @@ class _Builder:
         for sig in self.domain.actions:
             if sig.name in actions:
                 raise PlanningError(f"two behaviors are called {sig.name}; names must be unique")
+            if not sig.effect:  # changes nothing (a body-only behavior); Fast Downward
+                continue  # fails on effect-less actions, and no plan needs one
             actions[sig.name] = self._action(sig)
             upp.add_action(actions[sig.name])
         for atom in self.problem.init:

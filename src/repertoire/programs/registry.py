@@ -47,9 +47,15 @@ def register_primitive(cls: type[ActionPrimitive]) -> type[ActionPrimitive]:
 
 
 def _load_builtins() -> None:
-    from repertoire.programs import arm_actions, core_actions, mobile_actions
+    from repertoire.programs import (
+        arm_actions,
+        camera_actions,
+        core_actions,
+        mobile_actions,
+        vision_actions,
+    )
 
-    for module in (core_actions, mobile_actions, arm_actions):
+    for module in (core_actions, mobile_actions, arm_actions, camera_actions, vision_actions):
         for cls in module.BUILTINS:
             register_primitive(cls)
 

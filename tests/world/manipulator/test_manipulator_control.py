@@ -101,3 +101,99 @@ def test_pose_twist_points_at_the_target_and_rotation_error_inverts():
     np.testing.assert_allclose(turn @ b, a, atol=1e-9)
     tw = pose_twist(np.array([1.0, 0, 0]), np.eye(3), np.zeros(3), np.eye(3), max_lin=0.2)
     np.testing.assert_allclose(tw, [0.2, 0, 0, 0, 0, 0])
+
+
+# -- gravity compensation of the wrist F/T sensor (the paper's section V-B) -------------------
+
+
+def test_gravity_wrench_of_a_horizontal_and_a_hanging_tool():
+    from repertoire.world.manipulator.control import gravity_wrench
+
+    # sensor z along world x (the tool sticks out horizontally), COM 0.1 m out along it
+    horizontal = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+    w = gravity_wrench(horizontal, mass=2.0, com_in_sensor=np.array([0, 0, 0.1]), g=10.0)
+    np.testing.assert_allclose(w[:3], [20.0, 0, 0], atol=1e-12)  # world down is sensor +x
+    np.testing.assert_allclose(w[3:], [0, 2.0, 0], atol=1e-12)  # 20 N at 0.1 m: 2 N m
+    hanging = np.diag([1.0, -1.0, -1.0])  # sensor z points down: the weight is along it
+    w = gravity_wrench(hanging, mass=2.0, com_in_sensor=np.array([0, 0, 0.1]), g=10.0)
+    np.testing.assert_allclose(w, [0, 0, 20.0, 0, 0, 0], atol=1e-12)
+
+
+def test_a_tool_held_still_in_any_orientation_reads_zero_after_compensation():
+    from repertoire.world.manipulator.control import gravity_compensate, gravity_wrench
+
+    rng = np.random.default_rng(7)
+    mass, com = 1.3, np.array([0.01, -0.02, 0.06])
+    for _ in range(20):
+        rot = random_rotation(rng)
+        weight = gravity_wrench(rot, mass, com)
+        still = -weight  # MuJoCo's sensor: the wrist holds the tool up against its weight
+        np.testing.assert_allclose(gravity_compensate(still, rot, mass, com), 0.0, atol=1e-12)
+        np.testing.assert_allclose(
+            gravity_compensate(weight, rot, mass, com, convention="load"), 0.0, atol=1e-12
+        )
+        hand = rng.normal(size=6)  # a push on the still tool is all that is left
+        pushed = -(weight + hand)
+        np.testing.assert_allclose(gravity_compensate(pushed, rot, mass, com), hand, atol=1e-12)
+        assert np.linalg.norm(still[:3]) == pytest.approx(mass * 9.81)
+
+
+def test_gravity_compensate_checks_its_inputs():
+    from repertoire.world.manipulator.control import gravity_compensate
+
+    com = np.zeros(3)
+    for bad in (
+        lambda: gravity_compensate(np.zeros(3), np.eye(3), 1.0, com),
+        lambda: gravity_compensate(np.zeros(6), np.eye(2), 1.0, com),
+        lambda: gravity_compensate(np.zeros(6), np.eye(3), -1.0, com),
+        lambda: gravity_compensate(np.zeros(6), np.eye(3), 1.0, com, convention="jr3"),
+    ):
+        with pytest.raises(ParameterError) as info:
+            bad()
+        assert "\n" not in str(info.value)
+
+
+def test_saturate_caps_the_length_and_keeps_the_direction():
+    from repertoire.world.manipulator.control import saturate
+
+    np.testing.assert_allclose(saturate(np.array([30.0, 40.0, 0.0]), 10.0), [6.0, 8.0, 0.0])
+    np.testing.assert_allclose(saturate(np.array([0.3, -0.4]), 1.0), [0.3, -0.4])
+    with pytest.raises(ParameterError):
+        saturate(np.ones(3), -1.0)
+
+
+def test_mujoco_wrist_sensor_reads_the_reaction_and_compensates_to_zero_in_any_pose():
+    """MuJoCo's force/torque sensors report the wrench the wrist exerts on the tool (the
+    ``reaction`` convention), about the ``ft`` site, in its frame: a still tool reads its weight
+    pointing up. With the tool subtree's mass and COM from the model it compensates to zero."""
+    from repertoire.world.manipulator import ManipAction, MobileManipulator
+    from repertoire.world.manipulator.control import gravity_compensate
+
+    robot = MobileManipulator("table")
+    obs = robot.reset(seed=0)
+    ids, m, d = robot.scene.ids, robot.model, robot.data
+    body, site = ids["tool_body"], ids["ft_site"]
+    mass = float(m.body_subtreemass[body])
+    axes = []
+    turns = ([0, 0, 0, 0, 0.6, 0], [0, 0, 0, 0.8, 0, 0], [0.1, 0, 0.1, 0, -0.5, 0.5])
+    for turn in (np.zeros(6), *turns):
+        for _ in range(50):
+            obs = robot.step(ManipAction(np.asarray(turn, dtype=float)))
+        for _ in range(25):  # hold still
+            obs = robot.step(ManipAction(np.zeros(6)))
+        rot = d.site_xmat[site].reshape(3, 3)
+        com = rot.T @ (d.subtree_com[body] - d.site_xpos[site])
+        raw = robot.raw_ft()
+        np.testing.assert_allclose(rot @ raw[:3], [0, 0, mass * 9.81], atol=0.05)  # held up
+        np.testing.assert_allclose(gravity_compensate(raw, rot, mass, com), 0.0, atol=0.05)
+        axes.append(rot[:, 2].copy())
+    assert min(float(a @ b) for a in axes for b in axes) < 0.8  # the poses differ (> 35 deg)
+    hand = np.array([3.0, -2.0, 5.0, 0.3, 0.1, -0.2])  # world frame, about the tool site
+    for _ in range(50):
+        obs = robot.step(ManipAction(np.zeros(6), hand_force=hand))
+    rot = d.site_xmat[site].reshape(3, 3)
+    com = rot.T @ (d.subtree_com[body] - d.site_xpos[site])
+    felt = gravity_compensate(robot.raw_ft(), rot, mass, com)
+    tool = rot.T @ (d.site_xpos[ids["tool_site"]] - d.site_xpos[site])
+    np.testing.assert_allclose(shift_wrench(felt, np.zeros(3), tool), obs.wrench, atol=0.05)
+    np.testing.assert_allclose(wrench_tool_to_world(obs.wrench, obs.ee_rot), hand, atol=0.05)

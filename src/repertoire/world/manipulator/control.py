@@ -4,6 +4,8 @@
     >>> twist = admittance_twist(wrench_world, dead_band_force=2.0, dead_band_torque=0.2,
     ...                          gain_lin=0.01, gain_ang=0.1)
 
+    >>> external = gravity_compensate(robot.raw_ft(), rot_ft, mass=1.0, com_in_sensor=com)
+
 Conventions: a twist is ``(vx, vy, vz, wx, wy, wz)`` and a wrench ``(fx, fy, fz, tx, ty, tz)``,
 linear part first; ``rot`` is the rotation matrix ``world <- tool`` (the frame changes are
 ``world.geometry.to_frame`` / ``from_frame`` under the names a controller reads). Pure NumPy, no
@@ -146,3 +148,79 @@ def pose_twist(
     if nw > max_ang:
         w *= max_ang / nw
     return np.concatenate((v, w))
+
+
+def saturate(values: np.ndarray, limit: float) -> np.ndarray:
+    """Shorten a vector to at most ``limit`` long, keeping its direction (a hand's force cap).
+
+    The radial counterpart of clipping: the direction of a push never changes, only its size.
+    """
+    values = np.asarray(values, dtype=float)
+    if not (np.isfinite(limit) and limit >= 0):
+        raise ParameterError(f"a saturation limit must be a finite number >= 0, got {limit}")
+    norm = float(np.linalg.norm(values))
+    return values if norm <= limit else values * (limit / norm)
+
+
+#: the sign of a raw F/T reading: the wrench the wrist exerts on the tool (MuJoCo's ``force``
+#: and ``torque`` sensors), or the wrench the tool exerts on the wrist (its load)
+FT_CONVENTIONS = ("reaction", "load")
+
+
+def gravity_wrench(
+    rot_world_from_sensor: np.ndarray, mass: float, com_in_sensor: np.ndarray, g: float = 9.81
+) -> np.ndarray:
+    """The tool's weight as a wrench about the sensor origin, in the sensor frame (fx..tz).
+
+    World z is up, so the weight is ``mass * (0, 0, -g)`` rotated into the sensor frame, acting
+    at the tool's centre of mass ``com_in_sensor`` [m] (the torque is ``com x weight``).
+    """
+    rot = np.asarray(rot_world_from_sensor, dtype=float)
+    com = np.asarray(com_in_sensor, dtype=float)
+    if rot.shape != (3, 3) or com.shape != (3,):
+        raise ParameterError(
+            f"gravity needs a (3, 3) rotation world <- sensor and a (3,) centre of mass, got "
+            f"{rot.shape} and {com.shape}"
+        )
+    if not (np.isfinite(mass) and mass >= 0 and np.isfinite(g)):
+        raise ParameterError(f"the tool's mass must be a finite number >= 0 kg, got {mass}")
+    weight = mass * (rot.T @ np.array([0.0, 0.0, -g]))
+    return np.concatenate((weight, np.cross(com, weight)))
+
+
+def gravity_compensate(
+    raw_ft: np.ndarray,
+    rot_world_from_sensor: np.ndarray,
+    mass: float,
+    com_in_sensor: np.ndarray,
+    g: float = 9.81,
+    *,
+    convention: str = "reaction",
+) -> np.ndarray:
+    """The external wrench on the tool from a raw F/T reading: the tool's weight taken out.
+
+    The paper's step (section V-B): "the current arm configuration is then used to subtract
+    the influence of gravity on the end-effector". The arm configuration enters as
+    ``rot_world_from_sensor``, the sensor's orientation; ``mass`` [kg] and ``com_in_sensor``
+    [m] are the tool's (everything behind the sensor). The result is the wrench the world (a
+    hand, a contact) exerts on the tool, about the sensor origin, in the sensor frame: zero for
+    a tool held still and untouched, ``+F`` for a hand pushing with ``F`` (the sign of
+    ``ManipObservation.wrench``; ``shift_wrench`` moves it to the tool site).
+
+    ``convention`` is the sign of ``raw_ft``: ``"reaction"``, the wrench the wrist exerts on
+    the tool (MuJoCo's force/torque sensors: a tool hanging still reads ``-weight``, force up);
+    ``"load"``, the wrench the tool exerts on the wrist (reads ``+weight``). Inertial forces
+    of an accelerating tool stay in the result (the paper removes gravity only).
+    """
+    raw = np.asarray(raw_ft, dtype=float)
+    if raw.shape != (6,):
+        raise ParameterError(
+            f"a raw F/T reading has 6 values (fx, fy, fz, tx, ty, tz), got {raw.shape}"
+        )
+    if convention not in FT_CONVENTIONS:
+        raise ParameterError(
+            f"unknown F/T sign convention {convention!r}; use one of {', '.join(FT_CONVENTIONS)}"
+        )
+    weight = gravity_wrench(rot_world_from_sensor, mass, com_in_sensor, g)
+    # at rest the wrist balances weight and external wrench: reaction = -(weight + external)
+    return (-raw if convention == "reaction" else raw) - weight

@@ -23,6 +23,14 @@ one entry per fixture the scene has::
              tangents (2, 3) of the wipe region
     sponge   half: the sponge's half side [m] (scenes with a window)
     objects  name -> (3,) grasp point of each table object
+    places   (room) table, door, table2 -> (3,) base pose x, y [m], yaw [rad] to drive to
+    button   (room) pos (3,) of the status lamp, normal (3,) out of its wall into the room
+    bins     (room) bin_left, bin_right -> (3,) centre of the bin's floor
+    room     (room) x (2,), y (2,): the inner wall faces [m]
+
+``ManipAction.base`` drives the base directly ((vx, vy, wz) in the base frame; the arm holds
+still) and ``ManipAction.head`` points the room task's pan-tilt head; ``ManipObservation.head``
+reads it back (pan, tilt [rad]; zeros without a pan-tilt head).
 
 Everything here is importable without MuJoCo, so teachers, behaviors and learners can use it.
 """
@@ -45,7 +53,11 @@ _FIXTURE_TASKS = {
     "door": "door or household",
     "window": "window or household",
     "sponge": "window or household",
-    "objects": "table",
+    "objects": "table or room",
+    "places": "room",
+    "button": "room",
+    "bins": "room",
+    "room": "room",
 }
 
 
@@ -69,6 +81,8 @@ class ManipObservation:
     # window.wiped [0, 1], door.latched
     fixtures: dict[str, Any] = field(default_factory=dict)  # what a person sees of the room
     # now (module docstring), JSON-ready
+    head: np.ndarray = field(default_factory=lambda: np.zeros(2))  # (2,) head pan, tilt
+    # [rad] (room task; zeros without a pan-tilt head)
 
     def wrench_world(self) -> np.ndarray:
         """The wrench rotated into the world frame (still about the tool site)."""
@@ -97,6 +111,12 @@ class ManipAction:
     label: str | None = None  # the behavior the teacher selected (logged)
     operator: np.ndarray | None = None  # (6,) raw operator (spacemouse) twist, world
     # frame (logged as cmd.*); None: no operator
+    head: tuple[float, float] | None = None  # pan, tilt targets of the pan-tilt head [rad]
+    # (room task; clipped to the joint ranges); None: unchanged
+    base: np.ndarray | None = None  # (3,) vx, vy [m/s], wz [rad/s] of the base, base
+    # frame; given: the base follows it (within the
+    # speed limits), the arm holds still and twist
+    # is ignored; None: whole-body twist tracking
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "twist", _six(self.twist, "twist", "vx, vy, vz, wx, wy, wz"))
@@ -108,6 +128,22 @@ class ManipAction:
             object.__setattr__(
                 self, "operator", _six(self.operator, "operator twist", "vx, vy, vz, wx, wy, wz")
             )
+        if self.head is not None:
+            head = np.asarray(self.head, dtype=float)
+            if head.shape != (2,) or not np.isfinite(head).all():
+                raise ParameterError(
+                    f"a head command is 2 finite angles (pan, tilt) [rad], got "
+                    f"{head.shape} {head if head.size <= 2 else ''}"
+                )
+            object.__setattr__(self, "head", (float(head[0]), float(head[1])))
+        if self.base is not None:
+            base = np.asarray(self.base, dtype=float)
+            if base.shape != (3,) or not np.isfinite(base).all():
+                raise ParameterError(
+                    f"a base command is 3 finite numbers (vx, vy, wz), base frame, got "
+                    f"{base.shape} {base if base.size <= 3 else ''}"
+                )
+            object.__setattr__(self, "base", base)
         if self.gripper is not None and not (
             isinstance(self.gripper, int | float | np.floating) and math.isfinite(self.gripper)
         ):

@@ -2,6 +2,7 @@
 
     >>> camera = SceneCamera(model)
     >>> rgb = camera.render(data, "head", width=320, height=240)     # (240, 320, 3) uint8
+    >>> geoms = camera.segment(data, "head", 320, 240)   # (240, 320) geom id per pixel, -1 none
 
 The OpenGL backend is chosen before MuJoCo is first imported (``repertoire.world.manipulator``
 sets ``MUJOCO_GL`` to ``egl`` when libEGL is present, else ``osmesa`` when libOSMesa is, unless
@@ -38,10 +39,27 @@ class SceneCamera:
         self, data: mujoco.MjData, camera: str, width: int = 320, height: int = 240
     ) -> np.ndarray:
         """An (height, width, 3) uint8 image from ``camera`` at the state in ``data``."""
-        cam = mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
-        if cam < 0:
-            names = [self._model.camera(i).name for i in range(self._model.ncam)]
-            raise UnknownNameError(f"unknown camera {camera!r}; choose one of {', '.join(names)}")
+        renderer, cam = self._renderer(camera, width, height)
+        renderer.update_scene(data, camera=cam)
+        return renderer.render().copy()
+
+    def segment(
+        self, data: mujoco.MjData, camera: str, width: int = 320, height: int = 240
+    ) -> np.ndarray:
+        """An (height, width) int array: the id of the geom seen at each pixel, -1 for none
+        (MuJoCo's segmentation rendering, the ground truth for image segmentation)."""
+        renderer, cam = self._renderer(camera, width, height)
+        renderer.enable_segmentation_rendering()
+        try:
+            renderer.update_scene(data, camera=cam)
+            ids = renderer.render()
+        finally:
+            renderer.disable_segmentation_rendering()
+        return np.where(ids[:, :, 1] == mujoco.mjtObj.mjOBJ_GEOM, ids[:, :, 0], -1)
+
+    def _renderer(self, camera: str, width: int, height: int) -> tuple[mujoco.Renderer, int]:
+        """The renderer of one image size and the camera's id, after checking both."""
+        cam = camera_id(self._model, camera)
         max_w, max_h = int(self._model.vis.global_.offwidth), int(self._model.vis.global_.offheight)
         if not (0 < width <= max_w and 0 < height <= max_h):
             raise ParameterError(
@@ -52,8 +70,7 @@ class SceneCamera:
         if renderer is None:
             renderer = self._make(width, height)
             self._renderers[(width, height)] = renderer
-        renderer.update_scene(data, camera=cam)
-        return renderer.render().copy()
+        return renderer, cam
 
     def _make(self, width: int, height: int) -> mujoco.Renderer:
         """A MuJoCo renderer, or RenderingError naming what to install."""
@@ -72,3 +89,12 @@ class SceneCamera:
         for renderer in self._renderers.values():
             renderer.close()
         self._renderers.clear()
+
+
+def camera_id(model: mujoco.MjModel, camera: str) -> int:
+    """The id of the named camera, or UnknownNameError listing the cameras."""
+    cam = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
+    if cam < 0:
+        names = [model.camera(i).name for i in range(model.ncam)]
+        raise UnknownNameError(f"unknown camera {camera!r}; choose one of {', '.join(names)}")
+    return cam

@@ -24,6 +24,17 @@ is ``reset(seed)``. The robot draws no noise. Data flow of one ``step``::
     state --> grasp / latch / wipe bookkeeping --> ManipObservation (wrench at the tool site,
         fixtures: what a person sees of the room)
 
+The room task (``room.py``) adds what the graphical-programming experiment needs: photo boxes
+(``objects``, parked on a second table until ``place_object`` puts one on the work table), a
+pan-tilt head (``ManipAction.head``), driving the base alone (``ManipAction.base``), a planar
+laser (``laser``), run-time switches for the door, the status lamp and the lighting, and ground
+truth for vision (``render_mask``, ``camera_pose``, ``camera_fovy``)::
+
+    >>> robot = MobileManipulator("room", seed=0, objects=[parse_object("rice=coffee")])
+    >>> robot.place_object("rice", robot.work_spot()[:2], yaw=0.0)
+    >>> obs = robot.step(ManipAction(np.zeros(6), head=robot.look_at(robot.work_spot())))
+    >>> mask = robot.render_mask("rice", "head", 640, 480)
+
 The wrench is the external wrench on the tool subtree (everything behind the wrist F/T sensor:
 contacts, grasp constraints, a hand's push), summed from MuJoCo's ``cfrc_ext`` and moved to the
 tool site: it is the F/T sensor reading with the tool's gravity and inertia removed (the raw
@@ -34,6 +45,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import mujoco
@@ -41,9 +53,12 @@ import numpy as np
 
 from repertoire.errors import ParameterError, UnknownNameError
 from repertoire.world.base import DEFAULT_SEED
+from repertoire.world.manipulator import room
 from repertoire.world.manipulator.control import radial_dead_band
+from repertoire.world.manipulator.laser import LASER_MOUNT, laser_angles, laser_scan
 from repertoire.world.manipulator.observation import ManipAction, ManipObservation
-from repertoire.world.manipulator.rendering import SceneCamera
+from repertoire.world.manipulator.photos import ObjectSpec
+from repertoire.world.manipulator.rendering import SceneCamera, camera_id
 from repertoire.world.manipulator.scene import (
     ARM_HOME,
     FINGER_TRAVEL,
@@ -69,6 +84,15 @@ DLS_DAMPING = 0.04
 POSTURE_GAIN = 0.6  # [1/s] null-space pull of the arm toward its home posture
 POSTURE_BAND = 0.3  # [rad] posture errors below this norm are left alone
 LIMIT_MARGIN = 0.05  # [rad] joints stop this far from their limits
+DOOR_MAX = 1.6  # [rad] the door hinge's upper limit
+LIGHTING_RANGE = (0.1, 3.0)  # allowed factors on the scene's light intensities
+LAMP_GLOW = 0.8  # emission of the lit lamp
+# the tasks whose scene has a fixture, for the error message
+_FIXTURE_TASKS = {
+    "door": "door, household, room",
+    "window": "window, household",
+    "table": "table, room",
+}
 
 
 class MobileManipulator:
@@ -80,11 +104,18 @@ class MobileManipulator:
         seed: int = DEFAULT_SEED,
         physics_rate: float = 500.0,
         control_rate: float = 50.0,
+        *,
+        objects: Sequence[ObjectSpec] | None = None,
+        whole_body: bool | None = None,
     ) -> None:
         """Check the rates, build the scene of ``seed`` and reset to the home pose.
 
         ``seed`` is the layout a later ``reset()`` without a seed keeps (see the module
-        docstring); ``reset(seed)`` with another seed rebuilds the scene.
+        docstring); ``reset(seed)`` with another seed rebuilds the scene. ``objects`` are the
+        room task's photo boxes (None: ``photos.DEFAULT_OBJECTS``); other tasks reject them.
+        ``whole_body``: whether a tool twist may move the base too (None: yes, except in the
+        room task, where the arm moves alone as on the programs paper's robot, and the base
+        moves only on ``ManipAction.base`` commands, as MOVE_TO gives them).
         """
         if not math.isfinite(physics_rate) or physics_rate < MIN_PHYSICS_RATE:
             raise ParameterError(
@@ -108,10 +139,17 @@ class MobileManipulator:
         self._physics_rate = float(physics_rate)
         self._substeps = round(substeps)
         self._dt = self._substeps / self._physics_rate
-        self._build(build_scene(task, self._seed))
+        self._objects = None if objects is None else tuple(objects)
+        self._whole_body = task != "room" if whole_body is None else bool(whole_body)
+        self._build(build_scene(task, self._seed, self._objects))
         self.reset()
 
     # -- properties -----------------------------------------------------------------------
+    @property
+    def objects(self) -> tuple[ObjectSpec, ...]:
+        """The room task's photo boxes, in the order given (empty in the other tasks)."""
+        return tuple(self._scene.objects)
+
     @property
     def scene(self) -> Scene:
         """The compiled scene (model, layout, ids)."""
@@ -151,15 +189,17 @@ class MobileManipulator:
     def reset(self, seed: int | None = None) -> ManipObservation:
         """Back to the home pose in the layout of ``seed``; None keeps the previous layout.
 
-        A seed other than the current one rebuilds the scene (a new MuJoCo model).
+        A seed other than the current one rebuilds the scene (a new MuJoCo model). The room
+        task's switches reset too: door closed and latched, lamp unlit, the scene's own
+        lighting, objects parked on the second table, head at ``room.HEAD_HOME``.
         """
         if seed is not None and int(seed) != self._seed:
             self._seed = int(seed)
-            self._build(build_scene(self._task, self._seed))
+            self._build(build_scene(self._task, self._seed, self._objects))
         m, d = self._model, self._data
         mujoco.mj_resetData(m, d)
         s = self._scene
-        d.qpos[s.arm_qpos] = ARM_HOME
+        d.qpos[s.arm_qpos] = self._home
         d.qpos[s.base_qpos] = 0.0
         for j in ("finger_left", "finger_right"):
             d.qpos[m.jnt_qposadr[s.ids[j]]] = FINGER_TRAVEL
@@ -169,6 +209,12 @@ class MobileManipulator:
         d.eq_active[:] = 0
         if "door_latch" in s.ids:
             d.eq_active[s.ids["door_latch"]] = 1
+        if self._head_qpos is not None:
+            d.qpos[self._head_qpos] = room.HEAD_HOME
+            d.ctrl[self._head_act] = room.HEAD_HOME
+        self._scale_lights(1.0)
+        self._lit = False
+        self._paint_lamp()
         self._gripper_cmd = 1.0
         self._close_t: float | None = None
         self._held: str | None = None
@@ -180,12 +226,18 @@ class MobileManipulator:
     def step(self, action: ManipAction) -> ManipObservation:
         """Apply ``action`` for one control period: track its world-frame tool twist, move the
         fingers to its gripper command (1 open, 0 closed, None unchanged) and let its hand
-        wrench push the tool (None: no hand) until the next step."""
+        wrench push the tool (None: no hand) until the next step.
+
+        A ``base`` velocity (base frame) drives the base alone instead of the twist, the arm
+        holding still; a ``head`` command (room task) moves the pan-tilt head's targets.
+        """
         if not isinstance(action, ManipAction):
             raise ParameterError(
                 f"step() takes a ManipAction, got {type(action).__name__}; wrap "
                 "a tool twist as ManipAction(twist, gripper=..., hand_force=...)"
             )
+        if action.head is not None:
+            self._point_head(action.head)
         twist = action.twist
         m, d, s = self._model, self._data, self._scene
         self._hand = np.zeros(6) if action.hand_force is None else action.hand_force.copy()
@@ -196,7 +248,7 @@ class MobileManipulator:
             self._gripper_cmd = g
         fingers = [s.ids["finger_left_act"], s.ids["finger_right_act"]]
         d.ctrl[fingers] = self._gripper_cmd * FINGER_TRAVEL
-        qdot = self.body_velocities(twist)
+        qdot = self.body_velocities(twist) if action.base is None else self._drive(action.base)
         d.ctrl[self._pos_act] = qdot
         d.ctrl[self._vel_act] = qdot
         self._apply_hand()
@@ -227,6 +279,8 @@ class MobileManipulator:
         """
         jac = self.tool_jacobian()
         weights = BODY_WEIGHTS.copy()
+        if not self._whole_body:
+            weights[:3] = 0.0  # the base holds still; the arm does all the work
         q = self._data.qpos[self._scene.arm_qpos]
         posture = np.zeros(9)
         posture[3:] = POSTURE_GAIN * radial_dead_band(self._home - q, POSTURE_BAND)
@@ -248,6 +302,27 @@ class MobileManipulator:
             float(np.max(np.abs(qdot[3:]))) / ARM_SPEED,
         )
         return qdot / scale
+
+    def _drive(self, base: np.ndarray) -> np.ndarray:
+        """The 9 body velocities of a base-frame base velocity, within BASE_SPEED / BASE_TURN
+        (scaled together, so the path keeps its curvature); the arm joints hold still."""
+        yaw = float(self._data.qpos[self._scene.base_qpos[2]])
+        c, s = math.cos(yaw), math.sin(yaw)
+        vx, vy, wz = (float(v) for v in base)
+        qdot = np.zeros(9)
+        qdot[:3] = (c * vx - s * vy, s * vx + c * vy, wz)
+        scale = max(1.0, math.hypot(vx, vy) / BASE_SPEED, abs(wz) / BASE_TURN)
+        return qdot / scale
+
+    def _point_head(self, head: tuple[float, float]) -> None:
+        """Set the pan-tilt servos' targets, clipped to the joint ranges."""
+        if self._head_qpos is None:
+            raise ParameterError(
+                f"the {self._task!r} scene has a fixed head camera; send head commands "
+                "only in the room task (or leave ManipAction.head None)"
+            )
+        lo, hi = self._head_range[:, 0], self._head_range[:, 1]
+        self._data.ctrl[self._head_act] = np.clip(np.asarray(head, dtype=float), lo, hi)
 
     def _apply_hand(self) -> None:
         """Write the hand wrench as xfrc_applied on the tool body (at its COM: shift the torque)."""
@@ -371,6 +446,9 @@ class MobileManipulator:
             ),
             "window.wiped": wiped,
         }
+        if "lamp" in s.ids:
+            task["button.lit"] = float(self._lit)
+        head = np.zeros(2) if self._head_qpos is None else d.qpos[self._head_qpos].copy()
         return ManipObservation(
             t=float(d.time),
             dt=self._dt,
@@ -385,6 +463,7 @@ class MobileManipulator:
             grasped=self._held,
             task=task,
             fixtures=self.fixtures(),
+            head=head,
         )
 
     def tool_wrench(self) -> np.ndarray:
@@ -450,6 +529,15 @@ class MobileManipulator:
         objects = [name for name in s.grasp_eq if name != "handle"]
         if objects:
             out["objects"] = {name: d.xpos[ids[f"{name}_body"]].tolist() for name in objects}
+        if "table2_body" in ids:
+            x0, x1, y0, y1 = s.layout.room or (*room.ROOM_X, *room.ROOM_Y)
+            out["places"] = {k: list(v) for k, v in room.places(s.layout).items()}
+            out["button"] = {
+                "pos": d.site_xpos[ids["lamp_site"]].tolist(),
+                "normal": (-d.site_xmat[ids["lamp_site"]].reshape(3, 3)[:, 0]).tolist(),
+            }
+            out["bins"] = {b: d.xpos[ids[b]].tolist() for b in room.BINS}
+            out["room"] = {"x": [x0, x1], "y": [y0, y1]}
         return out
 
     # -- the same geometry as arrays, for scripts and tests ------------------------------------
@@ -496,11 +584,210 @@ class MobileManipulator:
     def _require(self, key: str, fixture: str) -> None:
         """ParameterError when the scene lacks the fixture a helper needs."""
         if key not in self._scene.ids:
+            tasks = _FIXTURE_TASKS.get(fixture, "room")
             raise ParameterError(
-                f"the {self._task!r} scene has no {fixture}; use a task with "
-                f"one (door, household for the door; window, household for the "
-                "window)"
+                f"the {self._task!r} scene has no {fixture}; use a task with one ({tasks})"
             )
+
+    # -- the room task: objects, switches, head, laser, ground truth for vision ----------------
+    def work_spot(self) -> np.ndarray:
+        """(x, y, z_top): the nominal object position on the work table (world x, y [m]) and the
+        table top's height; in reach of a top-down grasp and centred in the head image at the
+        home pan/tilt."""
+        self._require("table_body", "table")
+        body = self._scene.ids["table_body"]
+        rot = self._data.xmat[body].reshape(3, 3)
+        spot = self._data.xpos[body] + rot @ np.array([*room.WORK_SPOT, 0.0])
+        return np.array([spot[0], spot[1], room.TABLE_TOP])
+
+    def place_object(self, name: str, xy: Sequence[float], yaw: float = 0.0) -> None:
+        """Put object ``name`` at rest on the work table (on a bin's floor if ``xy`` is in a
+        bin) at world ``xy`` [m] with ``yaw`` [rad]; a grasp on it lets go."""
+        self._object(name)
+        x, y = _finite(xy, 2, "xy", "world x, y [m]")
+        (yaw,) = _finite([yaw], 1, "yaw", "an angle [rad]")
+        body = self._scene.ids["table_body"]
+        rel = self._data.xmat[body].reshape(3, 3).T @ (np.array([x, y, 0]) - self._data.xpos[body])
+        if abs(rel[0]) > 0.4 or abs(rel[1]) > 0.5:
+            raise ParameterError(
+                f"({x:.2f}, {y:.2f}) is off the work table; place objects within 0.4 m x 0.5 m "
+                "of its centre (robot.work_spot() is on it)"
+            )
+        z = room.TABLE_TOP + self._half_height(name)
+        if self._bin_at(np.array([x, y, z])) is not None:
+            z += 0.01  # the bin's floor plate
+        self._set_object(name, np.array([x, y, z]), yaw)
+
+    def park_object(self, name: str) -> None:
+        """Put object ``name`` back on its parking spot on the second table (a grasp lets go)."""
+        self._object(name)
+        self._require("table2_body", "second table")
+        pos, yaw = room.parked_pose(self._scene.layout, name, 2 * self._half_height(name))
+        self._set_object(name, pos, yaw)
+
+    def object_pose(self, name: str) -> tuple[np.ndarray, float]:
+        """Object ``name``'s centre (world [m]) and yaw [rad] (its x axis about world z)."""
+        self._object(name)
+        body = self._scene.ids[f"{name}_body"]
+        rot = self._data.xmat[body].reshape(3, 3)
+        return self._data.xpos[body].copy(), math.atan2(rot[1, 0], rot[0, 0])
+
+    def in_bin(self, name: str) -> str | None:
+        """The bin ("bin_left", "bin_right") object ``name``'s centre is inside, or None."""
+        self._object(name)
+        return self._bin_at(self._data.xpos[self._scene.ids[f"{name}_body"]])
+
+    def set_door(self, angle: float) -> None:
+        """Set the door: 0 closed and latched, > 0 open by ``angle`` [rad] (up to 1.6)."""
+        self._require("door_hinge", "door")
+        (angle,) = _finite([angle], 1, "door angle", "an angle [rad]")
+        if not 0.0 <= angle <= DOOR_MAX:
+            raise ParameterError(
+                f"door angle {angle} is outside [0, {DOOR_MAX}] rad; 0 is closed, 1.2 wide open"
+            )
+        m, d, s = self._model, self._data, self._scene
+        for joint, value in (("door_hinge", angle), ("handle_hinge", 0.0)):
+            j = s.ids[joint]
+            d.qpos[m.jnt_qposadr[j]] = value
+            d.qvel[m.jnt_dofadr[j]] = 0.0
+        d.eq_active[s.ids["door_latch"]] = int(angle < LATCH_CLOSED)
+        if self._held == "handle":
+            d.eq_active[s.grasp_eq["handle"]] = 0
+            self._held = None
+        mujoco.mj_forward(m, d)
+
+    def set_button(self, lit: bool) -> None:
+        """Switch the status lamp beside the door on (bright, glowing) or off (dark)."""
+        self._require("lamp", "status button")
+        self._lit = bool(lit)
+        self._paint_lamp()
+        mujoco.mj_forward(self._model, self._data)
+
+    def set_lighting(self, scale: float) -> None:
+        """Scale the scene's lights and the headlight (diffuse, ambient) by ``scale`` (e.g.
+        0.7..1.3) against the scene's own, to vary the lighting between runs; reset() undoes."""
+        (scale,) = _finite([scale], 1, "lighting scale", "a factor")
+        lo, hi = LIGHTING_RANGE
+        if not lo <= scale <= hi:
+            raise ParameterError(
+                f"lighting scale {scale} is outside [{lo}, {hi}]; use e.g. 0.7-1.3"
+            )
+        self._scale_lights(scale)
+        mujoco.mj_forward(self._model, self._data)
+
+    def look_at(self, point: Sequence[float]) -> tuple[float, float]:
+        """The head (pan, tilt) [rad] that centres world ``point`` in the head image, for
+        ``ManipAction(head=...)`` (not clipped to the joint ranges)."""
+        self._require("head_pan", "pan-tilt head")
+        target = np.asarray(_finite(point, 3, "point", "world x, y, z [m]"))
+        base = self._scene.ids["base_body"]
+        rot = self._data.xmat[base].reshape(3, 3)
+        rel = rot.T @ (target - self._data.xpos[base]) - np.array(room.HEAD_PIVOT)
+        return math.atan2(rel[1], rel[0]), math.atan2(-rel[2], math.hypot(rel[0], rel[1]))
+
+    def set_base(self, x: float, y: float, yaw: float) -> None:
+        """Put the base at rest at world (x, y [m], yaw [rad]), the arm as it is (e.g. at a place
+        from ``fixtures()["places"]``); its servos hold it there."""
+        pose = np.array(_finite([x, y, yaw], 3, "base pose", "x, y [m], yaw [rad]"))
+        d, s = self._data, self._scene
+        d.qpos[s.base_qpos] = pose
+        d.qvel[s.base_dof] = 0.0
+        d.act[self._act_adr[:3]] = pose
+        mujoco.mj_forward(self._model, d)
+
+    def laser(self, beams: int = 181, fov: float = math.pi, max_range: float = 8.0) -> np.ndarray:
+        """(beams,) ranges [m] of a level laser at the front of the base (``laser.LASER_MOUNT``),
+        right to left over ``fov`` (``laser_angles``); it never sees the robot, and beams that
+        hit nothing within ``max_range`` read ``max_range``."""
+        angles = laser_angles(beams, fov)
+        base = self._scene.ids["base_body"]
+        origin = self._data.xpos[base] + self._data.xmat[base].reshape(3, 3) @ LASER_MOUNT
+        yaw = float(self._data.qpos[self._scene.base_qpos[2]])
+        return laser_scan(
+            self._model,
+            self._data,
+            origin,
+            yaw,
+            angles,
+            max_range,
+            self._laser_groups,
+            self._robot_geoms,
+        )
+
+    def render_mask(
+        self, name: str, camera: str = "head", width: int = 320, height: int = 240
+    ) -> np.ndarray:
+        """(height, width) bool: where object ``name`` is visible in ``camera``'s image (MuJoCo's
+        segmentation rendering), the ground truth of a segmentation."""
+        self._object(name)
+        body = self._scene.ids[f"{name}_body"]
+        geoms = np.flatnonzero(self._model.geom_bodyid == body)
+        return np.isin(self._camera.segment(self._data, camera, width, height), geoms)
+
+    def camera_pose(self, camera: str = "head") -> tuple[np.ndarray, np.ndarray]:
+        """The camera's position (3,) and rotation (3, 3) world <- camera, in MuJoCo's
+        convention: the camera looks along its -z, +y is up and +x right in the image."""
+        cam = camera_id(self._model, camera)
+        return self._data.cam_xpos[cam].copy(), self._data.cam_xmat[cam].reshape(3, 3).copy()
+
+    def camera_fovy(self, camera: str = "head") -> float:
+        """The camera's vertical field of view [deg]."""
+        return float(self._model.cam_fovy[camera_id(self._model, camera)])
+
+    def _object(self, name: str) -> None:
+        """UnknownNameError unless the scene has a table object called ``name``."""
+        names = [n for n in self._scene.grasp_eq if n != "handle"]
+        if name not in names:
+            raise UnknownNameError(
+                f"no object is called {name!r}; choose one of {', '.join(names) or '(none here)'}"
+            )
+
+    def _half_height(self, name: str) -> float:
+        """Half the height of object ``name`` standing upright [m] (its geom's bounding box)."""
+        body = self._scene.ids[f"{name}_body"]
+        geom = int(np.flatnonzero(self._model.geom_bodyid == body)[0])
+        return float(self._model.geom_aabb[geom, 5])
+
+    def _set_object(self, name: str, pos: np.ndarray, yaw: float) -> None:
+        """Teleport an object to rest at ``pos`` with ``yaw``, letting go of it if held."""
+        m, d, s = self._model, self._data, self._scene
+        if self._held == name:
+            d.eq_active[s.grasp_eq[name]] = 0
+            self._held = None
+        joint = int(m.body_jntadr[s.ids[f"{name}_body"]])
+        adr, dof = m.jnt_qposadr[joint], m.jnt_dofadr[joint]
+        d.qpos[adr : adr + 3] = pos
+        d.qpos[adr + 3 : adr + 7] = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        d.qvel[dof : dof + 6] = 0.0
+        mujoco.mj_forward(m, d)
+
+    def _bin_at(self, pos: np.ndarray) -> str | None:
+        """The bin whose inside holds world point ``pos``, or None."""
+        for name in room.BINS:
+            if name not in self._scene.ids:
+                return None
+            body = self._scene.ids[name]
+            rel = self._data.xmat[body].reshape(3, 3).T @ (pos - self._data.xpos[body])
+            inside = max(abs(rel[0]), abs(rel[1])) <= room.BIN_HALF
+            if inside and -0.01 <= rel[2] <= room.BIN_WALL + 0.1:
+                return name
+        return None
+
+    def _paint_lamp(self) -> None:
+        """Show the lamp lit or unlit (its material: colour and glow)."""
+        if "lamp_material" not in self._scene.ids:
+            return
+        mat = self._scene.ids["lamp_material"]
+        self._model.mat_rgba[mat] = room.LAMP_LIT if self._lit else room.LAMP_UNLIT
+        self._model.mat_emission[mat] = LAMP_GLOW if self._lit else 0.0
+
+    def _scale_lights(self, scale: float) -> None:
+        """Set the lights and headlight to ``scale`` times the scene's own."""
+        m = self._model
+        m.light_diffuse[:] = self._light_base[0] * scale
+        m.light_ambient[:] = self._light_base[1] * scale
+        m.vis.headlight.diffuse[:] = self._light_base[2] * scale
+        m.vis.headlight.ambient[:] = self._light_base[3] * scale
 
     # -- construction -------------------------------------------------------------------------
     def _build(self, scene: Scene) -> None:
@@ -527,7 +814,8 @@ class MobileManipulator:
         self._pos_act = np.array([aid(f"{n}_pos") for n in names])
         self._vel_act = np.array([aid(f"{n}_vel") for n in names])
         self._act_adr = m.actuator_actadr[self._pos_act]
-        self._home = np.asarray(ARM_HOME, dtype=float)
+        home = room.ARM_HOME if scene.task == "room" else ARM_HOME
+        self._home = np.asarray(home, dtype=float)
         self._servo_qpos = np.concatenate((scene.base_qpos, scene.arm_qpos))
         arm_j = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names[3:]]
         self._arm_lo = m.jnt_range[arm_j, 0] + LIMIT_MARGIN
@@ -540,7 +828,48 @@ class MobileManipulator:
             self._wipe_shape: tuple[int, int] | None = (nu, nv)
         else:
             self._wipe_shape = None
+        if "head_pan" in scene.ids:
+            joints = [scene.ids["head_pan"], scene.ids["head_tilt"]]
+            self._head_qpos: np.ndarray | None = m.jnt_qposadr[joints]
+            self._head_act = np.array([scene.ids["head_pan_act"], scene.ids["head_tilt_act"]])
+            self._head_range = m.jnt_range[joints].copy()
+        else:
+            self._head_qpos = None
+        self._light_base = (
+            m.light_diffuse.copy(),
+            m.light_ambient.copy(),
+            m.vis.headlight.diffuse.copy(),
+            m.vis.headlight.ambient.copy(),
+        )
+        base = scene.ids["base_body"]
+        self._robot_geoms = frozenset(
+            int(g) for g in range(m.ngeom) if _descends(m, int(m.geom_bodyid[g]), base)
+        )
+        self._laser_groups: np.ndarray | None = None
+        if "head_pan" in scene.ids:  # the room puts the robot's geoms in a group of their own
+            self._laser_groups = np.zeros(6, dtype=np.uint8)
+            self._laser_groups[room.WORLD_GROUP] = 1
         self._camera = SceneCamera(m)
+
+
+def _finite(values: Any, n: int, what: str, meaning: str) -> list[float]:
+    """``values`` as ``n`` finite floats, or ParameterError saying what they mean."""
+    try:
+        array = np.asarray(values, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        array = np.array([np.nan])
+    if array.shape != (n,) or not np.isfinite(array).all():
+        raise ParameterError(f"the {what} must be {n} finite number(s) ({meaning}), got {values!r}")
+    return [float(v) for v in array]
+
+
+def _descends(model: mujoco.MjModel, body: int, ancestor: int) -> bool:
+    """Whether ``body`` is ``ancestor`` or inside its subtree."""
+    while body > 0:
+        if body == ancestor:
+            return True
+        body = int(model.body_parentid[body])
+    return False
 
 
 def _weighted_dls(

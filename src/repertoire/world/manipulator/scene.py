@@ -3,8 +3,10 @@
     >>> scene = build_scene("door", seed=3)
     >>> scene.layout.handle_height, scene.model.nq
     >>> build_scene("household", seed=0).tasks       # ("door", "window")
+    >>> build_scene("room", seed=1, objects=[parse_object("rice=coffee")])   # photo boxes
 
-Everything is drawn from primitives (boxes, capsules, cylinders); nothing is loaded from disk.
+Everything is drawn from primitives (boxes, capsules, cylinders); nothing is loaded from disk
+(the room task's photo textures are passed to MuJoCo as in-memory PNG assets, ``room.py``).
 The robot stands at the world origin facing +x. A seed draws the layout (door frame position
 and yaw, door width, handle height, window position, table and object placement) from one
 ``numpy.random.Generator``; the same seed always gives the same model.
@@ -24,12 +26,17 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
 
-from repertoire.errors import SceneError, UnknownNameError
+from repertoire.errors import ParameterError, SceneError, UnknownNameError
+
+if TYPE_CHECKING:
+    from repertoire.world.manipulator.photos import ObjectSpec
 
 log = logging.getLogger(__name__)
 
@@ -38,6 +45,7 @@ TASKS: dict[str, tuple[str, ...]] = {
     "window": ("window",),
     "household": ("door", "window"),
     "table": ("table",),
+    "room": ("door", "room"),  # work table, second table, door, button: room.py
 }
 
 # UR5 Denavit-Hartenberg parameters (a, d, alpha) and per-link data
@@ -105,6 +113,9 @@ class Layout:
     window_height: float = 1.15  # pane centre height [m]
     table: Placement | None = None  # table centre, local x away from the robot
     objects: dict[str, tuple[float, float]] = field(default_factory=dict)  # table-local x, y
+    # (room: parking spots, second-table-local x, y)
+    room: tuple[float, float, float, float] | None = None  # inner walls x0, x1, y0, y1 [m]
+    table2: Placement | None = None  # room: second table centre, local x toward its wall
 
 
 @dataclass
@@ -124,6 +135,8 @@ class Scene:
     tool_bodies: np.ndarray  # bodies of the tool subtree (behind the F/T sensor)
     grasp_eq: dict[str, int]  # weld equality per graspable thing
     wipe_half: tuple[float, float] = (0.25, 0.2)  # wipe region half extents on the pane [m]
+    objects: tuple[ObjectSpec, ...] = ()  # room: the photo boxes
+    assets: dict[str, bytes] = field(default_factory=dict)  # in-memory files the MJCF names
 
     @property
     def body_dof(self) -> np.ndarray:
@@ -131,11 +144,21 @@ class Scene:
         return np.concatenate((self.base_dof, self.arm_dof))
 
 
-def draw_layout(task: str, seed: int) -> Layout:
-    """Draw the fixtures' randomized poses for ``task`` from ``seed``."""
+def draw_layout(task: str, seed: int, objects: Sequence[str] | None = None) -> Layout:
+    """Draw the fixtures' randomized poses for ``task`` from ``seed``; ``objects`` names the
+    room task's objects (None: ``photos.DEFAULT_OBJECTS``), other tasks take none."""
     fixtures = _task_fixtures(task)
     rng = np.random.default_rng(seed)
     kwargs: dict = {"seed": int(seed)}
+    if "room" in fixtures:
+        from repertoire.world.manipulator import photos, room
+
+        names = list(photos.DEFAULT_OBJECTS) if objects is None else list(objects)
+        return Layout(**kwargs, **room.draw_room(rng, names))
+    if objects is not None:
+        raise ParameterError(
+            f"the {task!r} task has fixed objects; pass objects only to the room task"
+        )
     if "door" in fixtures:
         kwargs["door_width"] = float(rng.uniform(0.76, 0.86))
         # door plane about 0.95 m ahead; the handle (near the free edge) lands in front of the arm
@@ -157,27 +180,70 @@ def draw_layout(task: str, seed: int) -> Layout:
             float(rng.uniform(-0.05, 0.05)),
             float(rng.uniform(-0.08, 0.08)),
         )
-        objects: dict[str, tuple[float, float]] = {}
+        spots: dict[str, tuple[float, float]] = {}
         slots = rng.permutation(np.linspace(-0.18, 0.18, 4))[: len(GRASPABLE_OBJECTS)]
         for name, y in zip(GRASPABLE_OBJECTS, slots):
-            objects[name] = (float(rng.uniform(-0.22, -0.05)), float(y + rng.uniform(-0.02, 0.02)))
-        kwargs["objects"] = objects
+            spots[name] = (float(rng.uniform(-0.22, -0.05)), float(y + rng.uniform(-0.02, 0.02)))
+        kwargs["objects"] = spots
     return Layout(**kwargs)
 
 
-def build_scene(task: str = "door", seed: int = 0) -> Scene:
-    """Draw a layout for ``task`` from ``seed``, write its MJCF and compile it."""
-    layout = draw_layout(task, seed)
-    xml = scene_xml(task, layout)
+def build_scene(
+    task: str = "door", seed: int = 0, objects: Sequence[ObjectSpec] | None = None
+) -> Scene:
+    """Draw a layout for ``task`` from ``seed``, write its MJCF and compile it.
+
+    ``objects`` are the room task's photo boxes (None: ``photos.default_objects()``); other
+    tasks have fixed objects and reject them.
+    """
+    specs: tuple[ObjectSpec, ...] = ()
+    assets: dict[str, bytes] = {}
+    if "room" in _task_fixtures(task):
+        from repertoire.world.manipulator import photos, room
+
+        specs = tuple(photos.default_objects() if objects is None else objects)
+        _check_objects(specs)
+        layout = draw_layout(task, seed, [o.name for o in specs])
+        xml = scene_xml(task, layout, objects=specs)
+        assets = room.texture_assets(specs)
+    else:
+        if objects is not None:
+            raise ParameterError(
+                f"the {task!r} task has fixed objects; pass objects only to the room task"
+            )
+        layout = draw_layout(task, seed)
+        xml = scene_xml(task, layout)
     try:
-        model = mujoco.MjModel.from_xml_string(xml)
+        model = mujoco.MjModel.from_xml_string(xml, assets)
     except ValueError as exc:  # MuJoCo reports compile errors as ValueError
         first = str(exc).splitlines()[0]
         raise SceneError(
             f"the {task!r} scene (seed {seed}) failed to compile: {first}; check "
             "the MJCF written by scene_xml"
         ) from exc
-    return _index(task, layout, model, xml)
+    scene = _index(task, layout, model, xml)
+    scene.objects, scene.assets = specs, assets
+    return scene
+
+
+def _check_objects(specs: Sequence[ObjectSpec]) -> None:
+    """ParameterError unless ``specs`` are ObjectSpecs with unique names, none "handle"."""
+    from repertoire.world.manipulator.photos import ObjectSpec
+
+    names: list[str] = []
+    for spec in specs:
+        if not isinstance(spec, ObjectSpec):
+            raise ParameterError(
+                f"objects must be ObjectSpecs, got {type(spec).__name__}; make them with "
+                "photos.parse_object('rice=coffee') or ObjectSpec(name, image)"
+            )
+        if spec.name in names or spec.name == "handle":
+            raise ParameterError(
+                f"object name {spec.name!r} is "
+                f"{'taken by the door handle' if spec.name == 'handle' else 'given twice'}; "
+                "give every object its own name"
+            )
+        names.append(spec.name)
 
 
 def _task_fixtures(task: str) -> tuple[str, ...]:
@@ -269,11 +335,18 @@ def _arm_xml(sponge: bool) -> str:
     return "\n".join(lines)
 
 
-def _base_xml(sponge: bool) -> str:
-    """The mobile base on planar x, y, yaw joints, with the head camera and the arm."""
+def _base_xml(sponge: bool, head: str | None = None) -> str:
+    """The mobile base on planar x, y, yaw joints, with the head camera and the arm.
+
+    ``head`` replaces the fixed head camera (the room task's pan-tilt head) and puts the
+    robot's geoms in the "robot" default class; None gives the other tasks' base unchanged.
+    """
     mx, my, mz = ARM_MOUNT
+    robot_class = "" if head is None else ' childclass="robot"'
+    if head is None:
+        head = '<camera name="head" pos="-0.2 0 1.45" xyaxes="0 -1 0 0.5 0 0.866" fovy="70"/>'
     return f"""
-<body name="base" pos="0 0 0">
+<body name="base" pos="0 0 0"{robot_class}>
   <joint name="base_x" type="slide" axis="1 0 0" damping="50"/>
   <joint name="base_y" type="slide" axis="0 1 0" damping="50"/>
   <joint name="base_yaw" type="hinge" axis="0 0 1" damping="20"/>
@@ -281,7 +354,7 @@ def _base_xml(sponge: bool) -> str:
         rgba="0.3 0.35 0.45 1" {_GHOST}/>
   <geom name="mast" type="box" size="0.03 0.03 0.45" pos="-0.2 0 0.97" mass="3"
         rgba="0.3 0.3 0.3 1" {_GHOST}/>
-  <camera name="head" pos="-0.2 0 1.45" xyaxes="0 -1 0 0.5 0 0.866" fovy="70"/>
+  {head}
   <body name="arm_base" pos="{_f(mx, my, mz)}" quat="0 0 0 1">
     <geom name="arm_base_g" type="cylinder" size="0.07 0.02" pos="0 0 0.02" mass="4"
           rgba="0.5 0.5 0.55 1" {_GHOST}/>
@@ -344,24 +417,7 @@ def _table_xml(layout: Layout) -> str:
     """A table with three small objects and two bins (for the graphical-programming issue)."""
     p = _placed(layout.table, "table")
     top = 0.72
-    parts = [
-        f"""
-<body name="table" pos="{_f(p.x, p.y, 0)}" euler="0 0 {p.yaw:.6f}">
-  <geom name="table_top" type="box" size="0.4 0.5 0.02" pos="0 0 {top - 0.02}"
-        rgba="0.7 0.55 0.4 1" {_STATIC}/>
-  <geom name="table_leg" type="box" size="0.3 0.4 {(top - 0.04) / 2:.4f}"
-        pos="0 0 {(top - 0.04) / 2:.4f}" rgba="0.5 0.4 0.3 1" {_GHOST}/>"""
-    ]
-    for name, y in (("bin_left", 0.36), ("bin_right", -0.36)):
-        parts.append(f"""
-  <body name="{name}" pos="0.05 {y} {top}">
-    <geom type="box" size="0.1 0.1 0.005" pos="0 0 0.005" rgba="0.3 0.5 0.3 1" {_STATIC}/>
-    <geom type="box" size="0.1 0.005 0.04" pos="0 0.095 0.04" rgba="0.3 0.5 0.3 1" {_STATIC}/>
-    <geom type="box" size="0.1 0.005 0.04" pos="0 -0.095 0.04" rgba="0.3 0.5 0.3 1" {_STATIC}/>
-    <geom type="box" size="0.005 0.1 0.04" pos="0.095 0 0.04" rgba="0.3 0.5 0.3 1" {_STATIC}/>
-    <geom type="box" size="0.005 0.1 0.04" pos="-0.095 0 0.04" rgba="0.3 0.5 0.3 1" {_STATIC}/>
-  </body>""")
-    parts.append("</body>")
+    parts = [_work_table_xml(p, top)]
     shapes = {
         "red_box": ('type="box" size="0.025 0.025 0.025"', 0.025, "0.85 0.15 0.1 1"),
         "green_cylinder": ('type="cylinder" size="0.028 0.045"', 0.045, "0.15 0.7 0.2 1"),
@@ -379,13 +435,57 @@ def _table_xml(layout: Layout) -> str:
     return "\n".join(parts)
 
 
-def scene_xml(task: str, layout: Layout, wipe_half: tuple[float, float] = (0.25, 0.2)) -> str:
-    """The complete MJCF of one scene."""
+_TABLE_BINS = {"bin_left": (0.05, 0.36), "bin_right": (0.05, -0.36)}  # table task, table frame
+
+
+def _work_table_xml(
+    p: Placement, top: float = 0.72, bins: Mapping[str, tuple[float, float]] = _TABLE_BINS
+) -> str:
+    """The table top and its two bins, left (+y) and right (-y) (table and room tasks)."""
+    parts = [
+        f"""
+<body name="table" pos="{_f(p.x, p.y, 0)}" euler="0 0 {p.yaw:.6f}">
+  <geom name="table_top" type="box" size="0.4 0.5 0.02" pos="0 0 {top - 0.02}"
+        rgba="0.7 0.55 0.4 1" {_STATIC}/>
+  <geom name="table_leg" type="box" size="0.3 0.4 {(top - 0.04) / 2:.4f}"
+        pos="0 0 {(top - 0.04) / 2:.4f}" rgba="0.5 0.4 0.3 1" {_GHOST}/>"""
+    ]
+    for name, (x, y) in bins.items():
+        parts.append(f"""
+  <body name="{name}" pos="{_f(x, y)} {top}">
+    <geom type="box" size="0.1 0.1 0.005" pos="0 0 0.005" rgba="0.3 0.5 0.3 1" {_STATIC}/>
+    <geom type="box" size="0.1 0.005 0.04" pos="0 0.095 0.04" rgba="0.3 0.5 0.3 1" {_STATIC}/>
+    <geom type="box" size="0.1 0.005 0.04" pos="0 -0.095 0.04" rgba="0.3 0.5 0.3 1" {_STATIC}/>
+    <geom type="box" size="0.005 0.1 0.04" pos="0.095 0 0.04" rgba="0.3 0.5 0.3 1" {_STATIC}/>
+    <geom type="box" size="0.005 0.1 0.04" pos="-0.095 0 0.04" rgba="0.3 0.5 0.3 1" {_STATIC}/>
+  </body>""")
+    parts.append("</body>")
+    return "\n".join(parts)
+
+
+def scene_xml(
+    task: str,
+    layout: Layout,
+    wipe_half: tuple[float, float] = (0.25, 0.2),
+    objects: Sequence[ObjectSpec] = (),
+) -> str:
+    """The complete MJCF of one scene; ``objects`` give the sizes of the room task's photo boxes
+    (the layout names them; default size for the rest). The room's MJCF names one photo file
+    per object: compile it with ``assets=room.texture_assets(objects)``."""
     fixtures = _task_fixtures(task)
     sponge = "window" in fixtures
-    bodies = [_base_xml(sponge)]
+    head: str | None = None
+    preamble = ""  # the room's <default> and <asset> blocks
+    if "room" in fixtures:
+        from repertoire.world.manipulator import room
+
+        head, preamble = room.head_xml(), room.defaults_and_assets(list(layout.objects))
+    bodies = [_base_xml(sponge, head)]
     if "door" in fixtures:
         bodies.append(_door_xml(layout))
+    if "room" in fixtures:
+        bodies.append(_work_table_xml(_placed(layout.table, "table"), bins=room.BINS))
+        bodies.append(room.room_xml(layout, {o.name: o.size for o in objects}))
     if "window" in fixtures:
         bodies.append(_window_xml(layout, wipe_half))
     if "table" in fixtures:
@@ -401,8 +501,8 @@ def scene_xml(task: str, layout: Layout, wipe_half: tuple[float, float] = (0.25,
         )
     for name in layout.objects:
         equality.append(
-            f'<weld name="grasp_{name}" body1="tool" body2="{name}" active="false" '
-            'solref="0.02 1" solimp="0.9 0.95 0.001"/>'
+            f'<weld name="grasp_{name}" body1="tool" body2="{object_body(task, name)}" '
+            'active="false" solref="0.02 1" solimp="0.9 0.95 0.001"/>'
         )
     actuators = []
     for name, kp, kv in zip(BASE_NAMES, (20000.0, 20000.0, 4000.0), (2500.0, 2500.0, 400.0)):
@@ -427,10 +527,12 @@ def scene_xml(task: str, layout: Layout, wipe_half: tuple[float, float] = (0.25,
         f'<position name="finger_right_act" joint="finger_right" kp="300" '
         f'ctrlrange="0 {FINGER_TRAVEL}"/>'
     )
+    if "room" in fixtures:
+        actuators += room.head_actuators()
     return f"""<mujoco model="repertoire-{task}-{layout.seed}">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.002" integrator="implicitfast" cone="pyramidal" gravity="0 0 -9.81"/>
-  <size memory="8M"/>
+  <size memory="8M"/>{preamble}
   <visual>
     <global offwidth="1280" offheight="960"/>
     <quality shadowsize="0" offsamples="0"/>
@@ -486,14 +588,32 @@ def _index(task: str, layout: Layout, model: mujoco.MjModel, xml: str) -> Scene:
         "sponge": obj.mjOBJ_GEOM,
         "window_centre": obj.mjOBJ_SITE,
         "window_body": obj.mjOBJ_BODY,
+        "head_pan": obj.mjOBJ_JOINT,
+        "head_tilt": obj.mjOBJ_JOINT,
+        "head_pan_act": obj.mjOBJ_ACTUATOR,
+        "head_tilt_act": obj.mjOBJ_ACTUATOR,
+        "lamp": obj.mjOBJ_GEOM,
+        "lamp_material": obj.mjOBJ_MATERIAL,
+        "lamp_site": obj.mjOBJ_SITE,
+        "table_body": obj.mjOBJ_BODY,
+        "table2_body": obj.mjOBJ_BODY,
+        "bin_left": obj.mjOBJ_BODY,
+        "bin_right": obj.mjOBJ_BODY,
     }
-    names = {"handle_body": "handle", "window_body": "window"}
+    names = {
+        "handle_body": "handle",
+        "window_body": "window",
+        "lamp_material": "lamp",
+        "lamp_site": "lamp",
+        "table_body": "table",
+        "table2_body": "table2",
+    }
     for key, kind in optional.items():
         i = find(kind, names.get(key, key))
         if i >= 0:
             ids[key] = i
     for name in layout.objects:
-        ids[f"{name}_body"] = find(obj.mjOBJ_BODY, name)
+        ids[f"{name}_body"] = find(obj.mjOBJ_BODY, object_body(task, name))
     arm_j = [find(obj.mjOBJ_JOINT, n) for n in ARM_NAMES]
     base_j = [find(obj.mjOBJ_JOINT, n) for n in BASE_NAMES]
     grasp_eq = {}
@@ -515,6 +635,11 @@ def _index(task: str, layout: Layout, model: mujoco.MjModel, xml: str) -> Scene:
         tool_bodies=np.array(tool_bodies),
         grasp_eq=grasp_eq,
     )
+
+
+def object_body(task: str, name: str) -> str:
+    """The MJCF body name of table object ``name`` (the room prefixes its objects' names)."""
+    return f"obj_{name}" if "room" in TASKS.get(task, ()) else name
 
 
 def _descends(model: mujoco.MjModel, body: int, ancestor: int) -> bool:
