@@ -47,9 +47,21 @@ def test_histogram_equals_the_naive_definition(radius, levels, masked):
     rng = np.random.default_rng(radius * 10 + levels)
     image = rng.integers(0, 256, (9, 11, 3), dtype=np.uint8)
     mask = rng.random((9, 11)) < 0.7 if masked else None
-    fast = cooccurrence_histogram(image, mask, radius=radius, levels=levels)
+    fast = cooccurrence_histogram(image, mask, radius=radius, levels=levels, normalise=False)
     assert fast.shape == (levels**3, levels**3)
     np.testing.assert_allclose(fast, naive_histogram(image, mask, radius, levels), atol=1e-12)
+
+
+def test_a_dimmer_or_brighter_light_on_the_same_scene_is_still_the_same_image(scene):
+    _, shot, _ = scene("rocket", "astronaut")
+    for light in (0.7, 0.85, 1.2):
+        relit = np.clip(shot * light, 0, 255).astype(np.uint8)
+        assert image_similarity(shot, relit) > 0.8
+        raw = intersection(
+            cooccurrence_histogram(shot, normalise=False),
+            cooccurrence_histogram(relit, normalise=False),
+        )
+        assert image_similarity(shot, relit) > raw  # what the brightness normalisation buys
 
 
 def test_offsets_cover_the_half_disc():

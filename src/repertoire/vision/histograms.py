@@ -3,6 +3,13 @@
 The paper uses Receptive Field Cooccurrence Histograms (its ref. [24]). Our reading, simpler
 and deterministic: a *colour* co-occurrence histogram of uniformly quantised pixels.
 
+Brightness
+    The whole image is first scaled to a mean intensity of 128 (``normalise_brightness``), so a
+    brighter or dimmer light on the same scene (the status check's door under another lamp)
+    keeps its codes; hue and the relative brightness of regions are kept. Without it a 20 %
+    dimmer light moves most pixels into other bins and the similarity of a scene to itself
+    falls from 1 to about 0.2.
+
 Quantisation
     Each channel is cut into ``levels`` equal bins (default 4), so a pixel gets one of
     ``K = levels**3`` colour codes ``q = (r * levels // 256) * levels**2 + ... ``.
@@ -47,6 +54,15 @@ def offsets(radius: int) -> list[tuple[int, int]]:
     ]
 
 
+def normalise_brightness(image: np.ndarray, mean: float = 128.0) -> np.ndarray:
+    """The image scaled so its mean intensity is ``mean``: a brighter or dimmer light on the
+    same scene gives (nearly) the same pixels, hence the same codes (colours keep their hue)."""
+    level = float(image.mean())
+    if level < 1.0:  # black: nothing to scale
+        return image
+    return np.clip(image.astype(np.float32) * (mean / level), 0, 255).astype(np.uint8)
+
+
 def _quantise(image: np.ndarray, levels: int) -> np.ndarray:
     q = (image.astype(np.intp) * levels) >> 8
     return (q[..., 0] * levels + q[..., 1]) * levels + q[..., 2]
@@ -59,9 +75,15 @@ def _shifted(a: np.ndarray, dy: int, dx: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def cooccurrence_histogram(
-    image: np.ndarray, mask: np.ndarray | None = None, *, radius: int = 2, levels: int = 4
+    image: np.ndarray,
+    mask: np.ndarray | None = None,
+    *,
+    radius: int = 2,
+    levels: int = 4,
+    normalise: bool = True,
 ) -> np.ndarray:
-    """Normalised symmetric (K, K) colour co-occurrence histogram, K = levels**3."""
+    """Normalised symmetric (K, K) colour co-occurrence histogram, K = levels**3; with
+    ``normalise`` the whole image's brightness is normalised first (``normalise_brightness``)."""
     check_rgb(image)
     if not 1 <= int(radius) < min(image.shape[:2]):
         raise ParameterError(f"radius must be >= 1 and below the image size, got {radius}")
@@ -72,7 +94,7 @@ def cooccurrence_histogram(
         if mask.shape != image.shape[:2]:
             raise ParameterError(f"mask {mask.shape} must have the image's size {image.shape[:2]}")
     k = int(levels) ** 3
-    q = _quantise(image, int(levels))
+    q = _quantise(normalise_brightness(image) if normalise else image, int(levels))
     counts = np.zeros(k * k, dtype=np.float64)
     for dy, dx in offsets(radius):
         a, b = _shifted(q, dy, dx)
