@@ -77,3 +77,16 @@ def test_the_program_and_its_training_are_left_in_the_workspace(sorted_runs):
     assert len(program.training) == 11
     for record in program.training.values():
         assert (out / "workspace" / record.source).is_file()
+
+
+def test_the_planner_chains_behaviors_for_the_request_and_the_chain_runs(sorted_runs):
+    result, out = sorted_runs
+    planned = result.summary["planned"]
+    assert planned["goal"] == "(in_bin rice right_bin)" and planned["valid"]
+    assert planned["plan"] == ["GO_TO_TABLE(door)", "FIND_OBJECT(rice)", "PUT_IN_RIGHT_BIN(rice)"]
+    assert planned["taught_pauses"] == 7  # drive, camera, object; 4 for the pick-and-place
+    assert planned["taught_run_bin"] == "bin_right"
+    assert planned["untaught_run"] == "succeeded" and planned["untaught_bin"] == "bin_right"
+    assert planned["done"]
+    assert planned["locate_error_mm"] < 15  # LOCATE_OBJECT from the head camera and the table
+    assert (out / "planned" / "planned.json").is_file()

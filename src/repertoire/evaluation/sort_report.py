@@ -95,6 +95,17 @@ def write_sort_report(
         path = figures / f"{kind}-match.png"
         write_png(path, picture)
         report.figure(path, f"{kind}: SIFT match of the {model_name} model, first test run")
+    planned = summary.get("planned")
+    if planned:
+        report.heading("The planner in the loop")
+        report.paragraph(
+            f"Asked for {planned['goal']} from {planned['state']}, {planned['planner']} planned "
+            f"{' -> '.join(planned['plan'])} (valid: {planned['valid']}); the plan ran, was "
+            f"taught in {planned['taught_pauses']} pauses, then ran again untaught with the "
+            f"object {planned['offset_mm']} mm and {planned['yaw_deg']} degrees off the work "
+            f"spot: {planned['untaught_run']}, object in {planned['untaught_bin']}; "
+            f"LOCATE_OBJECT was {planned['locate_error_mm']} mm off."
+        )
     report.heading("Test runs")
     rows = trial_rows(trials)
     report.table(rows, caption="every test run (offset and yaw from the taught pose)")

@@ -88,11 +88,12 @@ class SortResult:
     teaching: list[dict[str, Any]] = field(default_factory=list)
 
 
-class SortLesson:
-    """What the person shows at each of the sorting program's training requests."""
+class TableLesson:
+    """What the person shows at each training request of a program that works at the table:
+    by the node's own name (its last path part), as a person reads the request's prompt."""
 
-    def __init__(self, robot: Any, person: RoomPerson, bins: dict[str, str]) -> None:
-        self.robot, self.person, self.bins = robot, person, bins
+    def __init__(self, robot: Any, person: RoomPerson, bin_for: Callable[[str], str]) -> None:
+        self.robot, self.person, self.bin_for = robot, person, bin_for
 
     def demonstrate(self, node: str, kind: str, name: str) -> Path:
         """The demonstration file for the node at path ``node`` with object ``name`` out."""
@@ -100,11 +101,13 @@ class SortLesson:
         robot, person = self.robot, self.person
         position, yaw = robot.object_pose(name)
         top = position[2] + _half_height(robot, name)
+        if leaf == "drive":
+            return person.drive_to(robot.fixtures()["places"]["table"], node=node)
         if leaf == "ready":
             return person.drag([ready_pose(robot)], node=node)
         if leaf == "look":
             return person.point_camera_at(robot.work_spot() + np.array([0.0, 0.0, 0.03]), node=node)
-        if leaf == "recognise":
+        if leaf in ("recognise", "locate"):
             return person.show_object(name, position[:2], yaw, node=node)[0]
         if leaf == "approach":
             above = np.array([position[0], position[1], top + PREGRASP - 0.03])
@@ -117,10 +120,15 @@ class SortLesson:
         if leaf == "carry":
             here = robot.observation()
             lift = (here.ee_pos + np.array([0.0, 0.0, 0.12]), here.ee_quat)
-            centre = np.asarray(robot.fixtures()["bins"][self.bins[node.split("/")[-2]]])
+            centre = np.asarray(robot.fixtures()["bins"][self.bin_for(node)])
             over = (np.array([centre[0], centre[1], centre[2] + CARRY]), down(0.0))
             return person.drag([lift, over], node=node)
-        raise TeachingError(f"the sorting lesson has nothing to show for node {node} ({kind})")
+        raise TeachingError(f"the lesson at the table has nothing to show for {node} ({kind})")
+
+
+def sort_bin(node: str) -> str:
+    """The sorting program's bins: its upper branch (``left``) fills the left bin."""
+    return "bin_left" if "/left/" in node else "bin_right"
 
 
 def ready_pose(robot: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -132,12 +140,6 @@ def ready_pose(robot: Any) -> tuple[np.ndarray, np.ndarray]:
 def _half_height(robot: Any, name: str) -> float:
     spec = next(o for o in robot.objects if o.name == name)
     return float(spec.size[2]) / 2.0
-
-
-def _bins_for(names: Sequence[str]) -> dict[str, str]:
-    """The first object is recognised (upper branch, left bin); every other goes right."""
-    del names
-    return {"left": "bin_left", "right": "bin_right"}
 
 
 def run_sort(
@@ -173,7 +175,7 @@ def run_sort(
     workspace.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     session = _Session(robot, workspace, seed)
-    total = len(names) + runs * len(names) * len(placements)
+    total = 2 + runs * len(names) * len(placements) + 1  # teaching, trials, the planned request
     done = 0
     for name in names[:2]:
         session.teach(name)
@@ -190,8 +192,14 @@ def run_sort(
                 done += 1
                 if progress is not None:
                     progress(done, total)
-    summary = summarise(trials, runs, session.pauses, names, time.perf_counter() - started)
+    from repertoire.evaluation.planned_task import run_planned
     from repertoire.evaluation.sort_report import write_sort_report
+
+    planned = run_planned(out / "planned", seed=seed, objects=objects).summary
+    summary = summarise(trials, runs, session.pauses, names, time.perf_counter() - started)
+    summary["planned"] = planned
+    if progress is not None:
+        progress(total, total)
 
     report = write_sort_report(out, summary, trials, session)
     return SortResult(summary, trials, report, session.teaching)
@@ -238,7 +246,7 @@ class _Session:
         self.program.path = workspace / "sort.xml"
         self.program.write()
         self.person = RoomPerson(robot, workspace / "lessons", seed)
-        self.lesson = SortLesson(robot, self.person, _bins_for(()))
+        self.lesson = TableLesson(robot, self.person, sort_bin)
         self.pauses = 0
         self.teaching: list[dict[str, Any]] = []
         self.steps: dict[str, list[tuple[str, np.ndarray]]] = {}  # kind -> (node, head image)
