@@ -3,11 +3,18 @@ search against the naive per-theta loop (same process), co-occurrence histogram,
 
 Scene: an astronaut crop (skimage.data, bundled) pasted on the rocket photograph.
     $ python benchmarks/bench_vision.py
+    $ python benchmarks/bench_vision.py --room     # adds the room's head camera at 960x720
+
+``--room`` (needs an OpenGL backend for MuJoCo) adds, on the room task's head pictures, what
+one step of the accuracy measurement (``evaluation.vision_accuracy``) costs: a head capture,
+the ground-truth ``render_mask``, the segmentation, the SIFT model and one match.
 """
 
+import argparse
 import json
 import logging
 import time
+from typing import Any
 
 import cv2
 import numpy as np
@@ -48,7 +55,36 @@ def pair(seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return camera(back), camera(shot)
 
 
+def room_timings() -> dict[str, Any]:
+    """Room keys: the head camera at the programs' size, the object at the work spot."""
+    from repertoire.world.manipulator import MobileManipulator  # before MuJoCo: GL backend
+    from repertoire.world.manipulator.room import HEAD_IMAGE
+
+    robot = MobileManipulator("room", seed=0)
+    name = robot.objects[0].name
+    back = robot.render("head", *HEAD_IMAGE)
+    robot.place_object(name, robot.work_spot()[:2].tolist(), 0.0)
+    shot = robot.render("head", *HEAD_IMAGE)
+    robot.render_mask(name, "head", *HEAD_IMAGE)  # the segmentation renderer's first use
+    seg = segment_object(back, shot)
+    model = learn_model(seg)
+    return {
+        "room_image": "x".join(str(v) for v in HEAD_IMAGE),
+        "room_render_ms": round(best_of(lambda: robot.render("head", *HEAD_IMAGE)), 1),
+        "room_render_mask_ms": round(
+            best_of(lambda: robot.render_mask(name, "head", *HEAD_IMAGE), repeat=3), 1
+        ),
+        "room_segmentation_ms": round(best_of(lambda: segment_object(back, shot)), 1),
+        "room_sift_model_ms": round(best_of(lambda: learn_model(seg), repeat=3), 1),
+        "room_sift_match_ms": round(best_of(lambda: match(model, shot), repeat=3), 1),
+        "room_model_keypoints": len(model),
+    }
+
+
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--room", action="store_true", help="add the room's head camera timings")
+    args = parser.parse_args()
     back, shot = pair()
     diff = difference_image(back, shot)
     fast = best_of(lambda: threshold_scores(diff))
@@ -67,6 +103,8 @@ def main() -> None:
         "model_keypoints": len(model),
         "theta": seg.theta,
     }
+    if args.room:
+        row.update(room_timings())
     print(json.dumps(row))  # the benchmark's one output line
 
 

@@ -176,3 +176,28 @@ def test_locate_agrees_with_a_mujoco_render(where):
     ys, xs = np.nonzero(mask)
     top_centre = cam.project([[*where, 0.002]])[0]
     np.testing.assert_allclose([xs.mean(), ys.mean()], top_centre, atol=1.5)
+
+
+def test_locate_finds_a_boxs_centre_on_the_table_at_half_its_height():
+    """LOCATE_OBJECT's geometry in the room: the visible faces' centroid, on the plane at half
+    the box's height, is the box's centre (the top face's plane would put it 4 cm nearer)."""
+    from repertoire.errors import RenderingError
+    from repertoire.vision.camera import PinholeCamera, locate
+    from repertoire.world.manipulator.robot import MobileManipulator
+
+    robot = MobileManipulator("room", seed=4)
+    spot = robot.work_spot()
+    position, rotation = robot.camera_pose("head")
+    camera = PinholeCamera(640, 480, robot.camera_fovy("head"), position, rotation)
+    middle, top = [], []
+    for dx, dy, yaw in [(0, 0, 0), (0.04, -0.03, 0.3), (-0.04, 0.02, -0.25), (0.02, 0.04, 1.2)]:
+        robot.place_object("rice", spot[:2] + np.array([dx, dy]), yaw)
+        try:
+            mask = robot.render_mask("rice", "head", 640, 480)
+        except RenderingError as exc:
+            pytest.skip(f"no OpenGL backend for MuJoCo: {exc}")
+        truth = robot.object_pose("rice")[0][:2]
+        middle.append(np.hypot(*(np.array(locate(mask, camera, 0.75)) - truth)))
+        top.append(np.hypot(*(np.array(locate(mask, camera, 0.78)) - truth)))
+    assert max(middle) < 0.005  # [m]
+    assert min(top) > 0.02

@@ -65,3 +65,17 @@ def test_bad_inputs_raise_parameter_error(scene):
         segment_object(back, back)
     with pytest.raises(ParameterError, match="penalty"):
         segment_object(back, shot, penalty=-1)
+
+
+def test_refine_mask_snaps_a_shifted_rough_mask_back_onto_the_object(scene):
+    from repertoire.vision.segmentation import refine_mask
+
+    _, shot, truth = scene("rocket", "astronaut")
+    rough = np.roll(truth, (3, -4), axis=(0, 1))  # a homography a few pixels off
+    refined = refine_mask(shot, rough)
+
+    def iou(a, b):
+        return (a & b).sum() / (a | b).sum()
+
+    assert iou(refined, truth) > 0.95 > iou(rough, truth)
+    assert not refine_mask(shot, np.zeros_like(truth)).any()  # nothing to refine

@@ -208,7 +208,7 @@ class Recorder(Generic[RunT]):
         if reset:
             obs = robot.reset(seed=seed, **reset_options)
         else:  # the manipulator's observation(), the mobile robot's observe()
-            now = getattr(robot, "observation", None) or getattr(robot, "observe")
+            now = getattr(robot, "observation", None) or robot.observe  # type: ignore[attr-defined]
             obs = now()
         source.reset(seed)
         step_log.begin(robot, source, obs)

@@ -229,18 +229,40 @@ class LocateObject(_ModelUser):
     )
 
     def run(self, tick: Tick) -> Step:
+        from repertoire.vision.camera import locate
+        from repertoire.vision.segmentation import refine_mask
         from repertoire.vision.servo import find_object
 
-        image = tick.inputs["image"]
-        view = find_object(self.model(tick), image)
+        image, model = tick.inputs["image"], self.model(tick)
+        view = find_object(model, image)
         if view is None:
             return Step(Status.FAILURE, _hold(), message="LOCATE_OBJECT: the object is not in view")
-        top = float(tick.robot.work_spot()[2]) + float(tick.inputs.get("height", OBJECT_HEIGHT))
-        point = _head_camera(tick.robot, image).on_plane(view.centre_px[None, :], top)[0]
-        if not np.isfinite(point).all():
-            return Step(Status.FAILURE, _hold(), message="LOCATE_OBJECT: the view misses the table")
-        pose = Pose((float(point[0]), float(point[1]), float(point[2])))
+        table = float(tick.robot.work_spot()[2])
+        height = float(tick.inputs.get("height", OBJECT_HEIGHT))
+        rough = _carried_mask(model, view.homography, image)
+        mask = refine_mask(image, rough)
+        # the mask holds the top and the front face: its centroid is the box's centre at about
+        # half its height (within a few millimetres, measured in the room)
+        x, y = locate(mask, _head_camera(tick.robot, image), table + height / 2)
+        pose = Pose((x, y, table + height))
         return Step(Status.SUCCESS, _hold(), {"position": pose, "yaw": float(view.angle_rad)})
+
+
+def _carried_mask(model: Any, homography: np.ndarray, image: np.ndarray) -> np.ndarray:
+    """The model's object mask carried into ``image`` by the match's homography."""
+    import cv2
+
+    if model.crop_mask is None or model.bbox is None or model.image_size is None:
+        raise TrainingError(
+            "LOCATE_OBJECT needs an object model with its mask; learn one from a background "
+            "and a scene (show-object, or `repertoire vision learn-object`)"
+        )
+    width, height = model.image_size
+    full = np.zeros((height, width), np.uint8)
+    x0, y0, x1, y1 = model.bbox
+    full[y0:y1, x0:x1] = model.crop_mask
+    shape = (image.shape[1], image.shape[0])
+    return cv2.warpPerspective(full, homography, shape, flags=cv2.INTER_NEAREST) > 0
 
 
 class VisualServo(ActionPrimitive):

@@ -478,9 +478,10 @@ def drag_demonstration(
 
     The robot is reset to the layout of ``seed`` (give the targets in that layout) and the
     person is drawn from it; with ``reset=False`` the drag starts from where the robot is (a
-    person teaching a paused program) and ``seed`` only draws the person; the robot measures the hand through its wrist sensor
-    (``WristSensor``) and yields by the drag law (``Admittance``). With ``out`` the parquet
-    is written atomically. Raises DragError when a target is not reached in ``max_seconds``.
+    person teaching a paused program) and ``seed`` only draws the person. The robot measures
+    the hand through its wrist sensor (``WristSensor``) and yields by the drag law
+    (``Admittance``). With ``out`` the parquet is written atomically. Raises DragError when a
+    target is not reached in ``max_seconds``.
     """
     source = HandDrag(
         targets,

@@ -55,7 +55,8 @@ class SceneCamera:
             ids = renderer.render()
         finally:
             renderer.disable_segmentation_rendering()
-        return np.where(ids[:, :, 1] == mujoco.mjtObj.mjOBJ_GEOM, ids[:, :, 0], -1)
+        geom = int(mujoco.mjtObj.mjOBJ_GEOM)  # an int: comparing with the enum goes per pixel
+        return np.where(ids[:, :, 1] == geom, ids[:, :, 0], -1)
 
     def _renderer(self, camera: str, width: int, height: int) -> tuple[mujoco.Renderer, int]:
         """The renderer of one image size and the camera's id, after checking both."""
