@@ -139,7 +139,7 @@ def _format(header, arrays):
     "change, needle",
     [
         (_version, "version 2, this software reads version 1"),
-        (_descriptors, "'descriptors' is float32 (118, 64), expected float32 (118, 128)"),
+        (_descriptors, "'descriptors' is float32 (122, 64), expected float32 (122, 128)"),
         (_points_dtype, "'points' is float64"),
         (_count, "keypoints"),
         (_mask, "'crop_mask'"),
@@ -149,7 +149,7 @@ def _format(header, arrays):
 )
 def test_damaged_or_foreign_models_are_refused(learned, tmp_path, change, needle):
     model, _, _ = learned
-    assert len(model) == 118  # the needle above names this count
+    assert len(model) == 122  # the needle above names this count
     path = _rewrite(save_model(model, tmp_path / "o.model"), tmp_path, change)
     with pytest.raises(ModelError, match="learn-object") as err:
         load_model(path)

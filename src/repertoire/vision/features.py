@@ -42,6 +42,11 @@ __all__ = ["DEFAULT_MIN_INLIERS", "Match", "ObjectModel", "learn_model", "match"
 log = logging.getLogger(__name__)
 
 DEFAULT_MIN_INLIERS = 12
+# SIFT's contrast threshold, half OpenCV's 0.04: a photo box of about 110 px in the head camera
+# keeps about twice the keypoints, which the box turned by 90 degrees needs (its top face is
+# foreshortened the other way). Chosen on the room of seed 0 (every view found, no false
+# accept, at most 4 inliers for the other object); held out, rooms 1-8 (see README).
+CONTRAST_THRESHOLD = 0.02
 
 
 @dataclass(frozen=True)
@@ -98,7 +103,7 @@ class Match:
 def _sift(image: np.ndarray, mask: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
     grey = cv2.cvtColor(image, cv2.COLOR_RGB2GRAY)
     m = None if mask is None else mask.astype(np.uint8) * 255
-    sift = cv2.SIFT_create()  # type: ignore[attr-defined]
+    sift = cv2.SIFT_create(contrastThreshold=CONTRAST_THRESHOLD)  # type: ignore[attr-defined]
     keypoints, descriptors = sift.detectAndCompute(grey, m)
     points = np.array([k.pt for k in keypoints], dtype=np.float32).reshape(-1, 2)
     if descriptors is None:
