@@ -1,5 +1,8 @@
 """Vision timings as one JSON line: segmentation of a 320x240 pair, the vectorised threshold
-search against the naive per-theta loop (same process), co-occurrence histogram, SIFT.
+search against the naive per-theta loop (same process), co-occurrence histogram, SIFT; and the
+issue's figures on a 640x480 pair: the threshold search (target under 0.2 s on one core)
+against a plain per-threshold OpenCV loop (``cv2.threshold`` and ``cv2.moments`` for each of
+the 150 thetas), and one SIFT match.
 
 Scene: an astronaut crop (skimage.data, bundled) pasted on the rocket photograph.
     $ python benchmarks/bench_vision.py
@@ -55,6 +58,43 @@ def pair(seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return camera(back), camera(shot)
 
 
+def threshold_scores_opencv(diff: np.ndarray) -> np.ndarray:
+    """The scores the plain way with OpenCV: one binary image and its moments per theta."""
+    from repertoire.vision.segmentation import DEFAULT_MAX_FRACTION, DEFAULT_PENALTY, THETAS
+
+    h, w = diff.shape
+    d = diff.astype(np.float32)
+    scores = []
+    for theta in THETAS:
+        _, binary = cv2.threshold(d, float(theta), 1.0, cv2.THRESH_BINARY)
+        m = cv2.moments(binary, binaryImage=True)
+        n = m["m00"]
+        if n == 0 or n > DEFAULT_MAX_FRACTION * h * w:
+            scores.append(np.inf)
+            continue
+        var_x = (m["m20"] / n - (m["m10"] / n) ** 2) / w**2
+        var_y = (m["m02"] / n - (m["m01"] / n) ** 2) / h**2
+        scores.append(var_x + var_y + DEFAULT_PENALTY * (1.0 - n / (h * w)))
+    return np.array(scores)
+
+
+def vga_timings() -> dict[str, Any]:
+    """The issue's figures on a 640x480 pair (the 320x240 scene scaled up)."""
+    back, shot = (cv2.resize(a, (640, 480), interpolation=cv2.INTER_LINEAR) for a in pair(1))
+    diff = difference_image(back, shot)
+    fast = best_of(lambda: threshold_scores(diff))
+    plain = best_of(lambda: threshold_scores_opencv(diff), repeat=3)
+    assert np.allclose(threshold_scores(diff), threshold_scores_opencv(diff), rtol=1e-4)
+    model = learn_model(segment_object(back, shot))
+    return {
+        "vga_threshold_search_ms": round(fast, 2),
+        "vga_threshold_opencv_loop_ms": round(plain, 2),
+        "vga_threshold_speedup": round(plain / fast, 1),
+        "vga_segmentation_ms": round(best_of(lambda: segment_object(back, shot)), 2),
+        "vga_sift_match_ms": round(best_of(lambda: match(model, shot)), 2),
+    }
+
+
 def room_timings() -> dict[str, Any]:
     """Room keys: the head camera at the programs' size, the object at the work spot."""
     from repertoire.world.manipulator import MobileManipulator  # before MuJoCo: GL backend
@@ -103,6 +143,7 @@ def main() -> None:
         "model_keypoints": len(model),
         "theta": seg.theta,
     }
+    row.update(vga_timings())
     if args.room:
         row.update(room_timings())
     print(json.dumps(row))  # the benchmark's one output line

@@ -151,3 +151,16 @@ def test_saved_runs_keep_the_head_and_base_commands():
     np.testing.assert_allclose(again.base, [0.2, 0, 0.3])
     old = _action_row(ManipAction(np.zeros(6)))[:13]  # a run saved before the head existed
     assert _action_from_row(old, "manipulator").head is None
+
+
+def test_pictures_of_the_wrong_size_for_the_camera_are_refused(tmp_path):
+    from repertoire.vision.image_files import write_png
+
+    _, scene, _ = make_scene("rocket", "astronaut")
+    small = write_png(tmp_path / "small.png", scene)  # 320x240, the hand camera takes 640x480
+    with pytest.raises(TrainingError, match="the hand camera takes 640x480"):
+        primitive_class("VISUAL_SERVO")().teach(small, tmp_path, key="n")
+    node = trained("IMAGE_SIMILARITY", small, tmp_path)
+    bigger = np.zeros((480, 640, 3), np.uint8)
+    step = node.tick(tick({"image": bigger}, tmp_path))
+    assert step.status is Status.FAILURE and "was shown a 320x240" in step.message

@@ -199,10 +199,20 @@ class ImageSimilarity(ActionPrimitive):
     def run(self, tick: Tick) -> Step:
         from repertoire.vision.histograms import cooccurrence_histogram, intersection
 
+        image = tick.inputs["image"]
         if self._reference is None:
             assert self.training is not None
-            self._reference = cooccurrence_histogram(_read_png(tick.training_file(self.training)))
-        score = intersection(self._reference, cooccurrence_histogram(tick.inputs["image"]))
+            shown = _read_png(tick.training_file(self.training))
+            self._size = shown.shape[:2]
+            self._reference = cooccurrence_histogram(shown)
+        if image.shape[:2] != self._size:  # pixel pairs within a radius: same camera, same size
+            (h, w), (th, tw) = image.shape[:2], self._size
+            return Step(
+                Status.FAILURE,
+                message=f"IMAGE_SIMILARITY got a {w}x{h} picture but was shown a {tw}x{th} one; "
+                "teach it with a picture from the camera it compares",
+            )
+        score = intersection(self._reference, cooccurrence_histogram(image))
         return Step(Status.SUCCESS, outputs={"similarity": score})
 
 
@@ -300,8 +310,15 @@ class VisualServo(ActionPrimitive):
 
     def train(self, demonstration: Path) -> dict[str, str]:
         from repertoire.vision.features import learn_model
+        from repertoire.world.manipulator.room import HAND_IMAGE
 
         image = _read_png(demonstration)
+        if (image.shape[1], image.shape[0]) != HAND_IMAGE:
+            raise TrainingError(
+                f"{demonstration} is {image.shape[1]}x{image.shape[0]}, but the hand camera "
+                f"takes {HAND_IMAGE[0]}x{HAND_IMAGE[1]} pictures; show the view with the hand "
+                "camera (CAPTURE_HAND_IMAGE)"
+            )
         model = learn_model(image)
         return {"keypoints": str(len(model)), "size": f"{image.shape[1]}x{image.shape[0]}"}
 
