@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from repertoire.demonstration.teachers.room_person import RoomPerson, TeachingError
-from repertoire.evaluation.sort_task import TableLesson, library_path
+from repertoire.evaluation.table_lesson import TableLesson, library_path
 from repertoire.files import write_text
 
 log = logging.getLogger(__name__)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +32,6 @@ def write_sort_report(
     out: Path, summary: dict[str, Any], trials: Sequence[Any], session: Any
 ) -> Path:
     """Write results.json and report.html into ``out``; returns the report's path."""
-    from repertoire.evaluation.sort_task import trial_rows
     from repertoire.evaluation.vision_figures import overlay_mask, plot_threshold_curve
     from repertoire.vision.image_files import write_png
     from repertoire.vision.segmentation import segment_object
@@ -122,3 +122,8 @@ def write_sort_report(
         ),
     )
     return report.write(out / "report.html")
+
+
+def trial_rows(trials: Sequence[Any]) -> list[dict[str, Any]]:
+    """The trials (``sort_task.SortTrial``) as table rows (results.json, the report)."""
+    return [{**asdict(t), "sorted": t.sorted} for t in trials]

@@ -26,15 +26,15 @@ import math
 import shutil
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
-from importlib import resources
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from repertoire.demonstration.teachers.room_person import RoomPerson, TeachingError, down
+from repertoire.demonstration.teachers.room_person import RoomPerson, TeachingError
 from repertoire.errors import ParameterError
+from repertoire.evaluation.table_lesson import TableLesson, library_path, sort_bin
 
 log = logging.getLogger(__name__)
 
@@ -44,15 +44,7 @@ PLACEMENTS: dict[str, tuple[float, float]] = {
     "rough": (0.05, math.radians(20.0)),
 }
 LIGHTING = (0.8, 1.2)  # test runs' lighting, a share of the scene's own
-PREGRASP = 0.15  # [m] the tool above the object's centre before the servo
-GRASP_ABOVE = 0.015  # [m] the tool above the object's centre when it closes
-CARRY = 0.16  # [m] the tool above a bin's floor before the release
 MAX_SECONDS = 120.0  # one program run, simulated
-
-
-def library_path() -> Path:
-    """The packaged behavior library (SORT, PICK_AND_PLACE, STATUS_CHECK, ...)."""
-    return Path(str(resources.files("repertoire.programs") / "library" / "manipulation.xml"))
 
 
 @dataclass
@@ -86,60 +78,6 @@ class SortResult:
     trials: list[SortTrial]
     report: Path
     teaching: list[dict[str, Any]] = field(default_factory=list)
-
-
-class TableLesson:
-    """What the person shows at each training request of a program that works at the table:
-    by the node's own name (its last path part), as a person reads the request's prompt."""
-
-    def __init__(self, robot: Any, person: RoomPerson, bin_for: Callable[[str], str]) -> None:
-        self.robot, self.person, self.bin_for = robot, person, bin_for
-
-    def demonstrate(self, node: str, kind: str, name: str) -> Path:
-        """The demonstration file for the node at path ``node`` with object ``name`` out."""
-        leaf = node.rsplit("/", 1)[-1]
-        robot, person = self.robot, self.person
-        position, yaw = robot.object_pose(name)
-        top = position[2] + _half_height(robot, name)
-        if leaf == "drive":
-            return person.drive_to(robot.fixtures()["places"]["table"], node=node)
-        if leaf == "ready":
-            return person.drag([ready_pose(robot)], node=node)
-        if leaf == "look":
-            return person.point_camera_at(robot.work_spot() + np.array([0.0, 0.0, 0.03]), node=node)
-        if leaf in ("recognise", "locate"):
-            return person.show_object(name, position[:2], yaw, node=node)[0]
-        if leaf == "approach":
-            above = np.array([position[0], position[1], top + PREGRASP - 0.03])
-            return person.drag([(above, down(yaw))], node=node)
-        if leaf == "servo":
-            return person.show_hand_view(node=node)
-        if leaf == "descend":  # to a little above the centre: the fingers clear the table
-            grasp = position + np.array([0.0, 0.0, GRASP_ABOVE])
-            return person.drag([(grasp, down(yaw))], node=node)
-        if leaf == "carry":
-            here = robot.observation()
-            lift = (here.ee_pos + np.array([0.0, 0.0, 0.12]), here.ee_quat)
-            centre = np.asarray(robot.fixtures()["bins"][self.bin_for(node)])
-            over = (np.array([centre[0], centre[1], centre[2] + CARRY]), down(0.0))
-            return person.drag([lift, over], node=node)
-        raise TeachingError(f"the lesson at the table has nothing to show for {node} ({kind})")
-
-
-def sort_bin(node: str) -> str:
-    """The sorting program's bins: its upper branch (``left``) fills the left bin."""
-    return "bin_left" if "/left/" in node else "bin_right"
-
-
-def ready_pose(robot: Any) -> tuple[np.ndarray, np.ndarray]:
-    """Where the arm waits while the head camera looks: tool down, left of the line of sight."""
-    spot = robot.work_spot()
-    return np.array([spot[0] - 0.2, spot[1] + 0.3, spot[2] + 0.3]), down(0.0)
-
-
-def _half_height(robot: Any, name: str) -> float:
-    spec = next(o for o in robot.objects if o.name == name)
-    return float(spec.size[2]) / 2.0
 
 
 def run_sort(
@@ -197,6 +135,8 @@ def run_sort(
 
     planned = run_planned(out / "planned", seed=seed, objects=objects).summary
     summary = summarise(trials, runs, session.pauses, names, time.perf_counter() - started)
+    summary["seed"] = seed
+    summary["photos"] = {o.name: o.source for o in robot.objects}
     summary["planned"] = planned
     if progress is not None:
         progress(total, total)
@@ -377,8 +317,3 @@ def _output(events: Sequence[dict[str, Any]], node: str, port: str) -> str | Non
             value = event.get("outputs", {}).get(port)
             return None if value is None else str(value)
     return None
-
-
-def trial_rows(trials: Sequence[SortTrial]) -> list[dict[str, Any]]:
-    """The trials as table rows (results.json, the report)."""
-    return [{**asdict(t), "sorted": t.sorted} for t in trials]

@@ -44,7 +44,7 @@ import numpy as np
 
 from repertoire.demonstration.teachers.room_person import RoomPerson, TeachingError
 from repertoire.errors import ParameterError
-from repertoire.evaluation.sort_task import library_path
+from repertoire.evaluation.table_lesson import library_path
 
 log = logging.getLogger(__name__)
 

@@ -65,6 +65,7 @@ class ObjectSpec:
     name: str
     image: np.ndarray
     size: tuple[float, float, float] = DEFAULT_SIZE
+    source: str = ""  # where the photo came from: a file, or "skimage:NAME" (for reports)
 
     def __post_init__(self) -> None:
         check_name(self.name)
@@ -144,18 +145,21 @@ def parse_object(text: str) -> ObjectSpec:
         )
     check_name(name)
     if Path(image).exists():
-        return ObjectSpec(name, load_photo(image))
+        return ObjectSpec(name, load_photo(image), source=str(image))
     if image not in BUNDLED:
         raise UnknownNameError(
             f"--object {text!r}: no file {image!r} and no bundled photo of that name; give a "
             f"PNG/JPEG path or one of {', '.join(BUNDLED)}"
         )
-    return ObjectSpec(name, bundled_photo(image))
+    return ObjectSpec(name, bundled_photo(image), source=f"skimage:{image}")
 
 
 def default_objects() -> list[ObjectSpec]:
     """The room task's objects when none are given: ``DEFAULT_OBJECTS`` at the default size."""
-    return [ObjectSpec(name, bundled_photo(photo)) for name, photo in DEFAULT_OBJECTS.items()]
+    return [
+        ObjectSpec(name, bundled_photo(photo), source=f"skimage:{photo}")
+        for name, photo in DEFAULT_OBJECTS.items()
+    ]
 
 
 def texture_png(image: np.ndarray, side: int = TEXTURE_SIDE) -> bytes:

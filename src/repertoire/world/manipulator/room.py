@@ -32,17 +32,13 @@ from typing import Any
 import numpy as np
 
 from repertoire.errors import ParameterError
+from repertoire.world.manipulator.layout import GHOST as _GHOST
+from repertoire.world.manipulator.layout import OBJECT as _OBJECT
+from repertoire.world.manipulator.layout import STATIC as _STATIC
+from repertoire.world.manipulator.layout import Layout, Placement, object_body
+from repertoire.world.manipulator.layout import mjcf_numbers as _f
+from repertoire.world.manipulator.layout import placed as _placed
 from repertoire.world.manipulator.photos import DEFAULT_SIZE, ObjectSpec, texture_png
-from repertoire.world.manipulator.scene import (
-    _GHOST,
-    _OBJECT,
-    _STATIC,
-    Layout,
-    Placement,
-    _f,
-    _placed,
-    object_body,
-)
 
 ROOM_X = (-3.0, 2.0)  # inner faces of the back and front walls [m]
 ROOM_Y = (-2.2, 2.2)  # inner faces of the right and left walls [m]

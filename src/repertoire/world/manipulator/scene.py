@@ -34,19 +34,27 @@ import mujoco
 import numpy as np
 
 from repertoire.errors import ParameterError, SceneError, UnknownNameError
+from repertoire.world.manipulator.layout import (
+    GHOST,
+    OBJECT,
+    STATIC,
+    TASKS,
+    TOOL,
+    Layout,
+    Placement,
+    mjcf_numbers,
+    object_body,
+    placed,
+)
 
 if TYPE_CHECKING:
     from repertoire.world.manipulator.photos import ObjectSpec
 
 log = logging.getLogger(__name__)
 
-TASKS: dict[str, tuple[str, ...]] = {
-    "door": ("door",),
-    "window": ("window",),
-    "household": ("door", "window"),
-    "table": ("table",),
-    "room": ("door", "room"),  # work table, second table, door, button: room.py
-}
+# collision bits: 1 static world, 2 tool, 4 movable objects (layout.py)
+_STATIC, _TOOL, _OBJECT, _GHOST = STATIC, TOOL, OBJECT, GHOST
+_f, _placed = mjcf_numbers, placed
 
 # UR5 Denavit-Hartenberg parameters (a, d, alpha) and per-link data
 UR5_DH: tuple[tuple[float, float, float], ...] = (
@@ -79,43 +87,6 @@ SPONGE_REACH = 0.035  # sponge face beyond the tool site, along tool z [m]
 SPONGE_HALF = 0.035  # sponge half side [m]
 FINGER_TRAVEL = 0.04  # each finger's stroke [m]
 GRASPABLE_OBJECTS = ("red_box", "green_cylinder", "blue_box")
-
-# collision bits: 1 static world, 2 tool, 4 movable objects
-_STATIC = 'contype="1" conaffinity="6"'
-_TOOL = 'contype="2" conaffinity="1"'
-_OBJECT = 'contype="4" conaffinity="5"'
-_GHOST = 'contype="0" conaffinity="0"'
-
-
-@dataclass(frozen=True)
-class Placement:
-    """A fixture's pose on the floor: position x, y [m] and yaw [rad] of its local frame."""
-
-    x: float
-    y: float
-    yaw: float
-
-    def rotation(self) -> np.ndarray:
-        """World <- local rotation about z."""
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-@dataclass(frozen=True)
-class Layout:
-    """The randomized numbers of one scene; fixtures absent from the task are None."""
-
-    seed: int
-    door: Placement | None = None  # local x into the wall, hinge at local y = -width/2
-    door_width: float = 0.8
-    handle_height: float = 1.0
-    window: Placement | None = None  # local x into the wall, pane centred on the origin
-    window_height: float = 1.15  # pane centre height [m]
-    table: Placement | None = None  # table centre, local x away from the robot
-    objects: dict[str, tuple[float, float]] = field(default_factory=dict)  # table-local x, y
-    # (room: parking spots, second-table-local x, y)
-    room: tuple[float, float, float, float] | None = None  # inner walls x0, x1, y0, y1 [m]
-    table2: Placement | None = None  # room: second table centre, local x toward its wall
 
 
 @dataclass
@@ -253,20 +224,6 @@ def _task_fixtures(task: str) -> tuple[str, ...]:
             f"unknown manipulator task {task!r}; choose one of {', '.join(TASKS)}"
         )
     return TASKS[task]
-
-
-def _placed(placement: Placement | None, fixture: str) -> Placement:
-    """A fixture's placement, or SceneError when the layout was drawn for a task without it."""
-    if placement is None:
-        raise SceneError(
-            f"the layout has no {fixture}; draw it for a task with one (draw_layout(task, seed))"
-        )
-    return placement
-
-
-def _f(*values: float) -> str:
-    """MJCF number list."""
-    return " ".join(f"{v:.6g}" for v in values)
 
 
 def _arm_xml(sponge: bool) -> str:
@@ -635,11 +592,6 @@ def _index(task: str, layout: Layout, model: mujoco.MjModel, xml: str) -> Scene:
         tool_bodies=np.array(tool_bodies),
         grasp_eq=grasp_eq,
     )
-
-
-def object_body(task: str, name: str) -> str:
-    """The MJCF body name of table object ``name`` (the room prefixes its objects' names)."""
-    return f"obj_{name}" if "room" in TASKS.get(task, ()) else name
 
 
 def _descends(model: mujoco.MjModel, body: int, ancestor: int) -> bool:
