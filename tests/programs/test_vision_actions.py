@@ -164,3 +164,18 @@ def test_pictures_of_the_wrong_size_for_the_camera_are_refused(tmp_path):
     bigger = np.zeros((480, 640, 3), np.uint8)
     step = node.tick(tick({"image": bigger}, tmp_path))
     assert step.status is Status.FAILURE and "was shown a 320x240" in step.message
+
+
+def test_saved_runs_keep_pictures_and_object_models_on_the_blackboard(learnt):
+    import json
+
+    from repertoire.programs.checkpoint import _load, _store
+    from repertoire.vision.model_file import load_model
+
+    path, moved, _ = learnt
+    picture = _load(json.loads(json.dumps(_store(moved, "capture.image"))))
+    np.testing.assert_array_equal(picture, moved)  # PNG: lossless
+    model = load_model(path)
+    again = _load(json.loads(json.dumps(_store(model, "learn.model"))))
+    np.testing.assert_array_equal(again.descriptors, model.descriptors)
+    assert again.bbox == model.bbox and again.threshold == model.threshold

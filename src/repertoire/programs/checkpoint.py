@@ -1,7 +1,8 @@
 """Save a paused run and rebuild it in another process.
 
 A paused run is stored as its frames, the blackboard values (literal port types in their text
-form), the symbolic state, the training request and the actions sent so far. ``restore_run``
+form, camera pictures as PNG and object models as their model file, both inline in base64),
+the symbolic state, the training request and the actions sent so far. ``restore_run``
 resets a fresh robot with the run's seed and replays those actions, which reproduces the
 simulator's state exactly (both simulators are deterministic for a seed and an action
 sequence), then goes on from the paused node. A program edited since (its body's hash differs)
@@ -10,6 +11,7 @@ is refused rather than resumed wrongly.
 
 from __future__ import annotations
 
+import base64
 import hashlib
 from collections.abc import Callable
 from typing import Any
@@ -142,6 +144,16 @@ def _store(value: Any, key: str) -> dict[str, str]:
         port_type = PORT_TYPES[type_name]
         if port_type.check(value):
             return {"type": type_name, "text": port_type.format(value)}
+    if PORT_TYPES["Image"].check(value):  # a camera picture: PNG, inline
+        import cv2
+
+        ok, png = cv2.imencode(".png", cv2.cvtColor(value, cv2.COLOR_RGB2BGR))
+        if ok:
+            return {"type": "Image", "png": base64.b64encode(png.tobytes()).decode("ascii")}
+    if type(value).__name__ == "ObjectModel":  # a learnt object: its model file, inline
+        from repertoire.vision.model_file import model_bytes
+
+        return {"type": "ObjectModel", "model": base64.b64encode(model_bytes(value)).decode()}
     raise RunError(
         f"{key} holds a {type(value).__name__}, which a saved run cannot keep; resume this run "
         "in the same process (the API's ProgramRun.train and resume)"
@@ -149,6 +161,18 @@ def _store(value: Any, key: str) -> dict[str, str]:
 
 
 def _load(stored: dict[str, str]) -> Any:
+    if stored["type"] == "Image":
+        import cv2
+
+        png = np.frombuffer(base64.b64decode(stored["png"]), np.uint8)
+        bgr = cv2.imdecode(png, cv2.IMREAD_COLOR)
+        if bgr is None:
+            raise RunError("a saved run holds a damaged picture; run the program again")
+        return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+    if stored["type"] == "ObjectModel":
+        from repertoire.vision.model_file import load_model
+
+        return load_model("saved run", base64.b64decode(stored["model"]))
     return PORT_TYPES[stored["type"]].parse(stored["text"])
 
 

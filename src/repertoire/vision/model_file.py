@@ -61,6 +61,13 @@ def model_from_segmentation(
 def save_model(model: ObjectModel, path: str | os.PathLike[str]) -> Path:
     """Write ``model`` to ``path`` atomically (any suffix; the CLI asks for ``.model``)."""
     target = Path(path)
+    write_bytes(target, model_bytes(model))
+    log.info("object model with %d keypoints written to %s", len(model), target)
+    return target
+
+
+def model_bytes(model: ObjectModel) -> bytes:
+    """The model file's content (what ``save_model`` writes; a saved run keeps it inline)."""
     header: dict[str, Any] = {
         "format": FORMAT,
         "version": VERSION,
@@ -87,9 +94,7 @@ def save_model(model: ObjectModel, path: str | os.PathLike[str]) -> Path:
         arrays["scores"] = np.asarray(model.scores, dtype=np.float64)
     buffer = io.BytesIO()
     np.savez_compressed(buffer, **arrays)  # type: ignore[arg-type]
-    write_bytes(target, buffer.getvalue())
-    log.info("object model with %d keypoints written to %s", len(model), target)
-    return target
+    return buffer.getvalue()
 
 
 def _refuse(path: Path, problem: str) -> ModelError:
@@ -101,13 +106,15 @@ def _refuse(path: Path, problem: str) -> ModelError:
     )
 
 
-def _read(path: Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """The header and the arrays of a model file, or a ModelError saying what is wrong."""
-    if not path.exists():
-        raise _refuse(path, f"no object model at {path}")
-    if not path.is_file():
-        raise ModelError(f"{path} is a folder, not an object model file; pass the .model file")
-    data = path.read_bytes()
+def _read(path: Path, data: bytes | None = None) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The header and the arrays of a model file (or of its ``data``, read from ``path``
+    when None), or a ModelError saying what is wrong."""
+    if data is None:
+        if not path.exists():
+            raise _refuse(path, f"no object model at {path}")
+        if not path.is_file():
+            raise ModelError(f"{path} is a folder, not an object model file; pass the .model file")
+        data = path.read_bytes()
     if not data.startswith(b"PK"):
         raise _refuse(path, f"{path} is not an object model file")
     try:
@@ -164,10 +171,14 @@ def _ints(header: dict[str, Any], key: str, length: int, path: Path) -> tuple[in
     return tuple(value)
 
 
-def load_model(path: str | os.PathLike[str]) -> ObjectModel:
-    """Read an object model written by ``save_model``; ModelError (one line) when it is not one."""
+def load_model(path: str | os.PathLike[str], data: bytes | None = None) -> ObjectModel:
+    """Read an object model written by ``save_model``; ModelError (one line) when it is not one.
+
+    ``data``: the file's content already in memory (``model_bytes``), ``path`` then only names
+    it in messages.
+    """
     source = Path(path)
-    header, arrays = _read(source)
+    header, arrays = _read(source, data)
     _check(source, arrays, "points", (None, 2), np.float32)
     n = len(arrays["points"])
     _check(source, arrays, "descriptors", (n, 128), np.float32)
