@@ -59,3 +59,21 @@ def test_planning_ignores_behaviors_without_effects(tmp_path):
     db.add(Behavior(Signature("LOOK_AROUND")))  # a body-only behavior: no precondition or effect
     result = api.plan(db, state="(at office)", goal="(poured)")
     assert result.valid and "LOOK_AROUND" not in [s[0] for s in result.steps]
+
+
+def test_the_manipulators_base_turns_away_from_what_its_laser_sees_near():
+    from repertoire.programs.mobile_actions import _laser_avoid
+    from repertoire.world.manipulator.laser import laser_angles
+
+    class Robot:
+        def __init__(self, near_side):
+            angles = laser_angles(181)
+            self.ranges = np.full(181, 8.0)
+            self.ranges[(angles > 0.3) & (angles < 0.9) if near_side == "left" else []] = 0.3
+
+        def laser(self):
+            return self.ranges
+
+    push = _laser_avoid(Robot("left"), distance=0.6)
+    assert push[1] < 0 and np.linalg.norm(push) > 0.5  # obstacle ahead-left: go right
+    assert np.allclose(_laser_avoid(Robot("none"), distance=0.6), 0.0)  # nothing near

@@ -138,6 +138,7 @@ def run_planned(
         "taught_pauses": len(teaching),
         "taught_run_bin": taught_bin,
         "untaught_run": second,
+        "failure": f"{again.failed_node}: {again.failure}" if second == "failed" else "",
         "untaught_bin": robot.in_bin(name),
         "offset_mm": round(1000 * r, 1),
         "yaw_deg": round(math.degrees(yaw), 1),

@@ -53,7 +53,11 @@ SPEED = 0.4  # [m/s] cruise speed
 _BASE_COLUMNS = ("base.x", "base.y", "base.yaw")
 BASE_SPEED = 0.3  # [m/s] the manipulator's base cruise speed
 BASE_TURN = 0.6  # [rad/s] its turn rate at most
-HEADING_TOLERANCE = 0.04  # [rad] the manipulator faces the taught heading this closely
+DOCK = 0.25  # [m] from the place the manipulator's base docks (moves sideways too)
+DOCK_GAIN = 2.0  # [1/s] docking speed per metre (and turn rate per radian) still to go
+DOCK_SPEED = 0.15  # [m/s] docking speed at most
+HEADING_TOLERANCE = 0.01  # [rad] the manipulator faces the taught heading this closely (its
+# arm works 0.7 m ahead: 0.01 rad is 7 mm there)
 OMEGA_MAX = 1.5  # [rad/s]
 AVOID_GAIN = 1.5  # weight of the avoid field against the unit pull to the next waypoint
 
@@ -152,7 +156,7 @@ class MoveTo(ActionPrimitive):
     tolerance: ClassVar[float] = 0.35  # [m] from the place counts as there
     reach: ClassVar[float] = 0.6  # [m] a waypoint closer than this is passed
     link: ClassVar[float] = 1.2  # [m] roadmap nodes this close are joined
-    base_tolerance: ClassVar[float] = 0.06  # [m] the manipulator stops this close
+    base_tolerance: ClassVar[float] = 0.02  # [m] the manipulator stops this close (it works there)
 
     def needs_training(self, inputs: dict[str, Any]) -> bool:  # type: ignore[override]
         return inputs.get("place") is None and self.training is None
@@ -167,7 +171,6 @@ class MoveTo(ActionPrimitive):
     def reset(self) -> None:
         self._route: np.ndarray | None = None
         self._next = 0
-        self._arrived = False
 
     def _plan(self, here: np.ndarray, place: Place, wired: bool) -> None:
         goal = np.array([place.x, place.y])
@@ -209,7 +212,10 @@ class MoveTo(ActionPrimitive):
         return Step(Status.RUNNING, vector_to_command(vector, speed=speed, omega_max=OMEGA_MAX))
 
     def _run_base(self, tick: Tick) -> Step:
-        """The manipulator: drive its base along the route, then face the taught heading."""
+        """The manipulator: drive its base along the route like a differential drive, then
+        dock: within ``DOCK`` of the place, move straight onto it and turn to the taught
+        heading together (its base can move sideways, as the arm's work needs the place to
+        within ``base_tolerance`` and ``HEADING_TOLERANCE``)."""
         from repertoire.world.manipulator.observation import ManipAction
 
         pose = np.asarray(tick.obs.base, dtype=float)
@@ -217,23 +223,30 @@ class MoveTo(ActionPrimitive):
         here = pose[:2]
         if self._route is None:
             self._plan(here, place, wired)
-        left = math.hypot(place.x - here[0], place.y - here[1])
-        if left <= self.base_tolerance or (self._arrived and left <= 2 * self.base_tolerance):
-            self._arrived = True
-            turn = wrap_angle(place.theta - float(pose[2])) if not wired else 0.0
-            if abs(turn) <= HEADING_TOLERANCE:
-                stop = ManipAction(twist=np.zeros(6), base=np.zeros(3))
-                return Step(Status.SUCCESS, stop, {"reached": _place_of(pose)})
-            omega = float(np.clip(1.5 * turn, -BASE_TURN, BASE_TURN))
-            return Step(
-                Status.RUNNING, ManipAction(twist=np.zeros(6), base=np.array([0, 0, omega]))
-            )
+        delta = np.array([place.x, place.y]) - here
+        left = float(np.hypot(*delta))
+        turn = wrap_angle(place.theta - float(pose[2])) if not wired else 0.0
+        if left <= self.base_tolerance and abs(turn) <= HEADING_TOLERANCE:
+            stop = ManipAction(twist=np.zeros(6), base=np.zeros(3))
+            return Step(Status.SUCCESS, stop, {"reached": _place_of(pose)})
+        if left <= DOCK:
+            c, s = math.cos(pose[2]), math.sin(pose[2])
+            local = np.array([c * delta[0] + s * delta[1], -s * delta[0] + c * delta[1]])
+            velocity = _clip(DOCK_GAIN * local, DOCK_SPEED)
+            omega = float(np.clip(DOCK_GAIN * turn, -BASE_TURN, BASE_TURN))
+            base = np.array([velocity[0], velocity[1], omega])
+            return Step(Status.RUNNING, ManipAction(twist=np.zeros(6), base=base))
         pull = _pull(self._target(here) - here, float(pose[2]))
         vector = pull + AVOID_GAIN * _laser_avoid(tick.robot, distance=0.6)
         speed = min(BASE_SPEED, 0.05 + 0.6 * left)
         command = vector_to_command(vector, speed=speed, omega_max=BASE_TURN)
         base = np.array([command.v, 0.0, command.omega])
         return Step(Status.RUNNING, ManipAction(twist=np.zeros(6), base=base))
+
+
+def _clip(vector: np.ndarray, limit: float) -> np.ndarray:
+    norm = float(np.linalg.norm(vector))
+    return vector if norm <= limit else vector * (limit / norm)
 
 
 def _pull(delta: np.ndarray, theta: float) -> np.ndarray:
