@@ -7,7 +7,9 @@ Room 0 (draw 0) is where the vision defaults were chosen (the SIFT contrast thre
 segmentation penalty was chosen on photographs before); the other rooms are held out, each
 with its own draw of placements and views (draw = 100 + room). Per room: 20 placements for the
 segmentation IoU against MuJoCo's segmentation render (``evaluation.vision_accuracy``), and
-the recognition views (position, yaw, turned, lighting, occlusion, mixed) matched with the
+the same with camera noise (sigma 3 grey levels on each capture: the renders themselves are
+noise-free, so the automatic threshold there is 1 or 2), and the recognition views
+(position, yaw, turned, lighting, occlusion, mixed) matched with the
 object's own model and with the other object's. Writes the rows and summaries as JSON
 (``--out``; ``docs/readme_tables.py vision`` renders the README's table from it) and prints
 one JSON line per room.
@@ -30,6 +32,8 @@ from repertoire.evaluation.vision_accuracy import (
 )
 from repertoire.files import write_text
 
+NOISE = 3.0  # camera noise sigma [grey levels] of the second segmentation measurement
+
 
 def _ints(text: str) -> list[int]:
     return [int(v) for v in text.split(",") if v.strip()]
@@ -39,21 +43,28 @@ def measure(room: int, draw: int, role: str) -> dict:
     """One room's rows and summaries."""
     started = time.perf_counter()
     iou_rows = segmentation_iou(robot_seed=room, placements=20, seed=draw)
+    noisy_rows = segmentation_iou(robot_seed=room, placements=20, seed=draw, noise=NOISE)
     recognition_rows = recognition_accuracy(robot_seed=room, seed=draw)
     seg = segmentation_summary(iou_rows)
+    noisy = segmentation_summary(noisy_rows)
     rec = recognition_summary(recognition_rows)
     return {
         "room": room,
         "draw": draw,
         "role": role,
         "segmentation": {k: v for k, v in seg.items() if k != "worst"},
+        "segmentation_noisy": {k: v for k, v in noisy.items() if k != "worst"},
         "recognition": {k: v for k, v in rec.items() if k != "wrong"},
         "misses": [
             {k: r[k] for k in ("kind", "object", "model", "inliers", "yaw_deg", "occluded")}
             for r in rec["wrong"]
         ],
         "seconds": round(time.perf_counter() - started, 1),
-        "rows": {"segmentation": iou_rows, "recognition": recognition_rows},
+        "rows": {
+            "segmentation": iou_rows,
+            "segmentation_noisy": noisy_rows,
+            "recognition": recognition_rows,
+        },
     }
 
 

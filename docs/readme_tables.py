@@ -100,12 +100,15 @@ def vision_rows(results: dict) -> list[list[str]]:
     rows = []
     for room in results["rooms"]:
         seg, rec = room["segmentation"], room["recognition"]
+        noisy = room.get("segmentation_noisy") or {}
         rows.append(
             [
                 str(room["room"]),
                 room["role"],
                 cell(seg["median_iou"]),
                 cell(seg["min_iou"]),
+                cell(noisy.get("median_iou")),
+                cell(noisy.get("min_iou")),
                 f"{rec['found']}/{rec['own_views']}",
                 f"{rec['false_accepts']}/{rec['other_checks']}",
                 ", ".join(f"{m['object']} {m['kind']} ({m['inliers']})" for m in room["misses"])
@@ -140,6 +143,8 @@ HEADERS = {
         "role",
         "median IoU",
         "min IoU",
+        "median IoU, noise 3",
+        "min IoU, noise 3",
         "own object found",
         "other object accepted",
         "misses (inliers)",
