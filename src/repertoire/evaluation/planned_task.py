@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from repertoire.demonstration.teachers.room_person import RoomPerson, TeachingError
+from repertoire.demonstration.teachers.room_person import RoomPerson
 from repertoire.evaluation.table_lesson import TableLesson, library_path
 from repertoire.files import write_text
 
@@ -93,19 +93,12 @@ def run_planned(
         program, robot, database=database, seed=seed, snapshots=False,
         on_event=events.append, prepare=at_door(spot[:2], 0.0),
     )  # fmt: skip
-    teaching: list[dict[str, Any]] = []
-    status = run.start()
-    while status == "paused":
-        request = run.request
-        assert request is not None
-        path = lesson.demonstrate(request.node, request.kind, name)
-        run.train(request.node, path)
-        run.obs = robot.observation()
-        teaching.append({"node": request.node, "kind": request.kind})
-        status = run.resume()
-    program.write()
-    if status != "succeeded":
-        raise TeachingError(f"teaching the plan ended {status} at {run.failed_node}: {run.failure}")
+    try:
+        teaching = person.teach_through(
+            run, lambda node, kind: lesson.demonstrate(node, kind, name), "the plan"
+        )
+    finally:
+        program.write()
     taught_bin = robot.in_bin(name)
     rng = np.random.default_rng(np.random.SeedSequence([seed, 11]))
     r, a = ROUGH[0] * math.sqrt(rng.uniform()), rng.uniform(0, 2 * math.pi)

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from repertoire.demonstration.teachers.room_person import RoomPerson, TeachingError
+from repertoire.demonstration.teachers.room_person import RoomPerson
 from repertoire.errors import ParameterError
 from repertoire.evaluation.table_lesson import TableLesson, library_path, sort_bin
 
@@ -214,22 +214,17 @@ class _Session:
             robot.place_object(name, spot[:2], 0.0)
             return robot.observation()
 
-        events: list[dict[str, Any]] = []
-        run = self._run(prepare, events.append)
-        status = run.start()
-        while status == "paused":
-            request = run.request
-            self.pauses += 1
-            path = self.lesson.demonstrate(request.node, request.kind, name)
-            run.train(request.node, path)
-            run.obs = self.robot.observation()
-            self.teaching.append({"object": name, "node": request.node, "kind": request.kind})
-            status = run.resume()
-        self.program.write()
-        if status != "succeeded":
-            raise TeachingError(
-                f"teaching the sort with {name} ended {status} at {run.failed_node}: {run.failure}"
+        run = self._run(prepare, lambda event: None)
+        try:
+            answered = self.person.teach_through(
+                run,
+                lambda node, kind: self.lesson.demonstrate(node, kind, name),
+                f"the sort with {name}",
             )
+        finally:
+            self.program.write()
+        self.pauses += len(answered)
+        self.teaching += [{"object": name, **step} for step in answered]
         log.info("taught the sort with %s: %s", name, self.robot.in_bin(name))
 
     def trial(

@@ -267,22 +267,13 @@ class _Session:
 
     def teach(self) -> None:
         """Run the program from the start place, teaching every request on the way."""
-        events: list[dict[str, Any]] = []
-        run = self._run(None, events)
-        status = run.start()
-        while status == "paused":
-            request = run.request
-            self.pauses += 1
-            path = self.lesson.demonstrate(request.node, request.kind)
-            run.train(request.node, path)
-            run.obs = self.robot.observation()
-            self.teaching.append({"node": request.node, "kind": request.kind, "file": path.name})
-            status = run.resume()
-        self.program.write()
-        if status != "succeeded":
-            raise TeachingError(
-                f"teaching the status check ended {status} at {run.failed_node}: {run.failure}"
-            )
+        run = self._run(None, [])
+        try:
+            answered = self.person.teach_through(run, self.lesson.demonstrate, "the status check")
+        finally:
+            self.program.write()
+        self.pauses += len(answered)
+        self.teaching += answered
         log.info("taught the %s status check in %d pauses", self.fixture, self.pauses)
 
     @property

@@ -98,6 +98,28 @@ class RoomPerson:
         assert obs is not None
         return obs
 
+    def teach_through(
+        self, run: Any, demonstrate: Callable[[str, str], Path], what: str
+    ) -> list[dict[str, str]]:
+        """Start a program run and answer each of its training requests, as a person standing
+        by does: ``demonstrate(node, kind)`` gives the demonstration file, the run is taught
+        and resumed from where the person left the robot. Returns the requests answered, in
+        order; TeachingError names the node when the run ends other than succeeded."""
+        answered: list[dict[str, str]] = []
+        status = run.start()
+        while status == "paused":
+            request = run.request
+            path = demonstrate(request.node, request.kind)
+            run.train(request.node, path)
+            run.obs = self.robot.observation()
+            answered.append({"node": request.node, "kind": request.kind, "file": path.name})
+            status = run.resume()
+        if status != "succeeded":
+            raise TeachingError(
+                f"teaching {what} ended {status} at {run.failed_node}: {run.failure}"
+            )
+        return answered
+
     # -- skills --------------------------------------------------------------------------------
     def drag(
         self,
