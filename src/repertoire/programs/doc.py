@@ -62,7 +62,20 @@ its Bool input `condition`); each input is a `WIRE` (`from="node.port"`, or `fro
 the behavior's own INPUT) or a literal `VALUE`; `NEXT` edges are taken on `success` (the
 default), `failure` (the recovery path), or a branch's `true` / `false`; `retries="N"` re-runs a
 failing node. Files are read with `defusedxml` (no DTD, no entities), every error names its
-line, and writing is byte-stable. See [examples/programs/](../examples/programs/).
+line, and writing is byte-stable. See [examples/programs/](../examples/programs/), and the
+manipulator's behavior library `src/repertoire/programs/library/manipulation.xml`: Fig. 2's
+PICK_AND_PLACE and SORT, STATUS_CHECK, and GO_TO_TABLE, FIND_OBJECT, PUT_IN_RIGHT_BIN /
+PUT_IN_LEFT_BIN with preconditions and effects for the planner (`repertoire experiment sort`
+and `status-check` teach and run them in the `room` task).
+
+**Teaching on the manipulator** (what each request's file is): `drag-arm` a manipulator
+recording of the gripper dragged by hand (`ee.*` columns; in the room the robot yields to the
+hand by admittance on its gravity-compensated wrist wrench); `point-camera` a `t,key` CSV of
+arrow keys (left, right, up, down; each turns the head 2 degrees from its home);
+`show-object` an object model file (`repertoire vision learn-object BACKGROUND SCENE --out
+X.model`, the paper's background-then-object segmentation); `show-image` a PNG of the view to
+remember; `show-view` a PNG from the hand camera where the grasp starts (VISUAL_SERVO aims for
+it); `drive` a recording whose base moved (`pose.*` or `base.*`).
 
 **Wires** follow BehaviorTree.CPP's blackboard rule: an output is an entry whose type is fixed by
 its first typed user (the output itself unless it is `Any`); a later user whose type does not fit
