@@ -15,6 +15,7 @@ from typing import Any
 
 from repertoire import api
 from repertoire.cli.programs import cmd_db, cmd_plan, cmd_program
+from repertoire.cli.serve import cmd_serve
 from repertoire.cli.vision import cmd_vision
 from repertoire.errors import ParameterError, PoseError
 
@@ -301,4 +302,5 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "plan": cmd_plan,
     "db": cmd_db,
     "vision": cmd_vision,
+    "serve": cmd_serve,
 }

@@ -20,6 +20,7 @@ from typing import Any, NoReturn
 
 from repertoire import api
 from repertoire.cli.programs import add_parsers as add_program_parsers
+from repertoire.cli.serve import add_parsers as add_serve_parsers
 from repertoire.cli.vision import add_parsers as add_vision_parsers
 from repertoire.version import __version__
 
@@ -379,4 +380,5 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_program_parsers(sub, _Parser)
     add_vision_parsers(sub, _Parser)
+    add_serve_parsers(sub, _Parser)
     return parser
