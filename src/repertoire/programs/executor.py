@@ -144,6 +144,7 @@ class ProgramRun:
         self.statuses: dict[str, str] = {}
         self.visited: list[str] = []
         self.obs: Any = None
+        self._stop_requested = False
         self.kind = robot_kind(robot)
         check(program.body, self.database, where=program.name)
         self._check_robot(program.body, "")
@@ -284,9 +285,18 @@ class ProgramRun:
             self.emit("snapshot", visited_path=snap["visited_path"], behaviours=snap["behaviours"])
 
     # -- the loop --------------------------------------------------------------------------
+    def stop(self) -> None:
+        """Ask a running run to stop at its next step (from another thread: a browser that went
+        away); the robot is sent a zero command and the run ends ``stopped``."""
+        self._stop_requested = True
+
     def _loop(self) -> str:
         instant = 0
         while self.status == "running":
+            if self._stop_requested:
+                self.send(idle_action(self.robot))
+                self.status = "stopped"
+                break
             if self.t > self.max_seconds:
                 self._fail(
                     self.frames[-1].path if self.frames else "program",

@@ -14,6 +14,11 @@ Every answer comes from the public API and the programs engine, never from logic
 ``POST /api/check``      every problem of a program (and its database), as ``program check``
 ``GET /api/files``       the workspace's files
 ``GET /api/files/P``     one file; ``PUT`` writes it (atomically, at most ``MAX_UPLOAD``)
+``POST /api/runs``       start a workspace program on the robot (409 while one runs)
+``GET /api/runs/current``  its status and, when paused, the training request
+``POST .../train``       teach the paused node from a workspace file; the run goes on
+``POST .../stop``        stop it (a zero command to the robot)
+``WS /ws/events``        the run's events, live; leaving mid-run stops the robot
 =======================  ==================================================================
 
 Bad requests get the engine's one-line message: 400 for a malformed program, 403 for a file
@@ -28,12 +33,13 @@ import logging
 from pathlib import Path
 from typing import Any
 
-from fastapi import FastAPI, HTTPException, Request, Response
+from fastapi import FastAPI, HTTPException, Request, Response, WebSocket, WebSocketDisconnect
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, Field
 
 from repertoire.errors import RepertoireError
 from repertoire.version import __version__
+from repertoire.web.runs import BusyError, RunSlot
 from repertoire.web.workspace import MAX_UPLOAD, OutsideWorkspace, TooLarge, Workspace
 
 log = logging.getLogger(__name__)
@@ -48,6 +54,24 @@ class WireQuery(BaseModel):
     source: str = Field(max_length=200)
     target: str = Field(max_length=200)
     database: str | None = Field(None, max_length=1000, description="workspace file of the DB")
+
+
+class RunQuery(BaseModel):
+    """Start ``program`` (a workspace file) on the mobile robot in ``world`` or the manipulator
+    at ``task``, with the behaviors of ``database``."""
+
+    program: str = Field(max_length=1000)
+    database: str | None = Field(None, max_length=1000)
+    world: str | None = Field(None, max_length=1000)
+    task: str | None = Field(None, max_length=100)
+    seed: int = Field(0, ge=0, le=2**32 - 1)
+
+
+class TrainQuery(BaseModel):
+    """Teach node ``node`` of the paused run from the workspace file ``demonstration``."""
+
+    node: str = Field(max_length=500)
+    demonstration: str = Field(max_length=1000)
 
 
 class CheckQuery(BaseModel):
@@ -120,6 +144,80 @@ def create_app(workspace: Path) -> FastAPI:
                 {"where": p.where, "message": p.message, "line": p.line} for p in problems
             ],
         }
+
+    slot = RunSlot()
+    app.state.runs = slot
+
+    @app.exception_handler(BusyError)
+    async def busy(request: Request, exc: BusyError) -> JSONResponse:
+        return JSONResponse({"detail": str(exc)}, status_code=409)
+
+    @app.post("/api/runs", status_code=201)
+    def start_run(query: RunQuery) -> dict[str, Any]:
+        from repertoire.program_api import make_robot
+        from repertoire.programs.database import Program
+        from repertoire.programs.executor import ProgramRun
+
+        if slot.status == "running":
+            raise BusyError("a program is running on this robot; stop it first")
+        path = ws.resolve(query.program)
+        if not path.is_file():
+            raise HTTPException(404, f"no program {query.program} in the workspace")
+        program = _engine(lambda: Program.read(path))
+        db = _database(query.database)
+        robot = _engine(lambda: make_robot(query.world, query.task))
+        run = _engine(
+            lambda: ProgramRun(program, robot, database=db, seed=query.seed, snapshots=False)
+        )
+        slot.start(run)
+        return slot.describe()
+
+    @app.get("/api/runs/current")
+    def current_run() -> dict[str, Any]:
+        return slot.describe()
+
+    @app.post("/api/runs/current/train")
+    def train_run(query: TrainQuery) -> dict[str, Any]:
+        if slot.status != "paused":
+            raise BusyError(f"no paused run to train (the run is {slot.status})")
+        path = ws.resolve(query.demonstration)
+        if not path.is_file():
+            raise HTTPException(404, f"no file {query.demonstration} in the workspace")
+        _engine(lambda: slot.train(query.node, path))
+        return slot.describe()
+
+    @app.post("/api/runs/current/stop")
+    def stop_run() -> dict[str, Any]:
+        slot.stop()
+        slot.wait(5.0)
+        return slot.describe()
+
+    @app.websocket("/ws/events")
+    async def events(socket: WebSocket) -> None:
+        """The run's events as JSON messages, from the first on; a browser that goes away while
+        the run is running stops it (the robot gets a zero command)."""
+        import asyncio
+
+        await socket.accept()
+        gone = asyncio.ensure_future(socket.receive())  # the browser's close, whenever it comes
+        sent = 0
+        try:
+            while not gone.done():
+                fresh = await asyncio.to_thread(slot.events_since, sent, 0.2)
+                for event in fresh:
+                    await socket.send_json(event)
+                sent += len(fresh)
+                if not fresh and slot.status != "running":
+                    await socket.send_json({"event": "idle", **slot.describe()})
+                    await socket.close()
+                    return
+        except (WebSocketDisconnect, RuntimeError):  # sending to a browser that has gone
+            pass
+        finally:
+            gone.cancel()
+            if slot.status == "running":
+                log.warning("the browser went away mid-run: stopping the robot")
+                slot.stop()
 
     @app.get("/api/files")
     def files() -> dict[str, list[str]]:
