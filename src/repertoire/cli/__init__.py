@@ -39,6 +39,7 @@ _FLAGS = {
     "demos": "DEMOS",
     "svm": "--svm",
     "name": "--as",
+    "objects": "--object",
 }
 
 
