@@ -19,7 +19,12 @@ Every answer comes from the public API and the programs engine, never from logic
 ``POST .../train``       teach the paused node from a workspace file; the run goes on
 ``POST .../stop``        stop it (a zero command to the robot)
 ``WS /ws/events``        the run's events, live; leaving mid-run stops the robot
+``GET /``                the studio's pages (the bundle built from ``web/``, in ``static/``)
 =======================  ==================================================================
+
+The pages' own endpoints live beside them: ``teach_mobile`` (``/api/teach/mobile``),
+``teach_manip`` (``/api/teach/manip``), ``program_routes`` (``/api/plan`` ...) and
+``run_teach`` (teaching a paused run from the page, ``/api/runs/current/teach``).
 
 Bad requests get the engine's one-line message: 400 for a malformed program, 403 for a file
 name outside the workspace, 404 for a missing file, 413 for an upload over the limit, 422 for a
@@ -30,11 +35,13 @@ body that is not what the endpoint takes (pydantic). Programs are data: XML pars
 from __future__ import annotations
 
 import logging
+import os
 from pathlib import Path
 from typing import Any
 
 from fastapi import FastAPI, HTTPException, Request, Response, WebSocket, WebSocketDisconnect
-from fastapi.responses import JSONResponse
+from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
+from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel, Field
 
 from repertoire.errors import RepertoireError
@@ -81,8 +88,21 @@ class CheckQuery(BaseModel):
     database: str | None = Field(None, max_length=1000)
 
 
+#: The built front end (``npm run build`` in ``web/`` writes it here; it is committed).
+STATIC = Path(__file__).with_name("static")
+
+
+def static_folder() -> Path:
+    """The bundle to serve: ``REPERTOIRE_STUDIO_STATIC`` when set (a development build), else
+    the one in the package."""
+    override = os.environ.get("REPERTOIRE_STUDIO_STATIC")
+    return Path(override) if override else STATIC
+
+
 def create_app(workspace: Path) -> FastAPI:
     """The studio's app over the folder ``workspace`` (made if missing)."""
+    from repertoire.web import program_routes, run_teach, teach_manip, teach_mobile
+
     ws = Workspace(Path(workspace))
     app = FastAPI(title="repertoire studio", version=__version__)
 
@@ -245,7 +265,30 @@ def create_app(workspace: Path) -> FastAPI:
         ws.write(name, bytes(body))
         return {"written": name, "bytes": len(body)}
 
+    app.include_router(teach_mobile.router(ws))
+    app.include_router(teach_manip.router(ws))
+    app.include_router(program_routes.router(ws))
+    app.include_router(run_teach.router(ws, slot))
+    _serve_pages(app, static_folder())
     return app
+
+
+def _serve_pages(app: FastAPI, folder: Path) -> None:
+    """``/`` answers the studio's page and ``/assets`` its scripts; without a built bundle
+    ``/`` says how to build one."""
+    index = folder / "index.html"
+    if (folder / "assets").is_dir():
+        app.mount("/assets", StaticFiles(directory=folder / "assets"), name="assets")
+
+    @app.get("/", include_in_schema=False)
+    def page() -> Response:
+        if not index.is_file():
+            return PlainTextResponse(
+                f"the studio's pages are not built ({index} is missing); run "
+                "`npm ci && npm run build` in web/",
+                status_code=404,
+            )
+        return FileResponse(index, media_type="text/html")
 
 
 def _engine(call: Any) -> Any:

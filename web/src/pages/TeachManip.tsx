@@ -1,0 +1,3 @@
+export function TeachManip() {
+  return <h1>Teach (manipulator)</h1>;
+}

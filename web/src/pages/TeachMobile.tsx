@@ -1,0 +1,3 @@
+export function TeachMobile() {
+  return <h1>Teach (mobile robot)</h1>;
+}
