@@ -1,6 +1,7 @@
 """The studio's HTTP API: the palette, the engine's wire rule, checks, and the workspace's files."""
 
 import os
+import re
 
 import pytest
 from fastapi.testclient import TestClient
@@ -102,3 +103,42 @@ def test_an_upload_over_the_limit_is_refused_and_writes_nothing(client, tmp_path
     reply = client.put("/api/files/big.bin", content=b"0" * 5000)
     assert reply.status_code == 413 and "limit" in reply.json()["detail"]
     assert not (tmp_path / "lab" / "big.bin").exists()
+
+
+def test_the_studio_page_and_its_scripts_are_served_from_the_committed_bundle(client):
+    from repertoire.web.app import STATIC
+
+    page = client.get("/")
+    assert page.status_code == 200 and page.headers["content-type"].startswith("text/html")
+    assert '<div id="root">' in page.text
+    scripts = re.findall(r'(?:src|href)="(/assets/[^"]+)"', page.text)
+    assert scripts, "the page names its scripts and styles"
+    for script in scripts:
+        asset = client.get(script)
+        assert asset.status_code == 200
+        assert asset.content == (STATIC / script.lstrip("/")).read_bytes()
+
+
+def test_without_a_built_bundle_the_page_says_how_to_build_it(tmp_path, monkeypatch):
+    monkeypatch.setenv("REPERTOIRE_STUDIO_STATIC", str(tmp_path / "nothing-built"))
+    page = TestClient(create_app(tmp_path / "lab")).get("/")
+    assert page.status_code == 404
+    assert "npm ci && npm run build" in page.text
+
+
+def test_a_restarted_server_keeps_the_workspace(tmp_path):
+    first = TestClient(create_app(tmp_path / "lab"))
+    for name, data in {
+        "demos/left.parquet": b"PAR1...",
+        "policies/left.json": b"{}",
+        "programs/sort.xml": PROGRAM.encode(),
+    }.items():
+        assert first.put(f"/api/files/{name}", content=data).status_code == 200
+    del first
+    again = TestClient(create_app(tmp_path / "lab"))
+    assert set(again.get("/api/files").json()["files"]) >= {
+        "demos/left.parquet",
+        "policies/left.json",
+        "programs/sort.xml",
+    }
+    assert again.get("/api/files/programs/sort.xml").text == PROGRAM
