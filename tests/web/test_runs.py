@@ -102,3 +102,34 @@ def test_bad_run_requests_are_refused_before_anything_moves(studio):
         "/api/runs/current/train", json={"node": "rest0", "demonstration": "pour.xml"}
     )
     assert untrained.status_code == 409 and slot.status == "none"
+
+
+CAMERA = (
+    '<?xml version="1.0" encoding="UTF-8"?>\n<PROGRAM name="cam" version="1">\n'
+    '  <BODY start="look"><NODE id="look" primitive="MOVE_CAMERA"/></BODY>\n</PROGRAM>\n'
+)
+
+
+def test_a_run_is_built_run_taught_and_resumed_in_one_thread_and_a_broken_one_fails(studio):
+    import threading
+
+    from repertoire.demonstration.keypresses import KeyPress, write_key_presses
+
+    client, slot, lab = studio
+    (lab / "cam.xml").write_text(CAMERA)
+    seen = []
+    client.post("/api/runs", json={"program": "cam.xml", "task": "table"})
+    _until(client, ("paused",))
+    step = slot.run.send
+    slot.run.send = lambda action: (seen.append(threading.get_ident()), step(action))
+    write_key_presses(lab / "keys.csv", [KeyPress(0.5, "left")])
+    taught = client.post(
+        "/api/runs/current/train", json={"node": "look", "demonstration": "keys.csv"}
+    )
+    assert taught.status_code == 200
+    ended = _until(client, ("succeeded", "failed"))
+    # the table's head camera is fixed: the robot refuses head commands; the slot says so
+    assert ended["status"] == "failed" and "fixed head camera" in ended["error"]
+    assert client.get("/api/runs/current").json()["status"] == "failed"
+    worker = slot.call(threading.get_ident)
+    assert seen and set(seen) == {worker} != {threading.get_ident()}

@@ -185,11 +185,13 @@ def create_app(workspace: Path) -> FastAPI:
             raise HTTPException(404, f"no program {query.program} in the workspace")
         program = _engine(lambda: Program.read(path))
         db = _database(query.database)
-        robot = _engine(lambda: make_robot(query.world, query.task))
-        run = _engine(
-            lambda: ProgramRun(program, robot, database=db, seed=query.seed, snapshots=False)
-        )
-        slot.start(run)
+        slot.stop()  # a paused run being replaced: a live demonstration of it ends
+
+        def build() -> ProgramRun:  # in the slot's worker: the robot's renderer lives there
+            robot = make_robot(query.world, query.task)
+            return ProgramRun(program, robot, database=db, seed=query.seed, snapshots=False)
+
+        slot.start(_engine(lambda: slot.call(build)))
         return slot.describe()
 
     @app.get("/api/runs/current")
