@@ -103,11 +103,11 @@ def test_the_live_view_streams_both_cameras_and_leaving_mid_take_keeps_it(lab):
         assert client.post("/api/teach/manip/record").status_code == 201
         _wait_rows(client, 25)
     # the browser went away mid-take: the take stops, the robot gets a zero twist, it is kept
-    deadline = time.monotonic() + 20
+    deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         state = client.get("/api/teach/manip/session").json()
-        if not state["recording"]:
-            break
+        if not state["recording"] and (state.get("take") or {}).get("saved_as"):
+            break  # stopped, then written under its automatic name
         time.sleep(0.05)
     assert not state["recording"]
     assert state["take"]["saved_as"].startswith("demos/unsaved-window-")

@@ -476,7 +476,7 @@ class ManipSession:
         (``demos/unsaved-TASK-YYYYmmdd-HHMMSS.parquet``): what a browser that went away
         leaves. None when there was nothing to keep."""
         if self.recording:
-            self.stop()
+            self.stop(timeout=60.0)  # a cold first take (JIT, caches) may take a while to end
         take = self._take
         if take is None or take.saved_as is not None or len(take.run.demonstration) == 0:
             return None

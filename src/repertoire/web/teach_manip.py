@@ -304,10 +304,21 @@ def router(workspace: Workspace) -> APIRouter:
             current.detach()
             if current.recording:
                 log.warning("the browser went away mid-recording: stopping the robot")
-                saved = await asyncio.to_thread(current.save_unsaved, workspace)
-                log.warning("the take is kept as %s", saved)
+                # in a thread of its own, not awaited: a handler being cancelled (the server
+                # shutting the connection down) must not leave the take running
+                threading.Thread(
+                    target=_keep_take, args=(current, workspace), name="keep-take", daemon=True
+                ).start()
 
     return api
+
+
+def _keep_take(session: ManipSession, workspace: Workspace) -> None:
+    """Stop the take of a browser that went away and keep it under an automatic name."""
+    try:
+        log.warning("the take is kept as %s", session.save_unsaved(workspace))
+    except RepertoireError as exc:
+        log.warning("the take could not be kept: %s", exc)
 
 
 async def _send(socket: WebSocket, live: _Live, session: ManipSession) -> None:
