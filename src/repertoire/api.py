@@ -22,6 +22,7 @@ Bad input raises a ``repertoire.errors.RepertoireError`` subclass naming the pro
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
@@ -31,6 +32,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from repertoire.errors import ParameterError, PoseError, UnknownNameError
+from repertoire.files import Outputs, check_output, removed_on_failure
 from repertoire.world.base import describe_source
 
 if TYPE_CHECKING:
@@ -49,8 +51,15 @@ Progress = Callable[[int, int], None]
 
 #: the seed of the learners when none is given: the same call learns the same model
 DEFAULT_SEED = 0
-#: the upper limits of a run's parameters; beyond them a run is a mistake, not an experiment
-MAX_STEPS = 1_000_000
+#: the upper limits of a run's parameters; beyond them a run is a mistake, not an experiment.
+#: Each is checked before any work, and named with its value in the error message.
+MAX_STEPS = (
+    1_000_000  # control steps of one run (a day at 10 Hz; rows are streamed, not preallocated)
+)
+MAX_RUNS = 1_000  # runs per test of an experiment or of the demo
+MAX_SENSOR_NOISE = 1.0  # [m] laser range std; beyond it the laser sees nothing of the world
+MAX_PHYSICS_RATE = 10_000.0  # [Hz] MuJoCo steps per simulated second (the default is 500)
+MAX_TIMEOUT_FACTOR = 100.0  # a diagram segment's timeout, in times its demonstrated duration
 
 
 # -- worlds -------------------------------------------------------------------------------------
@@ -181,10 +190,13 @@ def _drive(
     check_steps(steps)
     check_seed(seed)
     if not (
-        isinstance(sensor_noise, int | float) and math.isfinite(sensor_noise) and sensor_noise >= 0
+        isinstance(sensor_noise, int | float)
+        and math.isfinite(sensor_noise)
+        and 0 <= sensor_noise <= MAX_SENSOR_NOISE
     ):
         raise ParameterError(
-            f"sensor noise must be a number >= 0 (0 = exact readings), got {sensor_noise!r}",
+            f"sensor noise must be a number >= 0 and at most {MAX_SENSOR_NOISE:g} m "
+            f"(0 = exact readings), got {sensor_noise!r}",
             param="sensor_noise",
         )
     where = load_world(world, goal=goal)
@@ -250,23 +262,35 @@ def learn_fusion(
         >>> learned.summary()["method"]
         'pf'
     """
-    from repertoire.learning.fusion_estimator import FusionEstimator as _Estimator
-
+    estimator = fusion_estimator(estimator_params, "learn_fusion")  # checked before any reading
     table = _demonstrations(demos)
-    unknown = sorted(set(estimator_params) - set(_Estimator().get_params()))
-    if unknown:
-        raise ParameterError(
-            f"learn_fusion has no parameter {unknown[0]!r}; the estimator's "
-            f"parameters are: {', '.join(sorted(_Estimator().get_params()))}",
-            param=unknown[0],
-        )
-    primitives = estimator_params.get("primitives")
-    if primitives is not None:
-        _check_primitives(primitives)
-    estimator = _Estimator(**{"random_state": DEFAULT_SEED, **estimator_params})
     estimator.fit(table, progress=progress)
     agreement = {d.name: round(float(estimator.score(d)), 4) for d in table}
     return LearnedPolicy(estimator.policy_, estimator, table, agreement)
+
+
+def fusion_estimator(params: dict[str, Any], caller: str) -> FusionEstimator:
+    """A ``FusionEstimator`` of ``params`` (seeded with ``DEFAULT_SEED`` unless given), every
+    parameter checked: an unknown name, a value out of range or above its limit fails here,
+    before any demonstration is read or recorded."""
+    from repertoire.learning.fusion_estimator import FusionEstimator as _Estimator
+
+    unknown = sorted(set(params) - set(_Estimator().get_params()))
+    if unknown:
+        raise ParameterError(
+            f"{caller} has no parameter {unknown[0]!r}; the estimator's "
+            f"parameters are: {', '.join(sorted(_Estimator().get_params()))}",
+            param=unknown[0],
+        )
+    primitives = params.get("primitives")
+    if primitives is not None:
+        _check_primitives(primitives)
+    seed = params.get("random_state", DEFAULT_SEED)
+    if seed is not None and not hasattr(seed, "bit_generator"):  # a Generator is fine too
+        check_seed(seed)
+    estimator = _Estimator(**{"random_state": DEFAULT_SEED, **params})
+    estimator.check_params()
+    return estimator
 
 
 def _check_primitives(primitives: Sequence[str]) -> None:
@@ -302,7 +326,20 @@ def record_manip(
     from repertoire.world.manipulator.robot import MobileManipulator
 
     check_seed(seed)
-    teacher = make_teacher(task, seed=seed)  # an unknown task fails before any work
+    from repertoire.demonstration.teachers.manipulation import TEACHERS
+
+    if task not in TEACHERS:  # the tasks a scripted person demonstrates
+        raise UnknownNameError(
+            f"unknown manipulator task {task!r}; choose one of: {', '.join(TEACHERS)}",
+            param="task",
+        )
+    teacher = make_teacher(task, seed=seed)  # the task's scripted person
+    if isinstance(physics_rate, int | float) and physics_rate > MAX_PHYSICS_RATE:
+        raise ParameterError(
+            f"the physics rate must be at most {MAX_PHYSICS_RATE:,.0f} Hz, got {physics_rate:g}; "
+            "500 Hz (the default) is what the controllers were tuned at",
+            param="physics_rate",
+        )
     check_rates(rate, physics_rate)
     if not (
         isinstance(max_seconds, int | float)
@@ -370,6 +407,8 @@ def learn_recognizer(
     """
     from repertoire.learning.recognition import BehaviorRecognizer as _Recognizer
 
+    if params.get("random_state") is not None and not hasattr(params["random_state"], "rand"):
+        params["random_state"] = check_seed(params["random_state"])  # a RandomState is fine
     table = _demonstrations(demos)
     if base is not None:
         if params:
@@ -514,6 +553,17 @@ def execute_diagram(
     from repertoire.world.manipulator.robot import MobileManipulator
 
     check_seed(seed)
+    if not (
+        isinstance(timeout_factor, int | float)
+        and not isinstance(timeout_factor, bool)
+        and math.isfinite(timeout_factor)
+        and 0 < timeout_factor <= MAX_TIMEOUT_FACTOR
+    ):
+        raise ParameterError(
+            f"the timeout factor must be a number above 0 and at most {MAX_TIMEOUT_FACTOR:g} "
+            f"(times a segment's demonstrated duration), got {timeout_factor!r}",
+            param="timeout_factor",
+        )
     loaded = diagram if isinstance(diagram, _Diagram) else _Diagram.from_xml(diagram)
     check_scene(loaded, task)  # an unknown task, or a fixture the scene lacks, fails first
     executor = DiagramExecutor(
@@ -545,8 +595,8 @@ def run_experiment(
     seeds = [check_seed(s) for s in seeds]
     if not seeds:
         raise ParameterError("seeds is empty; pass at least one seed, such as 0", param="seeds")
-    if runs is not None and (not isinstance(runs, int) or runs < 1):
-        raise ParameterError(f"runs must be at least 1, got {runs!r}", param="runs")
+    if runs is not None:
+        check_runs(runs)
     if name in MANIPULATION_EXPERIMENTS:
         return _run_manipulation(name, Path(out), seeds, runs, progress, learning)
     if name == "recognition":
@@ -564,7 +614,11 @@ def run_experiment(
                 f"{sorted(learning)[0]!r}; it learns no fusion policy",
                 param=sorted(learning)[0],
             )
-        return run_recognition(Path(out), seed=seeds[0], runs=runs or 5, progress=progress)
+        check_output(out, None, param="out")
+        with Outputs() as outputs:
+            staged = outputs.folder(out)
+            found = run_recognition(staged, seed=seeds[0], runs=runs or 5, progress=progress)
+        return _moved(found, staged, Path(out))
     from repertoire.evaluation.scenarios import SCENARIOS, run_scenario, run_scenario_seeds
 
     if name not in SCENARIOS:  # an unknown name fails before any work
@@ -580,9 +634,39 @@ def run_experiment(
             f"take {', '.join(sorted(allowed))}",
             param=unknown[0],
         )
-    if len(seeds) == 1:
-        return run_scenario(name, out, seed=seeds[0], runs=runs, progress=progress, **learning)
-    return run_scenario_seeds(name, out, seeds, runs=runs, progress=progress, **learning)
+    fusion_estimator(dict(learning), "run_experiment")  # a bad --particles fails before recording
+    check_output(out, None, param="out")
+    with Outputs() as outputs:  # the whole folder appears at the end, or nothing does
+        staged = outputs.folder(out)
+        result: Any
+        if len(seeds) == 1:
+            result = run_scenario(
+                name, staged, seed=seeds[0], runs=runs, progress=progress, **learning
+            )
+        else:
+            result = run_scenario_seeds(
+                name, staged, seeds, runs=runs, progress=progress, **learning
+            )
+    return _moved(result, staged, Path(out))
+
+
+def _moved(result: Any, staged: Path, out: Path) -> Any:
+    """``result`` with every path into the staging folder ``staged`` pointing into ``out``."""
+    if isinstance(result, Path):
+        try:
+            return out / result.relative_to(staged)
+        except ValueError:
+            return result
+    if isinstance(result, list):
+        return [_moved(r, staged, out) for r in result]
+    if isinstance(result, tuple):
+        return tuple(_moved(r, staged, out) for r in result)
+    if dataclasses.is_dataclass(result) and not isinstance(result, type):
+        for field in dataclasses.fields(result):
+            value = getattr(result, field.name)
+            if isinstance(value, Path | list | tuple) or dataclasses.is_dataclass(value):
+                object.__setattr__(result, field.name, _moved(value, staged, out))
+    return result
 
 
 #: the programs paper's tasks on the mobile manipulator, and their own parameters
@@ -613,13 +697,17 @@ def _run_manipulation(
             param=unknown[0],
         )
     given = {k: v for k, v in options.items() if v is not None}
-    if name == "sort":
-        from repertoire.evaluation.sort_task import run_sort
+    check_output(out, None, param="out")
+    # the workspace's files name each other by path, so this folder is not staged; a failed
+    # run removes it when it made it
+    with removed_on_failure(out):
+        if name == "sort":
+            from repertoire.evaluation.sort_task import run_sort
 
-        return run_sort(out, seed=seeds[0], runs=runs or 10, progress=progress, **given)
-    from repertoire.evaluation.status_task import run_status_check
+            return run_sort(out, seed=seeds[0], runs=runs or 10, progress=progress, **given)
+        from repertoire.evaluation.status_task import run_status_check
 
-    return run_status_check(out, seed=seeds[0], runs=runs or 10, progress=progress, **given)
+        return run_status_check(out, seed=seeds[0], runs=runs or 10, progress=progress, **given)
 
 
 def run_demo(
@@ -637,12 +725,15 @@ def run_demo(
 
     check_seed(seed)
     check_steps(steps)
-    if not isinstance(runs, int) or runs < 1:
-        raise ParameterError(f"runs must be at least 1, got {runs!r}", param="runs")
-    if real_map is not None and not Path(real_map).is_file():
-        raise ParameterError(
-            f"the map {real_map} does not exist; pass a ROS map YAML file", param="real_map"
-        )
+    check_runs(runs)
+    if real_map is not None:
+        if not Path(real_map).is_file():
+            raise ParameterError(
+                f"the map {real_map} does not exist; pass a ROS map YAML file", param="real_map"
+            )
+        load_world(real_map)  # a map given on purpose is refused when bad, never skipped
+    if out is not None:
+        check_output(out, None, param="out")
     return _run(
         out=None if out is None else Path(out),
         seed=seed,
@@ -708,6 +799,15 @@ def check_seed(seed: Any) -> int:
             f"a seed is an integer from 0 to {2**32 - 1}, got {seed!r}", param="seed"
         )
     return int(seed)
+
+
+def check_runs(runs: Any) -> int:
+    """``runs`` (per test) as an int from 1 to ``MAX_RUNS``, or ParameterError."""
+    if isinstance(runs, bool) or not isinstance(runs, int) or not 1 <= runs <= MAX_RUNS:
+        raise ParameterError(
+            f"runs must be at least 1 and at most {MAX_RUNS:,}, got {runs!r}", param="runs"
+        )
+    return int(runs)
 
 
 def check_steps(steps: Any) -> int:

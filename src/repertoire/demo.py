@@ -36,7 +36,7 @@ from repertoire.evaluation.scenarios import (
     TestSpec,
     run_scenario,
 )
-from repertoire.files import provenance, write_text
+from repertoire.files import Outputs, provenance, write_text
 from repertoire.world.worlds import load_world
 
 log = logging.getLogger(__name__)
@@ -113,31 +113,44 @@ def run_demo(
     runs: int = 10,
     progress: Callable[[int, int], None] | None = None,
 ) -> dict[str, Any]:
-    """Run the demo pipeline into ``out`` and return its summary (also ``summary.json``)."""
+    """Run the demo pipeline into ``out`` and return its summary (also ``summary.json``).
+
+    ``out`` appears whole at the end (the run fills a staging folder beside it), or not at
+    all when the run fails. A ``real_map`` given on purpose must load (a bad one raises
+    ``MapError``); only the map found beside the clone is skipped, with a warning, when bad.
+    """
     out = Path(out) if out else Path("runs") / _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    real = real_map if real_map is not None else find_shared_map()
-    if real is not None:
-        try:
-            load_world(str(real))
-        except MapError as err:
-            log.warning("skipping the real map: %s", err)
-            real = None
-    result = run_scenario(demo_scenario(real, steps, runs), out, seed=seed, progress=progress)
-    summary: dict[str, Any] = {
-        "output": str(out),
-        "seed": seed,
-        "real_map": str(real) if real else None,
-        "demonstrations": {
-            row["demonstration"]: {
-                "rows": row["rows"],
-                "contexts": row["contexts"],
-                "agreement": round(float(row["agreement"]), 4),
-            }
-            for row in result.training
-        },
-        "tests": result.rows,
-        **provenance(),
-        "report": str(result.report),
-    }
-    write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    if real_map is not None:
+        load_world(str(real_map))
+        real: Path | None = real_map
+    else:
+        real = find_shared_map()
+        if real is not None:
+            try:
+                load_world(str(real))
+            except MapError as err:
+                log.warning("skipping the shared map: %s", err)
+                real = None
+    with Outputs() as outputs:
+        staged = outputs.folder(out)
+        result = run_scenario(
+            demo_scenario(real, steps, runs), staged, seed=seed, progress=progress
+        )
+        summary: dict[str, Any] = {
+            "output": str(out),
+            "seed": seed,
+            "real_map": str(real) if real else None,
+            "demonstrations": {
+                row["demonstration"]: {
+                    "rows": row["rows"],
+                    "contexts": row["contexts"],
+                    "agreement": round(float(row["agreement"]), 4),
+                }
+                for row in result.training
+            },
+            "tests": result.rows,
+            **provenance(),
+            "report": str(out / result.report.relative_to(staged)),
+        }
+        write_text(staged / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary

@@ -13,8 +13,16 @@ class RepertoireError(Exception):
     """
 
     def __init__(self, message: str = "", *, param: str | None = None) -> None:
-        super().__init__(message)
+        super().__init__(_one_line(message))
         self.param = param
+
+
+def _one_line(message: str) -> str:
+    """``message`` with line breaks written as ``\\n`` (a file name may hold one), so it
+    stays the one line the CLI promises."""
+    if not isinstance(message, str):
+        message = str(message)
+    return message.replace("\r", "\\r").replace("\n", "\\n")
 
 
 class MapError(RepertoireError):

@@ -33,10 +33,14 @@ from repertoire.files import write_text
 from repertoire.programs.actions import Training
 from repertoire.programs.checkpoint import restore_run, save_run
 from repertoire.programs.database import Behavior, BehaviorDatabase, Program
-from repertoire.programs.executor import MAX_SECONDS, ProgramRun
+from repertoire.programs.executor import MAX_SECONDS, MAX_SECONDS_LIMIT, ProgramRun
 from repertoire.programs.graph import Problem, validate
 from repertoire.programs.instances import RunError, train_node
+from repertoire.programs.planner import PLANNERS
 from repertoire.programs.strips import Atom, PlanningError, parse_atoms
+
+#: Largest saved run read (256 MiB): it holds the camera pictures and object models inline.
+MAX_SAVED_RUN_BYTES = 256 * 1024 * 1024
 
 log = logging.getLogger(__name__)
 
@@ -190,6 +194,25 @@ def run_program(
     from repertoire.api import check_seed
 
     check_seed(seed)
+    if not (
+        isinstance(max_seconds, int | float)
+        and math.isfinite(max_seconds)
+        and 0 < max_seconds <= MAX_SECONDS_LIMIT
+    ):
+        raise ParameterError(
+            f"max_seconds must be in (0, {MAX_SECONDS_LIMIT:g}] seconds of simulated time, "
+            f"got {max_seconds!r}",
+            param="max_seconds",
+        )
+    if planner not in PLANNERS:  # else the run would start and fault at its first plan
+        raise ParameterError(
+            f"unknown planner {planner!r}; choose one of {', '.join(PLANNERS)}", param="planner"
+        )
+    folder = Path(train_from) if train_from is not None else None
+    if folder is not None and not folder.is_dir():  # checked before the run starts
+        raise ParameterError(
+            f"--train-from {folder} is not a folder of demonstrations", param="train_from"
+        )
     problems = check_program(program, database, state=state)
     if problems:
         _raise_first(problems)
@@ -219,11 +242,6 @@ def run_program(
             snapshots=snapshots,
         )
         status = run.start()
-    folder = Path(train_from) if train_from is not None else None
-    if folder is not None and not folder.is_dir():
-        raise ParameterError(
-            f"--train-from {folder} is not a folder of demonstrations", param="train_from"
-        )
     while status == "paused" and folder is not None:
         assert run.request is not None
         demo = _demonstration_for(folder, run.request.node)
@@ -257,12 +275,7 @@ def _restore(
     on_event: EventSink | None,
     snapshots: bool,
 ) -> ProgramRun:
-    try:
-        data = json.loads(saved.read_text(encoding="utf-8"))
-    except (OSError, ValueError, RecursionError):
-        raise RunError(
-            f"the saved run {saved} is unreadable; delete it or pass --restart"
-        ) from None
+    data = _read_saved(saved, "delete it or pass --restart")
     if not isinstance(data, dict):
         raise RunError(f"the saved run {saved} is not ours; delete it or pass --restart")
     return restore_run(
@@ -313,13 +326,19 @@ def train_program(
 
 
 def _saved(saved: Path) -> dict[str, Any]:
-    try:
-        data = json.loads(saved.read_text(encoding="utf-8"))
-    except (OSError, ValueError, RecursionError):
-        raise RunError(
-            f"the saved run {saved} is unreadable; delete it or run with --restart"
-        ) from None
+    data = _read_saved(saved, "delete it or run with --restart")
     return data if isinstance(data, dict) else {}
+
+
+def _read_saved(saved: Path, fix: str) -> Any:
+    """The JSON of a saved run, read through the validation layer (a regular file of at most
+    ``MAX_SAVED_RUN_BYTES``, JSON within its nesting and integer limits), or RunError."""
+    from repertoire.validation import parse_json, read_text
+
+    text = read_text(
+        saved, what="the saved run", error=RunError, limit=MAX_SAVED_RUN_BYTES, hint=fix
+    )
+    return parse_json(text, source=f"the saved run {saved}", error=RunError, hint=fix)
 
 
 def _write_program(program: Program) -> None:

@@ -131,3 +131,9 @@ def test_usage_errors_are_one_line_too(cli, tmp_path):
         ),
         "--steps",
     )
+
+
+def test_an_unknown_manipulator_task_is_named_as_a_task(cli, tmp_path):
+    out = tmp_path / "m.parquet"
+    result = cli("record", "manip", "--task", "kitchen", "--out", out)
+    _assert_clean_failure(result, "--task", "manipulator task 'kitchen'", "door", out=out)

@@ -42,6 +42,7 @@ from repertoire.behaviors.controller import Controller, _is_number
 from repertoire.behaviors.primitive import Primitive, make, names
 from repertoire.errors import ParameterError, PolicyError, UnknownNameError
 from repertoire.files import provenance, write_text
+from repertoire.validation import check_number, parse_json, read_text, shown
 
 if TYPE_CHECKING:  # the policy calls this module; this module only builds what it is handed
     from repertoire.behaviors.policy import FusionPolicy
@@ -49,6 +50,8 @@ if TYPE_CHECKING:  # the policy calls this module; this module only builds what 
 logger = logging.getLogger(__name__)
 
 FORMAT = "repertoire.fusion-policy/1"
+#: Largest policy file read (4 MiB): a policy is a few KB, even with hundreds of contexts.
+MAX_POLICY_BYTES = 4 * 1024 * 1024
 _TOP_KEYS = {
     "format",
     "primitives",
@@ -122,19 +125,15 @@ def save(policy: FusionPolicy, path: str | os.PathLike[str]) -> Path:
 def load(cls: type[FusionPolicy], path: str | os.PathLike[str]) -> FusionPolicy:
     """Read and validate a policy file as a ``cls``; PolicyError says what is wrong and the fix."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise PolicyError(f"policy file {path} does not exist; check the path") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise PolicyError(f"cannot read policy file {path}: {error}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as error:
-        raise PolicyError(
-            f"{path} is not valid JSON ({error.msg} at line {error.lineno} column "
-            f"{error.colno}); fix the syntax or save the policy again"
-        ) from None
+    text = read_text(
+        path, what="policy file", error=PolicyError, limit=MAX_POLICY_BYTES, hint="check the path"
+    )
+    data = parse_json(
+        text,
+        source=str(path),
+        error=PolicyError,
+        hint="fix the syntax or save the policy again",
+    )
     policy = from_dict(cls, data, source=str(path))
     logger.debug("loaded fusion policy %s: %s", path, ", ".join(policy.names))
     return policy
@@ -148,15 +147,16 @@ def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
             f'expected a JSON object with "format": {FORMAT!r}, got {type(data).__name__}'
         )
     if data.get("format") != FORMAT:
-        found = f"format {data['format']!r}" if "format" in data else 'no "format" key'
+        found = f"format {shown(data['format'])}" if "format" in data else 'no "format" key'
         raise PolicyError(f'not a fusion policy ({found}); expected "format": {FORMAT!r}')
     unknown = sorted(set(data) - _TOP_KEYS)
     if unknown:
         raise PolicyError(
-            f"unknown key {unknown[0]!r}; the keys are: {', '.join(sorted(_TOP_KEYS))}"
+            f"unknown key {shown(unknown[0])}; the keys are: {', '.join(sorted(_TOP_KEYS))}"
         )
 
     primitives = [_primitive(entry, i) for i, entry in enumerate(_list(data, "primitives", None))]
+    known_names = [p.name for p in primitives]
     contexts: dict[frozenset[str], Any] = {}
     coverage: dict[frozenset[str], dict[str, tuple[Any, Any]]] = {}
     for i, entry in enumerate(_list(data, "contexts", [])):
@@ -177,7 +177,9 @@ def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
             raise PolicyError(
                 f"context [{', '.join(sorted(key))}] is listed twice; merge the two entries"
             )
-        contexts[key] = _weights(entry["weights"], f"context {i}")
+        for name in active:
+            _known(name, f"context {i}", known_names)
+        contexts[key] = _weights(entry["weights"], f"context {i}", known_names)
         if "votes" in entry:
             coverage[key] = _cones(entry["votes"], f"context {i}")
     default = data.get("default", {"weights": {}})
@@ -187,11 +189,12 @@ def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
     if not isinstance(controller, dict):
         raise PolicyError('"controller" must be an object of controller settings')
     known = [f.name for f in dataclasses.fields(Controller)]
-    for key in controller:
+    for key, value in controller.items():
         if key not in known:
             raise PolicyError(
-                f"unknown controller setting {key!r}; the settings are: {', '.join(known)}"
+                f"unknown controller setting {shown(key)}; the settings are: {', '.join(known)}"
             )
+        check_number(value, '"controller"', key, PolicyError, minimum=0.0)
     metadata = data.get("metadata", {})
     if not isinstance(metadata, dict):
         raise PolicyError('"metadata" must be an object')
@@ -212,7 +215,7 @@ def _parse(cls: type[FusionPolicy], data: Any) -> FusionPolicy:
         return cls(
             primitives,
             contexts=contexts,
-            default=_weights(default["weights"], "default"),
+            default=_weights(default["weights"], "default", known_names),
             controller=Controller(**controller),
             metadata=metadata,
             coverage=coverage,
@@ -245,16 +248,28 @@ def _cones(votes: Any, where: str) -> dict[str, tuple[Any, Any]]:
             or set(cone) != {"bearing_deg", "half_width_deg"}
             or not all(_is_number(v) for v in cone.values())
         ):
-            raise PolicyError(f"{where}: {rule}; {name!r} has {cone!r}")
+            raise PolicyError(f"{where}: {rule}; {shown(name)} has {shown(cone)}")
         cones[name] = (math.radians(cone["bearing_deg"]), math.radians(cone["half_width_deg"]))
     return cones
 
 
-def _weights(weights: Any, where: str) -> dict[str, Any]:
-    """``weights`` checked to be an object of name -> weight (values are checked by the policy)."""
+def _weights(weights: Any, where: str, known: list[str]) -> dict[str, Any]:
+    """``weights`` checked to be an object of known primitive name -> finite number."""
     if not isinstance(weights, dict):
         raise PolicyError(f'{where}: "weights" must be an object of primitive name -> number')
+    for name, value in weights.items():
+        _known(name, where, known)
+        check_number(value, where, f"the weight of {name!r}", PolicyError, hint="e.g. 1.0")
     return weights
+
+
+def _known(name: Any, where: str, known: list[str]) -> None:
+    """Refuse a name that is not one of the policy's primitives (quoted shortened)."""
+    if name not in known:
+        raise PolicyError(
+            f"{where}: {shown(name)} is not one of the policy's primitives "
+            f'({", ".join(known)}); add it to "primitives" or remove it'
+        )
 
 
 def _primitive(entry: Any, index: int) -> Primitive:
@@ -263,22 +278,34 @@ def _primitive(entry: Any, index: int) -> Primitive:
         raise PolicyError(f'primitive {index} must be an object with "name" and optional "params"')
     name, params = entry["name"], entry.get("params", {})
     if not isinstance(name, str):
-        raise PolicyError(f'primitive {index}: "name" must be a string, got {name!r}')
+        raise PolicyError(f'primitive {index}: "name" must be a string, got {shown(name)}')
     if not isinstance(params, dict):
-        raise PolicyError(f'primitive {name!r}: "params" must be an object of parameter -> value')
+        raise PolicyError(
+            f'primitive {shown(name)}: "params" must be an object of parameter -> value'
+        )
     try:
         defaults = make(name).params()
         for key, value in params.items():
+            if key not in defaults:
+                raise PolicyError(
+                    f"primitive {name!r}: unknown parameter {shown(key)}; its parameters are: "
+                    f"{', '.join(defaults) or 'none'}"
+                )
             expected = defaults.get(key)
             if key in defaults and _is_number(expected) != _is_number(value):
                 kind = "a number" if _is_number(expected) else f"a {type(expected).__name__}"
                 raise PolicyError(
-                    f"primitive {name!r}: parameter {key!r} must be {kind}, got {value!r}"
+                    f"primitive {name!r}: parameter {shown(key)} must be {kind}, got {shown(value)}"
+                )
+            if _is_number(value) and not math.isfinite(float(value)):
+                raise PolicyError(
+                    f"primitive {name!r}: parameter {shown(key)} must be a finite number, got "
+                    f"{shown(value)}"
                 )
         return make(name, **params)
     except UnknownNameError:
         raise PolicyError(
-            f"unknown primitive {name!r}; the known primitives are: {', '.join(names())}"
+            f"unknown primitive {shown(name)}; the known primitives are: {', '.join(names())}"
         ) from None
     except ParameterError as error:
         raise PolicyError(str(error)) from None

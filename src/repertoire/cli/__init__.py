@@ -14,14 +14,19 @@
 
 Every command parses its arguments, calls one API function and prints its result; defaults
 are the API's own (read from its signatures, so the two never disagree). Bad input (an unknown
-name, a malformed file, an impossible pose) prints one line on stderr and exits with code 2;
-every output path is checked before any work, so no output file is left half-written.
+name, a malformed file, an impossible pose, a seed outside 0..2**32-1, a size above its limit)
+prints one line on stderr and exits with code 2: every parameter and every output path is
+checked before any work, a command with several outputs writes all of them or none, and the
+warnings logged before the error are dropped (a command that succeeds prints them after).
+Output folders are never created for the user: ``--out no/such/d.parquet`` is refused.
 """
 
 from __future__ import annotations
 
+import argparse
 import logging
 import sys
+import warnings
 from collections.abc import Sequence
 
 from repertoire.cli.commands import COMMANDS
@@ -52,26 +57,80 @@ def _in_flags(err: RepertoireError) -> str:
     return message if flag in message else f"{flag}: {message}"
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``repertoire`` console script."""
-    args = build_parser().parse_args(argv)
-    logging.basicConfig(
-        level=logging.INFO if args.verbose else logging.WARNING,
-        format="%(levelname)s %(name)s: %(message)s",
-    )
+class _HeldRecords(logging.Handler):
+    """Keeps every log record (warnings included) of a command until it is known how it ended.
+
+    A command that fails on bad input prints exactly one line, its error; the warnings that
+    came before it (a foreign file, a short demonstration, Pillow's decompression-bomb warning)
+    would bury that line, so they are held and dropped. A command that ends otherwise
+    (succeeded, paused, failed at run time) prints them afterwards, in order.
+    """
+
+    def __init__(self) -> None:
+        super().__init__(logging.NOTSET)
+        self.records: list[logging.LogRecord] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.records.append(record)
+
+
+def _stderr_handler() -> logging.Handler:
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+    return handler
+
+
+def _fail(message: str) -> int:
+    print(f"repertoire: error: {message}", file=sys.stderr)
+    return 2
+
+
+def _run(args: argparse.Namespace) -> int:
+    """The command of ``args``; bad input becomes one line on stderr and exit code 2."""
     try:
         return COMMANDS[args.command](args)
     except RepertoireError as err:
-        print(f"repertoire: error: {_in_flags(err)}", file=sys.stderr)
-        return 2
-    except OSError as err:  # an output folder that cannot be created, a full disk, ...
+        return _fail(_in_flags(err))
+    except OSError as err:  # an unwritable folder, a full disk, ...
         where = f"{err.filename}: " if err.filename else ""
-        print(
-            f"repertoire: error: cannot write {where}{err.strerror or err}; check the path "
-            "and its permissions",
-            file=sys.stderr,
+        return _fail(
+            f"cannot write {where}{err.strerror or err}; check the path and its permissions"
         )
-        return 2
-    except KeyboardInterrupt:
-        print("repertoire: interrupted", file=sys.stderr)
-        return 130
+    except MemoryError:
+        return _fail(
+            "out of memory; lower the size parameters (--steps, --particles, --runs) or free "
+            "some memory"
+        )
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``repertoire`` console script.
+
+    Log records and Python warnings raised while the command runs are held (see
+    ``_HeldRecords``) and printed after it unless it fails on bad input; with ``-v`` they are
+    printed as they come, at INFO level, for watching a long run.
+    """
+    args = build_parser().parse_args(argv)
+    root = logging.getLogger()
+    held = _HeldRecords()
+    handler = _stderr_handler() if args.verbose else held
+    root.addHandler(handler)
+    root.setLevel(logging.INFO if args.verbose else logging.WARNING)
+    code = -1  # an uncaught exception (a bug) keeps -1: its warnings are shown with it
+    try:
+        with warnings.catch_warnings():
+            logging.captureWarnings(True)
+            try:
+                code = _run(args)
+            except KeyboardInterrupt:
+                print("repertoire: interrupted", file=sys.stderr)
+                code = 130
+            finally:
+                logging.captureWarnings(False)
+    finally:
+        root.removeHandler(handler)
+        if code != 2 and held.records:
+            show = _stderr_handler()
+            for record in held.records:
+                show.handle(record)
+    return code

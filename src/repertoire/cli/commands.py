@@ -1,6 +1,8 @@
 """The ``repertoire`` commands: each calls one API function and prints its result.
 
-Every output path is checked before any work, so a refused command leaves no file behind.
+Every parameter and every output path is checked before any work, so a refused command leaves
+no file behind; a command with several outputs (``learn fusion --report``, ``recognize --plot
+--diagram``) stages them and writes all of them or none (``repertoire.files.Outputs``).
 """
 
 from __future__ import annotations
@@ -18,12 +20,13 @@ from repertoire.cli.programs import cmd_db, cmd_plan, cmd_program
 from repertoire.cli.serve import cmd_serve
 from repertoire.cli.vision import cmd_vision
 from repertoire.errors import ParameterError, PoseError
+from repertoire.files import Outputs, check_output, removed_on_failure
 
 
-def _output(path: Path | None, suffix: str, flag: str) -> None:
-    """Refuse an output path of the wrong kind before any work is done."""
-    if path is not None and path.suffix != suffix:
-        raise ParameterError(f"{flag} must be a {suffix} file, got {path}")
+def _output(path: Path | None, suffix: str | None, flag: str) -> None:
+    """Refuse an output path of the wrong kind, or in a missing or unwritable folder, before
+    any work is done (``suffix`` None: an output folder)."""
+    check_output(path, suffix, flag)
 
 
 @contextlib.contextmanager
@@ -140,16 +143,30 @@ def cmd_learn(args: argparse.Namespace) -> int:
     if args.kind == "recognizer":
         return _learn_recognizer(args)
     _output(args.out, ".json", "--out")
+    _output(args.report, None, "--report")
     params = _given(args, "method", "n_particles", "likelihood", "random_state", "coverage_margin")
     if hasattr(args, "primitives"):
         params["primitives"] = [n.strip() for n in args.primitives.split(",") if n.strip()]
+        if not params["primitives"]:
+            raise ParameterError(
+                f"--primitives names no primitive, got {args.primitives!r}; give a "
+                "comma-separated list such as avoid,attract,wander"
+            )
     with _progress("learning fusion weights per context") as progress:
         learned = api.learn_fusion(args.demos, progress=progress, **params)
-    policy = learned.save(args.out)
-    report = learned.write_report(args.report) if args.report else None
+    report = None
+    with Outputs() as outputs:  # the policy and the report are written together, or neither
+        learned.save(outputs.file(args.out))
+        if args.report is not None:
+            staged = outputs.folder(args.report)
+            report = args.report / learned.write_report(staged).relative_to(staged)
     print(
         json.dumps(
-            {"policy": str(policy), **learned.summary(), "report": str(report) if report else None}
+            {
+                "policy": str(args.out),
+                **learned.summary(),
+                "report": str(report) if report else None,
+            }
         )
     )
     return 0
@@ -183,10 +200,13 @@ def cmd_recognize(args: argparse.Namespace) -> int:
         args.model, args.demo, window=args.window, hits=args.hits, max_pause=args.max_pause
     )
     summary = found.summary()
-    if args.plot is not None:
-        summary["plot"] = str(found.plot(args.plot))
-    if args.diagram is not None:
-        summary["diagram"] = str(found.write_diagram(args.diagram))
+    with Outputs() as outputs:  # the plot and the diagram are written together, or neither
+        if args.plot is not None:
+            found.plot(outputs.file(args.plot))
+            summary["plot"] = str(args.plot)
+        if args.diagram is not None:
+            found.write_diagram(outputs.file(args.diagram))
+            summary["diagram"] = str(args.diagram)
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -219,6 +239,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 
     from repertoire.evaluation.report import text_table
 
+    _output(args.out, None, "--out")
     out = args.out or Path("runs") / f"{args.name}-{dt.datetime.now():%Y%m%d-%H%M%S}"
     seeds = args.seed
     label = f"{args.name}, seed{'s' if len(seeds) > 1 else ''} {','.join(map(str, seeds))}"
@@ -227,10 +248,13 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         from repertoire.world.manipulator.photos import parse_object
 
         options["objects"] = [parse_object(text) for text in options["objects"]]
-    with _progress(label) as progress:
-        result = api.run_experiment(
-            args.name, out, seeds=seeds, runs=args.runs, progress=progress, **options
-        )
+    with removed_on_failure("runs") if args.out is None else contextlib.nullcontext():
+        if args.out is None:
+            Path("runs").mkdir(exist_ok=True)  # the default's folder; removed again on failure
+        with _progress(label) as progress:
+            result = api.run_experiment(
+                args.name, out, seeds=seeds, runs=args.runs, progress=progress, **options
+            )
     if args.name in api.MANIPULATION_EXPERIMENTS:
         if args.json:
             print(json.dumps(result.summary))
@@ -276,6 +300,7 @@ def _summary_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """Run the end-to-end demonstration and write its report."""
+    _output(args.out, None, "--out")
     with _progress("demo") as progress:
         summary = api.run_demo(
             args.out,

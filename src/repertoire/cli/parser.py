@@ -21,12 +21,20 @@ from typing import Any, NoReturn
 from repertoire import api
 from repertoire.cli.programs import add_parsers as add_program_parsers
 from repertoire.cli.serve import add_parsers as add_serve_parsers
+from repertoire.cli.values import NEGATIVE_VALUE, seed, seeds_list
 from repertoire.cli.vision import add_parsers as add_vision_parsers
 from repertoire.version import __version__
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line and exit code 2."""
+    """argparse that reports a usage error as one line and exit code 2, and takes negative
+    numbers and comma-separated lists of them (``-2,-0.5,0``) as option values."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse's own rule takes "-2" or "-0.5" as values but "-2,-0.5,0" as an unknown
+        # option; no option of ours starts with a digit, so every such argument is a value
+        self._negative_number_matcher = NEGATIVE_VALUE
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -52,17 +60,6 @@ def _margin(text: str) -> float | None:
     return math.radians(value)
 
 
-def _seeds(text: str) -> list[int]:
-    """``--seed`` of an experiment: one integer or a comma-separated list of them."""
-    try:
-        seeds = [int(v) for v in text.split(",")]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"--seed takes an integer or a comma-separated list such as 0,1,2, got {text!r}"
-        ) from None
-    return list(dict.fromkeys(seeds))
-
-
 def _add_drive_options(p: argparse.ArgumentParser, func: Callable[..., Any]) -> None:
     p.add_argument(
         "--world",
@@ -86,7 +83,7 @@ def _add_drive_options(p: argparse.ArgumentParser, func: Callable[..., Any]) -> 
     )
     p.add_argument(
         "--seed",
-        type=int,
+        type=seed,
         default=_default(func, "seed"),
         help="seed of the sensor noise and of a random start (default: %(default)s)",
     )
@@ -129,7 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
     manip.add_argument("--out", required=True, type=Path, help="output Parquet file")
     manip.add_argument(
         "--seed",
-        type=int,
+        type=seed,
         default=_default(api.record_manip, "seed"),
         help="seed of the scene layout and of the teacher's style",
     )
@@ -169,7 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
     run_diagram.add_argument("--task", required=True, help="door, window or household scene")
     run_diagram.add_argument(
         "--seed",
-        type=int,
+        type=seed,
         default=_default(api.execute_diagram, "seed"),
         help="seed of the scene layout",
     )
@@ -217,7 +214,7 @@ def build_parser() -> argparse.ArgumentParser:
     fusion.add_argument(
         "--seed",
         dest="random_state",
-        type=int,
+        type=seed,
         metavar="SEED",
         default=argparse.SUPPRESS,
         help=f"seed of the particle filter (default: {api.DEFAULT_SEED})",
@@ -253,7 +250,7 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument(
         "--seed",
         dest="random_state",
-        type=int,
+        type=seed,
         metavar="SEED",
         default=argparse.SUPPRESS,
         help=f"random state of selection and cross-validation (default: {api.DEFAULT_SEED})",
@@ -309,7 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
     experiment.add_argument("--out", type=Path, help="output folder (default runs/<name>-<stamp>/)")
     experiment.add_argument(
         "--seed",
-        type=_seeds,
+        type=seeds_list,
         default=[0],
         metavar="S[,S...]",
         help="seed of demonstrations, filter and starts; a list such as "
@@ -359,7 +356,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help="record, drive and report the whole pipeline")
     demo.add_argument("--out", type=Path, help="output folder (default runs/<timestamp>/)")
-    demo.add_argument("--seed", type=int, default=_default(api.run_demo, "seed"))
+    demo.add_argument(
+        "--seed",
+        type=seed,
+        default=_default(api.run_demo, "seed"),
+        help="seed of the demonstrations, the filter and the starts (default: %(default)s)",
+    )
     demo.add_argument(
         "--steps",
         type=int,

@@ -25,7 +25,9 @@ from pathlib import Path
 from typing import Any
 
 from repertoire import program_api
+from repertoire.cli.values import seed
 from repertoire.errors import ParameterError
+from repertoire.files import check_output
 
 EXIT_DONE, EXIT_FAILED, EXIT_PAUSED = 0, 1, 3
 
@@ -52,7 +54,9 @@ def add_parsers(sub: Any, parser_class: type[argparse.ArgumentParser]) -> None:
     robot.add_argument(
         "--task", help="run on the mobile manipulator in this scene (door, window, ...)"
     )
-    run.add_argument("--seed", type=int, default=_default("seed"))
+    run.add_argument(
+        "--seed", type=seed, default=_default("seed"), help="seed of the run (default: %(default)s)"
+    )
     run.add_argument(
         "--state", help="start facts, e.g. '(at robot office)' (default: the program's STATE)"
     )
@@ -198,6 +202,8 @@ def cmd_program(args: argparse.Namespace) -> int:
         )
         print(json.dumps({"behavior": behavior.name, "cost": behavior.signature.cost}))
         return 0
+    if args.action == "export-btcpp":
+        check_output(args.out, ".xml", "--out")
     database = _database(args.db)
     program = program_api.load_program(args.program)
     if args.action == "check":
@@ -272,9 +278,12 @@ def cmd_plan(args: argparse.Namespace) -> int:
 def cmd_db(args: argparse.Namespace) -> int:
     """Dispatch ``repertoire db ACTION``."""
     if args.action == "import-pddl":
+        check_output(args.out, ".xml", "--out")
         database = program_api.import_pddl(args.domain, args.out)
         print(json.dumps({"out": str(args.out), "behaviors": len(database.behaviors)}))
         return 0
+    if args.action == "export-pddl":
+        check_output(args.out, None, "--out")
     database = program_api.load_database(args.database)
     if args.action == "export-pddl":
         print(program_api.export_pddl(database, args.out))

@@ -20,13 +20,14 @@ import argparse
 import inspect
 import json
 import logging
+import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from repertoire.errors import ParameterError
-from repertoire.files import write_text
+from repertoire.files import Outputs, check_output, write_text
 from repertoire.vision.features import DEFAULT_MIN_INLIERS, match, similarity_to
 from repertoire.vision.image_files import read_image, write_mask
 from repertoire.vision.segmentation import DEFAULT_PENALTY
@@ -109,14 +110,22 @@ def add_parsers(sub: Any, parser_class: type[argparse.ArgumentParser]) -> None:
 
 def _output(path: Path, suffix: str, flag: str) -> None:
     """Refuse an output of the wrong kind or in a missing folder, before any work."""
-    if path.suffix.lower() != suffix:
-        raise ParameterError(f"{flag} must be a {suffix} file, got {path}")
-    if not path.parent.is_dir():
+    check_output(path, suffix, flag)
+
+
+def _check_numbers(args: argparse.Namespace) -> None:
+    """The numeric options of every action, checked before any picture is read."""
+    penalty = getattr(args, "penalty", 0.0)
+    if not (math.isfinite(penalty) and penalty >= 0):
+        raise ParameterError(f"--penalty must be a finite number >= 0, got {penalty}")
+    ratio = getattr(args, "ratio", 0.5)
+    if not 0 < ratio < 1:
+        raise ParameterError(f"--ratio must be a number between 0 and 1, such as 0.75, got {ratio}")
+    inliers = getattr(args, "min_inliers", 4)
+    if inliers < 4:
         raise ParameterError(
-            f"{flag}: folder {path.parent} does not exist; create it or choose another path"
+            f"--min-inliers must be at least 4 (a homography needs 4 matches), got {inliers}"
         )
-    if path.is_dir():
-        raise ParameterError(f"{flag}: {path} is a folder; give a file name ending in {suffix}")
 
 
 def _pair(args: argparse.Namespace) -> tuple[np.ndarray, np.ndarray]:
@@ -144,10 +153,11 @@ def _segment(args: argparse.Namespace) -> int:
         "bbox": list(seg.bbox),
         "score": float(np.min(seg.scores)),  # the chosen threshold's
     }
-    write_mask(args.out, seg.mask)
-    if args.curve is not None:
-        rows = "".join(f"{int(t)},{float(s):.10g}\n" for t, s in zip(seg.thetas, seg.scores))
-        write_text(args.curve, "theta,score\n" + rows)
+    with Outputs() as outputs:  # the mask and the curve are written together, or neither
+        write_mask(outputs.file(args.out), seg.mask)
+        if args.curve is not None:
+            rows = "".join(f"{int(t)},{float(s):.10g}\n" for t, s in zip(seg.thetas, seg.scores))
+            write_text(outputs.file(args.curve), "theta,score\n" + rows)
     if args.json:
         print(json.dumps(summary))
     else:
@@ -205,4 +215,5 @@ def cmd_vision(args: argparse.Namespace) -> int:
     actions = {"segment": _segment, "learn-object": _learn, "match": _match}
     if args.action not in actions:
         raise ParameterError(f"unknown vision action {args.action}; choose one of {list(actions)}")
+    _check_numbers(args)
     return actions[args.action](args)

@@ -36,6 +36,15 @@ from repertoire.demonstration.schema import (
     type_name,
 )
 from repertoire.errors import DemonstrationError
+from repertoire.validation import (
+    check_fields,
+    integer,
+    list_of,
+    number,
+    obj,
+    optional,
+    string,
+)
 
 
 def _group(
@@ -77,8 +86,46 @@ def _one(
 
 _XYZ = ("x", "y", "z")
 _PROVENANCE = MetaKey(
-    ("software", "command"), "the software version and the command line that wrote the file"
+    ("software", "command"),
+    "the software version and the command line that wrote the file",
+    checks={"software": string(), "command": string()},
 )
+
+# -- what the metadata keys hold (checked on reading, ``Schema.check_meta``) ------------------
+_XY = list_of(number(), length=2)
+_COMMON_CHECKS = {"format": string(), "kind": string(choices=("nav", "manip"))}
+_RATE_CHECKS = {"rate": number(positive=True)}
+_TARGETS = list_of(obj({"x": number(), "y": number(), "color": string()}, required=("x", "y")))
+_PRIMITIVES = list_of(obj({"name": string(), "params": obj()}, required=("name",)))
+_FINAL_POSE = list_of(number(), length=3)
+_NAV_SENSORS = obj(
+    {
+        "laser": obj(
+            {"origin": _XY, "angles": list_of(number()), "max_range": number(positive=True)}
+        ),
+        "sonar": obj(
+            {
+                "origins": list_of(_XY),
+                "angles": list_of(number()),
+                "cone": number(minimum=0.0),
+                "min_range": number(minimum=0.0),
+                "max_range": number(positive=True),
+            }
+        ),
+        "camera": obj(
+            {"origin": _XY, "fov": number(positive=True), "max_range": number(positive=True)}
+        ),
+    }
+)
+#: What any file with our metadata must hold, whatever its kind (a file of no known kind, or
+#: of another tool, is checked against these only).
+COMMON_META_CHECKS = {
+    **_COMMON_CHECKS,
+    **_RATE_CHECKS,
+    "targets": _TARGETS,
+    "primitives": _PRIMITIVES,
+    "final_pose": _FINAL_POSE,
+}
 
 # -- navigation ---------------------------------------------------------------------------------
 BLOB = pa.struct([("color", STR), ("bearing", F32), ("range", F32)])
@@ -187,29 +234,51 @@ others out.
         ),
     ),
     metadata=(
-        MetaKey(("format", "kind"), f'`"{FORMAT}"`, `"nav"`'),
-        MetaKey(("rate",), "control rate [Hz]"),
-        MetaKey(("robot",), 'robot model, e.g. `"pioneer-3dx"`'),
-        MetaKey(("world", "world_source"), 'world name, and `"built-in"` or the map YAML path'),
-        MetaKey(("targets",), "goal targets placed in the world: `[{x, y, color}]`"),
-        MetaKey(("teacher",), "what drove: `keep-right`, `fusion:policy.json`, `policy:NAME`, ..."),
+        MetaKey(("format", "kind"), f'`"{FORMAT}"`, `"nav"`', checks=_COMMON_CHECKS),
+        MetaKey(("rate",), "control rate [Hz]", checks=_RATE_CHECKS),
+        MetaKey(("robot",), 'robot model, e.g. `"pioneer-3dx"`', checks={"robot": string()}),
         MetaKey(
-            ("seed", "sensor_noise"), "seed of the start pose and sensor noise, and the noise scale"
+            ("world", "world_source"),
+            'world name, and `"built-in"` or the map YAML path',
+            checks={"world": string(), "world_source": string()},
         ),
         MetaKey(
-            ("heading_gain",), "the gain [1/s] that maps `cmd.omega` to the direction in `cmd.x/y`"
+            ("targets",),
+            "goal targets placed in the world: `[{x, y, color}]`",
+            checks={"targets": _TARGETS},
         ),
-        MetaKey(("primitives",), "the repertoire whose votes are logged: `[{name, params}]`"),
+        MetaKey(
+            ("teacher",),
+            "what drove: `keep-right`, `fusion:policy.json`, `policy:NAME`, ...",
+            checks={"teacher": string()},
+        ),
+        MetaKey(
+            ("seed", "sensor_noise"),
+            "seed of the start pose and sensor noise, and the noise scale",
+            checks={"seed": optional(integer(minimum=0)), "sensor_noise": number(minimum=0.0)},
+        ),
+        MetaKey(
+            ("heading_gain",),
+            "the gain [1/s] that maps `cmd.omega` to the direction in `cmd.x/y`",
+            checks={"heading_gain": number(positive=True)},
+        ),
+        MetaKey(
+            ("primitives",),
+            "the repertoire whose votes are logged: `[{name, params}]`",
+            checks={"primitives": _PRIMITIVES},
+        ),
         MetaKey(
             ("sensors",),
             "each sensor's mounting pose in the robot frame and geometry: "
             "`laser: {origin, angles, max_range}`, `sonar: {origins, angles, "
             "cone, min_range, max_range}`, `camera: {origin, fov, max_range}`",
+            checks={"sensors": _NAV_SENSORS},
         ),
-        MetaKey(("units",), "`{length: m, angle: rad, time: s}`"),
+        MetaKey(("units",), "`{length: m, angle: rad, time: s}`", checks={"units": obj()}),
         MetaKey(
             ("final_pose",),
             "the pose reached by the last row's command (x, y, theta), which no row holds",
+            checks={"final_pose": _FINAL_POSE},
         ),
         _PROVENANCE,
     ),
@@ -378,13 +447,18 @@ gripper, into the door handle or the pane), y along the finger opening, x = y ×
     ),
     notes=_label_notes,
     metadata=(
-        MetaKey(("format", "kind"), f'`"{FORMAT}"`, `"manip"`'),
-        MetaKey(("rate", "physics_rate"), "control rate and MuJoCo physics rate [Hz]"),
+        MetaKey(("format", "kind"), f'`"{FORMAT}"`, `"manip"`', checks=_COMMON_CHECKS),
+        MetaKey(
+            ("rate", "physics_rate"),
+            "control rate and MuJoCo physics rate [Hz]",
+            checks={**_RATE_CHECKS, "physics_rate": number(positive=True)},
+        ),
         MetaKey(
             ("robot", "task", "seed"),
             "robot model, task (`door`, `window`, `household`) "
             "and the seed of the scene layout and of the "
             "teacher's style",
+            checks={"robot": string(), "task": string(), "seed": optional(integer(minimum=0))},
         ),
         MetaKey(
             ("teacher",),
@@ -393,32 +467,41 @@ gripper, into the door handle or the pane), y along the finger opening, x = y ×
             "rate and pause lengths, reaction times, grasp offset, press force, "
             "door target angle, stand-still times); for a diagram execution "
             "`{name: diagram-executor, seed, sequence, diagram}`",
+            checks={"teacher": obj({"sequence": list_of(string()), "diagram": obj()})},
         ),
-        MetaKey(("labels",), "the recorded label sequence"),
+        MetaKey(("labels",), "the recorded label sequence", checks={"labels": list_of(string())}),
         MetaKey(
             ("behaviors",),
             "each behavior used: its frame, the paper's constraint formula, "
             "the constrained axes with set points, and its parameters "
             "(gains, dead bands)",
+            checks={"behaviors": obj()},
         ),
         MetaKey(
             ("fixtures",),
             "the scene's fixtures as the robot placed them (JSON-ready "
             "poses: door handle and hinge, window region, ...), so a learner "
             "needs no simulator to recover them",
+            checks={"fixtures": obj()},
         ),
         MetaKey(
             ("execution",),
             "a diagram execution only: each segment's `{label, start, end, ended_by}`",
             required=False,
+            checks={"execution": list_of(obj())},
         ),
         MetaKey(
             ("sensors",),
             "`wrist_ft` (tool frame, on the tool, gravity compensated), "
             "`twist` (world frame), `operator` (spacemouse, world frame)",
+            checks={"sensors": obj()},
         ),
-        MetaKey(("columns",), "unit and meaning of every column"),
-        MetaKey(("units",), "`{length: m, angle: rad, time: s, force: N, torque: N m}`"),
+        MetaKey(("columns",), "unit and meaning of every column", checks={"columns": obj()}),
+        MetaKey(
+            ("units",),
+            "`{length: m, angle: rad, time: s, force: N, torque: N m}`",
+            checks={"units": obj()},
+        ),
         _PROVENANCE,
     ),
 )
@@ -462,8 +545,47 @@ def find_column(name: str) -> Column | None:
     return None
 
 
+def check_meta(meta: Mapping[str, Any], where: str, names: Sequence[str] = ()) -> None:
+    """A reader's validation of the metadata: each declared key holds what it should.
+
+    A ``kind`` must be one we know (``nav``, ``manip``) and agree with the columns ``names``
+    (a file whose metadata says ``nav`` but whose columns are a manipulator's is refused);
+    the file's kind's ``MetaKey.checks`` apply, and the keys common to every kind
+    (``COMMON_META_CHECKS``) always do.
+    """
+    try:
+        check_fields(meta, COMMON_META_CHECKS, f"{where}: metadata", DemonstrationError)
+        schema = SCHEMAS.get(meta["kind"]) if isinstance(meta.get("kind"), str) else None
+        if schema is None:
+            return
+        present = set(names)
+        if names and not _has_required(schema, present):
+            for other in SCHEMAS.values():
+                if other is not schema and _has_required(other, present):
+                    raise DemonstrationError(
+                        f"{where}: its metadata says kind {schema.kind!r}, but its columns are "
+                        f"those of a {other.name} (kind {other.kind!r}); fix the metadata's "
+                        f"'kind' to {other.kind!r} or re-record the file"
+                    )
+        schema.check_meta(meta, where)
+    except DemonstrationError as error:
+        if "re-record" in str(error):
+            raise
+        raise DemonstrationError(
+            f"{error}; re-record the demonstration or fix its 'repertoire' metadata"
+        ) from None
+
+
+def _has_required(schema: Schema, present: set[str]) -> bool:
+    """Whether ``present`` holds every required, non-family column of ``schema``."""
+    needed = [c.name for c in schema.columns() if c.required and "{" not in c.name]
+    return bool(needed) and all(name in present for name in needed)
+
+
 def check_table(schema: pa.Schema, meta: Mapping[str, Any], where: str) -> None:
-    """A reader's validation of a table: its kind's schema, else the known columns' types."""
+    """A reader's validation of a table: its metadata, and its kind's schema, else the known
+    columns' types."""
+    check_meta(meta, where, schema.names)
     kind = schema_for(meta, schema.names)
     if kind is not None:
         kind.check(schema, where)

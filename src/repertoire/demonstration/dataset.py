@@ -26,16 +26,21 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from repertoire.demonstration.columns import NAV, check_table, find_column
+from repertoire.demonstration.columns import NAV, check_table, find_column, schema_for
 from repertoire.demonstration.schema import FORMAT, Schema, list_array
 from repertoire.errors import DemonstrationError
 from repertoire.files import atomic_path
+from repertoire.validation import MAX_SHOWN_CHARS, check_input, parse_json
 
 __all__ = ["FORMAT", "METADATA_KEY", "Demonstration", "list_array", "vote_columns"]
 
 log = logging.getLogger(__name__)
 
 METADATA_KEY = b"repertoire"
+#: Largest demonstration file read (4 GiB): an hour of navigation at 10 Hz is about 50 MB.
+MAX_DEMONSTRATION_BYTES = 4 * 1024 * 1024 * 1024
+#: Largest 'repertoire' metadata read (16 MiB): ours is a few KB to a few hundred KB.
+MAX_METADATA_BYTES = 16 * 1024 * 1024
 
 
 def vote_columns(primitive: str) -> tuple[str, ...]:
@@ -87,15 +92,17 @@ class Demonstration:
         The table is checked against its kind's schema (``columns.check_table``): a missing
         required column or a column of the wrong type is a one-line DemonstrationError.
         """
-        path = Path(path)
-        if not path.is_file():
-            raise DemonstrationError(
-                f"demonstration file {path} does not exist; record one with `repertoire record`"
-            )
+        path = check_input(
+            path,
+            what="demonstration file",
+            error=DemonstrationError,
+            limit=MAX_DEMONSTRATION_BYTES,
+            hint="record one with `repertoire record`",
+        )
         try:
             table = pq.read_table(path)
-        except (pa.ArrowException, OSError) as err:
-            reason = str(err).splitlines()[0] if str(err) else type(err).__name__
+        except (pa.ArrowException, OSError, ValueError) as err:
+            reason = str(err).splitlines()[0][:MAX_SHOWN_CHARS] if str(err) else type(err).__name__
             raise DemonstrationError(
                 f"{path} is not a readable Parquet file ({reason}); pass a file written by "
                 "`repertoire record` or by pyarrow/pandas"
@@ -105,17 +112,24 @@ class Demonstration:
             log.warning("%s has no 'repertoire' metadata; assuming 10 Hz and unknown sensors", path)
             meta: dict[str, Any] = {"format": FORMAT, "rate": 10.0}
         else:
-            try:
-                meta = json.loads(raw)
-            except json.JSONDecodeError:
+            if len(raw) > MAX_METADATA_BYTES:
                 raise DemonstrationError(
-                    f"{path} has corrupt 'repertoire' metadata (not JSON); re-record it"
-                ) from None
+                    f"{path} has {len(raw)} bytes of 'repertoire' metadata, at most "
+                    f"{MAX_METADATA_BYTES}; re-record it"
+                )
+            meta = parse_json(
+                raw,
+                source=f"{path}: the 'repertoire' metadata",
+                error=DemonstrationError,
+                what="JSON",
+                hint="re-record it",
+            )
             if not isinstance(meta, dict):
                 raise DemonstrationError(
                     f"{path} has 'repertoire' metadata that is not a JSON object; re-record it"
                 )
         check_table(table.schema, meta, str(path))
+        _check_nulls(table, meta, str(path))
         return cls(table.replace_schema_metadata(None), meta, path)
 
     def validate(self) -> None:
@@ -237,3 +251,23 @@ class Demonstration:
                     f"{self.name}: column {name!r} holds a non-finite value at row {bad}; "
                     "re-record the demonstration or drop that row"
                 )
+
+
+def _check_nulls(table: pa.Table, meta: Mapping[str, Any], where: str) -> None:
+    """Refuse missing values (nulls) in a declared column that holds a value in every row.
+
+    A null in ``pose.x`` or ``active.avoid`` would reach a learner as ``None`` (an object
+    array, or False after ``astype(bool)``): silently wrong data, so it is refused here.
+    """
+    kind = schema_for(meta, table.column_names)
+    for name in table.column_names:
+        column = kind.find(name) if kind is not None else find_column(name)
+        if column is None or column.nullable:
+            continue
+        nulls = table.column(name).null_count
+        if nulls:
+            raise DemonstrationError(
+                f"{where}: column {name!r} holds {nulls} missing values (null), but a "
+                f"demonstration has a value in every row of it; re-record it, or fill or drop "
+                "those rows"
+            )

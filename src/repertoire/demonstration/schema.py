@@ -44,6 +44,7 @@ import numpy as np
 import pyarrow as pa
 
 from repertoire.errors import DemonstrationError
+from repertoire.validation import Check, check_fields
 
 FORMAT = "repertoire.demonstration/1"
 _F64, _F32, _BOOL, _STR = pa.float64(), pa.float32(), pa.bool_(), pa.string()
@@ -171,6 +172,8 @@ class MetaKey:
     keys: tuple[str, ...]
     meaning: str
     required: bool = True  # every recording of the kind writes it
+    #: what each key must hold (``repertoire.validation`` checks), checked when a file is read
+    checks: Mapping[str, Check] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -319,6 +322,12 @@ class Schema:
                     f"{self.kind} demonstration stores it as {column.type_name}; write it with "
                     f"that type (pyarrow: pa.array(values, type=pa.{_factory(column.dtype)}))"
                 )
+
+    def check_meta(self, meta: Mapping[str, Any], where: str) -> None:
+        """Raise a one-line DemonstrationError unless every declared metadata key present in
+        ``meta`` holds what its ``MetaKey.checks`` say (a key may be absent)."""
+        for key in self.metadata:
+            check_fields(meta, key.checks, f"{where}: metadata", DemonstrationError)
 
     # -- documentation -----------------------------------------------------------------------
     def markdown(self) -> str:

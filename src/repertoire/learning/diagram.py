@@ -34,12 +34,38 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import defusedxml
+import defusedxml.ElementTree as DET
 import numpy as np
 
 from repertoire.errors import DiagramError, ParameterError
 from repertoire.files import atomic_path, provenance, write_text
+from repertoire.validation import MAX_SHOWN_CHARS, parse_json, read_bytes, shown
 
 FORMAT = "repertoire.diagram/1"
+#: Largest diagram file read (16 MiB): a diagram of a whole task is a few KB.
+MAX_DIAGRAM_BYTES = 16 * 1024 * 1024
+#: Switching conditions that are amounts, times, distances or flags: each must be >= 0 (a
+#: negative duration or force would end a segment at once or never). ``goal`` must be one of
+#: the goal codes; every other condition (``grasp_offset.*``, ``param.*``) only finite.
+NON_NEGATIVE_CONDITIONS = frozenset(
+    {
+        "duration",
+        "confidence",
+        "grasped",
+        "close_distance",
+        "contact_force",
+        "stall_time",
+        "stall_speed",
+        "handle_angle",
+        "unlatched",
+        "door_angle",
+        "wiped",
+        "retreat",
+    }
+)
+#: The values ``conditions["goal"]`` may take (``switching.GOAL_NONE``, ``_HANDLE``, ``_PANE``).
+GOAL_CODES = (0.0, 1.0, 2.0)
 
 
 @dataclass(frozen=True)
@@ -174,22 +200,39 @@ class BehaviorDiagram:
     def from_xml(cls, path: str | os.PathLike[str]) -> BehaviorDiagram:
         """Read a diagram written by ``to_xml``; DiagramError names what is wrong."""
         path = Path(path)
-        if not path.is_file():
-            raise DiagramError(
-                f"behavior diagram {path} does not exist; write one with BehaviorDiagram.to_xml"
-            )
+        data = read_bytes(
+            path,
+            what="behavior diagram",
+            error=DiagramError,
+            limit=MAX_DIAGRAM_BYTES,
+            hint="write one with BehaviorDiagram.to_xml",
+        )
+        fix = "re-write it with BehaviorDiagram.to_xml"
         try:
-            root = ET.parse(path).getroot()
+            root = DET.fromstring(data, forbid_dtd=True)
         except ET.ParseError as err:
             raise DiagramError(
-                f"{path} is not well-formed XML ({err}); re-write it with BehaviorDiagram.to_xml"
+                f"{path} is not well-formed XML ({str(err)[:MAX_SHOWN_CHARS]}); {fix}"
+            ) from None
+        except defusedxml.DefusedXmlException as err:
+            raise DiagramError(
+                f"{path}: refused {type(err).__name__} (DTDs and entities are not allowed; "
+                f"remove the DOCTYPE); {fix}"
+            ) from None
+        except LookupError as err:
+            raise DiagramError(
+                f"{path} declares an encoding Python does not know ({str(err)[:MAX_SHOWN_CHARS]}); "
+                f'save it as UTF-8 with <?xml version="1.0" encoding="UTF-8"?>'
+            ) from None
+        except (ValueError, UnicodeError, RecursionError) as err:
+            raise DiagramError(
+                f"{path} is not readable XML ({type(err).__name__}); {fix}"
             ) from None
         task = root.find("BEHAVIOR") if root.tag == "BEHAVIORS" else None
         sequence = task.find("SEQUENCE") if task is not None else None
         if task is None or sequence is None:
             raise DiagramError(
-                f"{path} is not a behavior diagram (no <BEHAVIORS><BEHAVIOR>"
-                "<SEQUENCE>); re-write it with BehaviorDiagram.to_xml"
+                f"{path} is not a behavior diagram (no <BEHAVIORS><BEHAVIOR><SEQUENCE>); {fix}"
             )
         segments = []
         for k, node in enumerate(sequence.findall("BEHAVIOR")):
@@ -199,7 +242,7 @@ class BehaviorDiagram:
                 conditions = {
                     c.get("name", ""): float(c.get("value", "")) for c in node.findall("CONDITION")
                 }
-            except ValueError:
+            except (ValueError, OverflowError):
                 raise DiagramError(
                     f"{path}: segment {k} has a start, end or condition value "
                     "that is not a number; fix or re-write the file"
@@ -209,16 +252,30 @@ class BehaviorDiagram:
                     f"{path}: segment {k} needs a name and finite start <= end; "
                     "fix or re-write the file"
                 )
+            _check_conditions(conditions, f"{path}: segment {k} ({shown(name)})")
             segments.append(DiagramSegment(name, start, end, conditions))
         meta_node = task.find("META")
         meta: dict[str, Any] = {}
         if meta_node is not None and meta_node.text:
-            try:
-                meta = json.loads(meta_node.text)
-            except json.JSONDecodeError:
+            meta = parse_json(
+                meta_node.text,
+                source=f"{path}: <META>",
+                error=DiagramError,
+                hint="fix or re-write the file",
+            )
+            if not isinstance(meta, dict):
                 raise DiagramError(
-                    f"{path}: <META> is not JSON; fix or re-write the file"
-                ) from None
+                    f"{path}: <META> must be a JSON object, got {shown(meta)}; fix or re-write "
+                    "the file"
+                )
+            labels = meta.get("labels")
+            if labels is not None and not (
+                isinstance(labels, list) and all(isinstance(v, str) for v in labels)
+            ):
+                raise DiagramError(
+                    f"{path}: <META> labels must be a list of behavior names, got "
+                    f"{shown(labels)}; fix or re-write the file"
+                )
         name = task.get("name")
         return cls(segments, None if name == "demonstrated-task" else name, meta)
 
@@ -278,6 +335,29 @@ class BehaviorDiagram:
             fig.savefig(tmp, dpi=110)
         plt.close(fig)
         return path
+
+
+def _check_conditions(conditions: dict[str, float], where: str) -> None:
+    """Refuse switching conditions an executor could not run: each must be a finite number,
+    the amounts of ``NON_NEGATIVE_CONDITIONS`` >= 0 and ``goal`` one of ``GOAL_CODES``."""
+    for name, value in conditions.items():
+        if not name:
+            raise DiagramError(f"{where}: a <CONDITION> has no name; fix or re-write the file")
+        if not math.isfinite(value):
+            raise DiagramError(
+                f"{where}: condition {shown(name)} is {value}, it must be a finite number; fix "
+                "it or learn the conditions again (repertoire recognize --diagram)"
+            )
+        if name in NON_NEGATIVE_CONDITIONS and value < 0:
+            raise DiagramError(
+                f"{where}: condition {name!r} is {value:g}, it must be >= 0; fix it or learn "
+                "the conditions again (repertoire recognize --diagram)"
+            )
+        if name == "goal" and value not in GOAL_CODES:
+            raise DiagramError(
+                f"{where}: condition 'goal' is {value:g}, it must be one of 0 (none), 1 (the "
+                "handle) or 2 (the pane); fix it or learn the conditions again"
+            )
 
 
 def segment_edit_distance(

@@ -46,6 +46,7 @@ from repertoire.learning.particle_filter import (
     ESTIMATORS,
     KAPPA,
     LIKELIHOODS,
+    MAX_PARTICLES,
     FilterResult,
     inlier_steps,
     run_filter,
@@ -59,6 +60,8 @@ logger = logging.getLogger(__name__)
 SHORT_DEMONSTRATION = 5
 
 METHODS = ("pf", "lsq", "nnls")
+#: the most filter passes over a context's rows (the default is 2)
+MAX_SWEEPS = 100
 _NO_DIRECTION = 1e-12  # vectors shorter than this have no direction
 _HOLDOUT_FOLDS = 5  # groups of a context's segments in the out-of-sample check
 
@@ -178,8 +181,12 @@ class FusionEstimator(BaseEstimator):
         """Fitted once ``fit`` has built the policy (``check_is_fitted`` asks this)."""
         return hasattr(self, "policy_")
 
-    def _check_params(self) -> None:
-        """Raise ParameterError naming the first parameter out of its range."""
+    def check_params(self) -> None:
+        """Raise ParameterError naming the first parameter out of its range or above its limit.
+
+        ``fit`` calls it first; a command calls it before it records or reads anything, so a
+        bad ``--particles`` fails before any work.
+        """
         choices = {"method": METHODS, "likelihood": LIKELIHOODS, "estimator": ESTIMATORS}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
@@ -190,8 +197,8 @@ class FusionEstimator(BaseEstimator):
         rules = {
             "n_particles": (
                 self.n_particles,
-                lambda v: isinstance(v, int | np.integer) and v >= 1,
-                "an integer >= 1",
+                lambda v: isinstance(v, int | np.integer) and 1 <= v <= MAX_PARTICLES,
+                f"an integer from 1 to {MAX_PARTICLES:,}",
             ),
             "diffusion": (self.diffusion, lambda v: _finite(v) and v >= 0, "a number >= 0"),
             "min_samples": (
@@ -203,8 +210,17 @@ class FusionEstimator(BaseEstimator):
             "kappa": (self.kappa, lambda v: _finite(v) and v > 0, "a number > 0"),
             "sweeps": (
                 self.sweeps,
-                lambda v: isinstance(v, int | np.integer) and v >= 1,
-                "an integer >= 1",
+                lambda v: isinstance(v, int | np.integer) and 1 <= v <= MAX_SWEEPS,
+                f"an integer from 1 to {MAX_SWEEPS}",
+            ),
+            "random_state": (
+                self.random_state,
+                lambda v: (
+                    v is None
+                    or isinstance(v, np.random.Generator)
+                    or (isinstance(v, int | np.integer) and 0 <= v < 2**32)
+                ),
+                f"an integer from 0 to {2**32 - 1}, a numpy Generator or None",
             ),
             "holdout_margin": (
                 self.holdout_margin,
@@ -272,7 +288,7 @@ class FusionEstimator(BaseEstimator):
         demonstrations; it is there for scikit-learn's ``fit(X, y)``. ``progress(done, total)``
         is called after each context, for progress bars.
         """
-        self._check_params()
+        self.check_params()
         demos = _as_demonstrations(demos)
         if not demos:
             raise DemonstrationError(

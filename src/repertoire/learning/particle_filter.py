@@ -51,6 +51,11 @@ def likelihood_of(cosines: np.ndarray, kind: str, kappa: float = KAPPA) -> np.nd
     raise ParameterError(f"likelihood must be one of {', '.join(LIKELIHOODS)}, got {kind!r}")
 
 
+#: the most particles per filter: 100,000 particles of 9 primitives are ~30 MB of state and a
+#: minute per context; beyond that a value is a typo (the paper uses 1,000, the benchmark 2,000)
+MAX_PARTICLES = 100_000
+
+
 def run_filter(
     votes: np.ndarray,
     targets: np.ndarray,
@@ -84,6 +89,11 @@ def run_filter(
     likelihood_of(np.ones(1), likelihood, kappa)
     if sweeps < 1:
         raise ParameterError(f"sweeps must be an integer >= 1, got {sweeps!r}")
+    if not 1 <= int(n_particles) <= MAX_PARTICLES:
+        raise ParameterError(
+            f"n_particles must be an integer from 1 to {MAX_PARTICLES:,}, got {n_particles!r}",
+            param="n_particles",
+        )
     rng = np.random.default_rng(rng)
     steps, n, _ = votes.shape
     # each vote in the frame of its row's target, x along V_r and y across it: the fused vote of a

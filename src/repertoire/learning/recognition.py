@@ -49,9 +49,7 @@ import json
 import logging
 import math
 import os
-import pickle
 import warnings
-import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -70,6 +68,19 @@ from repertoire.learning.diagram import BehaviorDiagram
 from repertoire.learning.features import FEATURES, FeatureTable, extract
 from repertoire.learning.tree_selection import TreeSelection
 from repertoire.learning.vote import MAX_PAUSE, check_vote, first_appearance, post_process
+from repertoire.validation import (
+    check_array,
+    check_fields,
+    list_of,
+    load_npz,
+    number,
+    obj,
+    optional,
+    parse_json,
+    read_bytes,
+    shown,
+    string,
+)
 from repertoire.version import __version__
 
 log = logging.getLogger(__name__)
@@ -289,24 +300,24 @@ class BehaviorRecognizer(BaseEstimator):
     def _check_params(self) -> None:
         if self.svm not in SVM_KINDS:
             raise ParameterError(
-                f"unknown svm {self.svm!r}; pick one of {', '.join(SVM_KINDS)}", param="svm"
+                f"unknown svm {shown(self.svm)}; pick one of {', '.join(SVM_KINDS)}", param="svm"
             )
-        if isinstance(self.window, bool) or int(self.window) != self.window or self.window < 2:
+        if not _real(self.window) or int(self.window) != self.window or self.window < 2:
             raise ParameterError(
-                f"feature window must be a whole number of samples >= 2, got {self.window}",
+                f"feature window must be a whole number of samples >= 2, got {shown(self.window)}",
                 param="window",
             )
         for name in ("C", "gamma"):
             value = getattr(self, name)
-            if value is not None and not (math.isfinite(value) and value > 0):
+            if value is not None and not (_real(value) and value > 0):
                 raise ParameterError(
                     f"{name} must be a positive number or None (chosen by "
-                    f"cross-validation), got {value}",
+                    f"cross-validation), got {shown(value)}",
                     param=name,
                 )
-        if self.max_samples < 10:
+        if not _real(self.max_samples) or self.max_samples < 10:
             raise ParameterError(
-                f"max_samples must be >= 10, got {self.max_samples}", param="max_samples"
+                f"max_samples must be >= 10, got {shown(self.max_samples)}", param="max_samples"
             )
 
     def _tables(
@@ -677,65 +688,177 @@ class BehaviorRecognizer(BaseEstimator):
         ModelError asking to retrain.
         """
         path = Path(path)
-        if not path.is_file():
-            raise ModelError(
-                f"model file {path} does not exist; train one with "
-                "BehaviorRecognizer.fit(...).save(path)"
-            )
         hint = "pass a model written by BehaviorRecognizer.save"
+        data = read_bytes(
+            path,
+            what="model file",
+            error=ModelError,
+            limit=MAX_MODEL_BYTES,
+            hint="train one with BehaviorRecognizer.fit(...).save(path)",
+        )
         try:
-            with np.load(path, allow_pickle=False) as archive:
-                if "header" not in archive.files:
-                    raise KeyError("header")
-                header = json.loads(str(archive["header"][()]))
-                arrays = {name: archive[name] for name in archive.files if name != "header"}
-        except (
-            OSError,
-            ValueError,
-            KeyError,
-            EOFError,
-            zipfile.BadZipFile,
-            pickle.UnpicklingError,
-            AttributeError,
-            TypeError,
-        ):
+            arrays = load_npz(data, source=str(path), error=ModelError)
+        except ModelError:
             raise ModelError(f"{path} is not a behavior-recognition model; {hint}") from None
-        if not isinstance(header, dict) or header.get("format") != MODEL_FORMAT:
+        raw = arrays.pop("header", None)
+        if raw is None or raw.dtype.kind != "U" or raw.ndim != 0:
+            raise ModelError(f"{path} is not a behavior-recognition model; {hint}")
+        text = str(raw[()])
+        if len(text) > MAX_HEADER_CHARS:
             raise ModelError(
-                f"{path} is not a {MODEL_FORMAT} model (format "
-                f"{header.get('format') if isinstance(header, dict) else '?'}); "
-                f"{hint}, or {RETRAIN}"
+                f"{path}: the model header is {len(text)} characters, at most "
+                f"{MAX_HEADER_CHARS}; {RETRAIN}"
             )
+        header = parse_json(text, source=f"{path}: the model header", error=ModelError)
+        if not isinstance(header, dict) or header.get("format") != MODEL_FORMAT:
+            found = shown(header.get("format")) if isinstance(header, dict) else "?"
+            raise ModelError(
+                f"{path} is not a {MODEL_FORMAT} model (format {found}); {hint}, or {RETRAIN}"
+            )
+        model = _model_from(cls, header, arrays, str(path))
         software = header.get("software")
         if software != f"robot-repertoire {__version__}":
             warnings.warn(
-                f"{path} was written by {software}, this is robot-repertoire "
+                f"{path} was written by {shown(software)}, this is robot-repertoire "
                 f"{__version__}; retrain it if recognition looks wrong",
                 ModelVersionWarning,
                 stacklevel=2,
             )
-        try:
-            model = cls(**header["params"])
-            model.labels_ = list(header["labels"])
-            model.features_ = list(header["features"])
-            model.missing_features_ = dict(header["missing_features"])
-            model.importances_ = dict(header["importances"])
-            model.cv_score_ = header["cv_score"]
-            model.params_ = dict(header["svm_params"])
-            model.rate_ = float(header["rate"])
-            model.pipeline_ = None
-            model._gamma = float(header["gamma"])
-            model._train_columns = list(header["train_columns"])
-            model._mean, model._scale = arrays["mean"], arrays["scale"]
-            model._dual, model._bias = arrays["dual"], arrays["bias"]
-            model._support = arrays.get("support")
-            model._train_X, model._train_y = arrays["train_X"], arrays["train_y"]
-            model._train_groups = arrays["train_groups"]
-        except (KeyError, TypeError, ValueError):
-            raise ModelError(f"{path} is an incomplete {MODEL_FORMAT} model; {RETRAIN}") from None
-        if len(model._mean) != len(model.features_) or model._dual.shape[1] not in (
-            len(model.labels_),
-            1,
-        ):
-            raise ModelError(f"{path} has inconsistent arrays; {RETRAIN}")
         return model
+
+
+def _real(value: Any) -> bool:
+    """A finite real number (not a boolean, not a string)."""
+    return (
+        isinstance(value, int | float | np.integer | np.floating)
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+    )
+
+
+#: Largest recognition model file read (1 GiB): models with their training data are a few MB.
+MAX_MODEL_BYTES = 1024 * 1024 * 1024
+#: Longest model header (16 MiB of JSON): ours is a few KB.
+MAX_HEADER_CHARS = 16 * 1024 * 1024
+
+_HEADER_CHECKS = {
+    "params": obj(),
+    "labels": list_of(string()),
+    "features": list_of(string()),
+    "missing_features": obj(),
+    "importances": obj(),
+    "cv_score": optional(number()),
+    "svm_params": obj(),
+    "rate": number(positive=True),
+    "gamma": number(minimum=0.0),
+    "train_columns": list_of(string()),
+    "software": optional(string()),
+}
+
+
+def _model_from(
+    cls: type[BehaviorRecognizer], header: dict[str, Any], arrays: dict[str, np.ndarray], path: str
+) -> BehaviorRecognizer:
+    """A recognizer rebuilt from a model file's header and arrays, each checked first.
+
+    ModelError (one line, naming the field) for a missing part, a wrong type, an unknown
+    feature name, an array of the wrong rank or length, non-finite numbers or zero scales.
+    """
+    where = f"{path}: header"
+    missing = [key for key in _HEADER_CHECKS if key != "software" and key not in header]
+    if missing:
+        raise ModelError(
+            f"{path} is an incomplete {MODEL_FORMAT} model (no {missing[0]!r}); {RETRAIN}"
+        )
+    try:
+        check_fields(header, _HEADER_CHECKS, where, ModelError)
+    except ModelError as error:
+        raise ModelError(f"{error}; {RETRAIN}") from None
+    params = header["params"]
+    known = cls().get_params()
+    for key in params:
+        if key not in known:
+            raise ModelError(f"{where}: params holds an unknown parameter {shown(key)}; {RETRAIN}")
+    model = cls(**params)
+    try:
+        model._check_params()
+        if model.pool is not None:
+            unknown = [f for f in model.pool if not isinstance(f, str) or f not in FEATURES]
+            if unknown:
+                raise ParameterError(f"pool names an unknown feature {shown(unknown[0])}")
+    except (ParameterError, TypeError, ValueError, OverflowError) as error:
+        reason = str(error)[:120] if isinstance(error, ParameterError) else "not a number"
+        raise ModelError(f"{where}: params: {reason}; {RETRAIN}") from None
+    labels, features = header["labels"], header["features"]
+    if not labels or len(set(labels)) != len(labels):
+        raise ModelError(
+            f"{where}: labels must be distinct behavior names, at least one; {RETRAIN}"
+        )
+    for name in features:
+        if name not in COLUMN_FEATURE:
+            raise ModelError(
+                f"{where}: features names {shown(name)}, which is no feature column of this "
+                f"software; {RETRAIN}"
+            )
+    for name in ("mean", "scale", "dual", "bias", "train_X", "train_y", "train_groups"):
+        if name not in arrays:
+            raise ModelError(
+                f"{path} is an incomplete {MODEL_FORMAT} model (no {name!r}); {RETRAIN}"
+            )
+    n_features, n_labels = len(features), len(labels)
+    try:
+        mean = check_array(arrays["mean"], path, "mean", ModelError, shape=(n_features,))
+        scale = check_array(
+            arrays["scale"], path, "scale", ModelError, shape=(n_features,), nonzero=True
+        )
+        dual = check_array(arrays["dual"], path, "dual", ModelError, ndim=2)
+        if dual.shape[1] not in (n_labels, 1) or (n_labels > 2 and dual.shape[1] != n_labels):
+            raise ModelError(f"{path}: dual has {dual.shape[1]} columns for {n_labels} labels")
+        bias = check_array(arrays["bias"], path, "bias", ModelError, shape=(dual.shape[1],))
+        support = arrays.get("support")
+        if support is not None:
+            support = check_array(
+                support, path, "support", ModelError, shape=(dual.shape[0], n_features)
+            )
+            if not header["gamma"] > 0:
+                raise ModelError(f"{path}: header gamma must be > 0 for an RBF model")
+        elif dual.shape[0] != n_features:
+            raise ModelError(
+                f"{path}: dual has {dual.shape[0]} rows for {n_features} features (and no "
+                "support vectors)"
+            )
+        train_X = check_array(
+            arrays["train_X"],
+            path,
+            "train_X",
+            ModelError,
+            shape=(None, len(header["train_columns"])),
+        )
+        rows = len(train_X)
+        train_y = check_array(
+            arrays["train_y"], path, "train_y", ModelError, shape=(rows,), numeric=False
+        )
+        if train_y.dtype.kind != "U":
+            raise ModelError(f"{path}: train_y must hold label strings, got {train_y.dtype}")
+        groups = check_array(
+            arrays["train_groups"], path, "train_groups", ModelError, shape=(rows,)
+        )
+        if groups.dtype.kind not in "iu":
+            raise ModelError(f"{path}: train_groups must hold integers, got {groups.dtype}")
+    except ModelError as error:
+        raise ModelError(f"{error}; {RETRAIN}") from None
+    model.labels_ = list(labels)
+    model.features_ = list(features)
+    model.missing_features_ = dict(header["missing_features"])
+    model.importances_ = dict(header["importances"])
+    model.cv_score_ = header["cv_score"]
+    model.params_ = dict(header["svm_params"])
+    model.rate_ = float(header["rate"])
+    model.pipeline_ = None
+    model._gamma = float(header["gamma"])
+    model._train_columns = list(header["train_columns"])
+    model._mean, model._scale = mean.astype(float), scale.astype(float)
+    model._dual, model._bias = dual.astype(float), bias.astype(float)
+    model._support = None if support is None else support.astype(float)
+    model._train_X, model._train_y, model._train_groups = train_X, train_y, groups
+    return model

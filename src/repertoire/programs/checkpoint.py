@@ -25,6 +25,7 @@ from repertoire.programs.instances import RunError
 from repertoire.programs.ports import PORT_TYPES
 from repertoire.programs.strips import format_atoms, parse_atoms
 from repertoire.programs.xml_io import to_xml
+from repertoire.validation import shown
 
 
 def save_run(run: ProgramRun) -> dict[str, Any]:
@@ -72,7 +73,11 @@ def restore_run(
     on_event: Callable[[dict[str, Any]], None] | None = None,
     snapshots: bool = True,
 ) -> ProgramRun:
-    """A paused run rebuilt from ``save_run`` data: the robot is replayed to its state."""
+    """A paused run rebuilt from ``save_run`` data: the robot is replayed to its state.
+
+    Data that is not a saved run (a missing key, a value of the wrong type) is a one-line
+    RunError; the JSON itself was read through ``repertoire.validation`` (program_api).
+    """
 
     try:
         run = ProgramRun(
@@ -124,9 +129,10 @@ def restore_run(
         run.statuses = dict(data["statuses"])
         request = data["request"]
         run.request = TrainingRequest(**request) if request else None
-    except (KeyError, TypeError, ValueError) as exc:
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError) as exc:
         raise RunError(
-            f"the saved run is not readable ({type(exc).__name__}: {exc}); start again"
+            f"the saved run is not readable ({type(exc).__name__}: {shown(str(exc))}); "
+            "start again (--restart)"
         ) from None
     run.status = "paused"
     if run.request is not None:

@@ -16,15 +16,18 @@ import os
 import xml.sax
 import xml.sax.handler
 from dataclasses import dataclass, field
-from pathlib import Path
 from xml.sax.saxutils import escape, quoteattr
 
 import defusedxml
 import defusedxml.sax
 
 from repertoire.errors import RepertoireError
+from repertoire.validation import read_bytes, shown
 
 MAX_BYTES = 16 * 1024 * 1024  # a behavior database larger than this is not one of ours
+#: Deepest element nesting read: programs nest a few levels (a behavior's body, its nodes);
+#: the tree is walked recursively later, so a 100,000-deep file is refused while parsing.
+MAX_DEPTH = 200
 
 
 class XmlError(RepertoireError):
@@ -71,6 +74,11 @@ class _Builder(xml.sax.handler.ContentHandler):
         return self.locator.getLineNumber() if self.locator is not None else None
 
     def startElement(self, name: str, attrs: xml.sax.xmlreader.AttributesImpl) -> None:
+        if len(self.stack) >= MAX_DEPTH:
+            raise XmlError(
+                f"line {self.line()}: elements nest deeper than {MAX_DEPTH} levels (at most "
+                f"{MAX_DEPTH}); this is not a file of ours"
+            )
         element = Element(name, dict(attrs.items()), line=self.line())
         if self.stack:
             self.stack[-1].children.append(element)
@@ -99,6 +107,8 @@ def parse_xml(data: bytes, source: str) -> Element:
         defusedxml.sax.parseString(
             data, builder, forbid_dtd=True, forbid_entities=True, forbid_external=True
         )
+    except XmlError as exc:
+        raise XmlError(f"{source}: {exc}") from None
     except xml.sax.SAXParseException as exc:
         raise XmlError(
             f"{source}: line {exc.getLineNumber()}: malformed XML ({exc.getMessage()})"
@@ -110,8 +120,13 @@ def parse_xml(data: bytes, source: str) -> Element:
             f"{source}: {where}refused {type(exc).__name__} (DTDs and entities are not allowed; "
             "remove the DOCTYPE)"
         ) from None
-    except (ValueError, UnicodeError) as exc:
-        raise XmlError(f"{source}: not readable XML ({exc})") from None
+    except LookupError as exc:
+        raise XmlError(
+            f"{source}: declares an encoding Python does not know ({shown(str(exc))}); save it "
+            'as UTF-8 with <?xml version="1.0" encoding="UTF-8"?>'
+        ) from None
+    except (ValueError, UnicodeError, RecursionError) as exc:
+        raise XmlError(f"{source}: not readable XML ({shown(str(exc))})") from None
     if builder.root is None:
         raise XmlError(f"{source}: the file holds no XML element")
     return builder.root
@@ -119,16 +134,7 @@ def parse_xml(data: bytes, source: str) -> Element:
 
 def read_xml(path: str | os.PathLike[str], *, what: str) -> Element:
     """Read and parse an XML file; a missing or unreadable file is a one-line ``XmlError``."""
-    path = Path(path)
-    if not path.is_file():
-        raise XmlError(f"{what} {path} does not exist; check the path")
-    try:
-        size = path.stat().st_size
-        if size > MAX_BYTES:
-            raise XmlError(f"{path} is larger than {MAX_BYTES // (1024 * 1024)} MB; not a {what}")
-        data = path.read_bytes()
-    except OSError as exc:
-        raise XmlError(f"cannot read {what} {path}: {exc.strerror}") from None
+    data = read_bytes(path, what=what, error=XmlError, limit=MAX_BYTES)
     return parse_xml(data, str(path))
 
 

@@ -51,10 +51,10 @@ def _native_stderr() -> Iterator[list[str]]:
 
 def read_image(path: Path) -> np.ndarray:
     """An image file as RGB uint8 (H, W, 3), or a ParameterError naming the file."""
-    if not path.exists():
-        raise ParameterError(f"{path} does not exist; check the image path")
-    if not path.is_file():
-        raise ParameterError(f"{path} is a folder, not an image; pass an image file")
+    from repertoire.validation import check_input
+
+    # a folder, FIFO or device is named as such and never opened; at most MAX_INPUT_BYTES
+    check_input(path, what="image", error=ParameterError, hint="pass a PNG, JPEG or TIFF file")
     with _native_stderr() as said:
         bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)  # checked to exist: imread warns otherwise
     for line in said:

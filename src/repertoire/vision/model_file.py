@@ -25,8 +25,6 @@ import io
 import json
 import logging
 import os
-import zipfile
-import zlib
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +32,7 @@ import numpy as np
 
 from repertoire.errors import ModelError
 from repertoire.files import provenance, write_bytes
+from repertoire.validation import MAX_UNPACKED_BYTES, load_npz, parse_json, read_bytes, shown
 from repertoire.vision.features import ObjectModel, learn_model
 from repertoire.vision.segmentation import DEFAULT_MAX_FRACTION, DEFAULT_PENALTY, segment_object
 
@@ -43,6 +42,10 @@ log = logging.getLogger(__name__)
 
 FORMAT = "repertoire.object-model"
 VERSION = 1
+#: Largest object model file read (256 MiB): a model with its crop is a few hundred KB.
+MAX_MODEL_BYTES = 256 * 1024 * 1024
+#: Largest JSON header (1 MiB): ours is a few hundred bytes.
+MAX_HEADER_BYTES = 1024 * 1024
 
 
 def model_from_segmentation(
@@ -112,35 +115,30 @@ def _read(path: Path, data: bytes | None = None) -> tuple[dict[str, Any], dict[s
     if data is None:
         if not path.exists():
             raise _refuse(path, f"no object model at {path}")
-        if not path.is_file():
-            raise ModelError(f"{path} is a folder, not an object model file; pass the .model file")
-        data = path.read_bytes()
+        data = read_bytes(path, what="object model file", error=ModelError, limit=MAX_MODEL_BYTES)
     if not data.startswith(b"PK"):
         raise _refuse(path, f"{path} is not an object model file")
     try:
-        with np.load(io.BytesIO(data), allow_pickle=False) as archive:
-            names = list(archive.files)
-            arrays = {name: archive[name] for name in names}
-    except ValueError as exc:
-        if "pickle" in str(exc):
-            raise _refuse(
-                path, f"{path} holds pickled objects, never loaded: not a model"
-            ) from None
-        raise _refuse(path, f"{path} is truncated or corrupt (ValueError)") from None
-    except (zipfile.BadZipFile, OSError, EOFError, zlib.error) as exc:
-        raise _refuse(path, f"{path} is truncated or corrupt ({type(exc).__name__})") from None
+        arrays = load_npz(data, source=str(path), error=ModelError, limit=MAX_UNPACKED_BYTES)
+    except ModelError as exc:
+        raise _refuse(path, str(exc)) from None
+    names = list(arrays)
     if not names or names[0] != "header":
         raise _refuse(path, f"{path} is an .npz archive but not an object model (no header)")
-    try:
-        header = json.loads(arrays["header"].astype(np.uint8).tobytes().decode("utf-8"))
-    except (ValueError, UnicodeDecodeError):
+    raw = arrays["header"]
+    if raw.dtype != np.uint8 or raw.ndim != 1 or raw.size > MAX_HEADER_BYTES:
         header = None
+    else:
+        try:
+            header = parse_json(raw.tobytes(), source=str(path), error=ModelError)
+        except ModelError:
+            header = None
     if not isinstance(header, dict) or header.get("format") != FORMAT:
         raise _refuse(path, f"{path} is an .npz archive but not an object model (no {FORMAT})")
     if header.get("version") != VERSION:
         raise _refuse(
             path,
-            f"{path} is object model version {header.get('version')!r}, this software reads "
+            f"{path} is object model version {shown(header.get('version'))}, this software reads "
             f"version {VERSION}",
         )
     return header, arrays
@@ -167,7 +165,7 @@ def _ints(header: dict[str, Any], key: str, length: int, path: Path) -> tuple[in
         return None
     ints = isinstance(value, list) and all(type(v) is int for v in value)
     if not (ints and len(value) == length):
-        raise _refuse(path, f"{path}: header {key!r} must be {length} integers, got {value!r}")
+        raise _refuse(path, f"{path}: header {key!r} must be {length} integers, got {shown(value)}")
     return tuple(value)
 
 
@@ -182,9 +180,13 @@ def load_model(path: str | os.PathLike[str], data: bytes | None = None) -> Objec
     _check(source, arrays, "points", (None, 2), np.float32)
     n = len(arrays["points"])
     _check(source, arrays, "descriptors", (n, 128), np.float32)
+    for name in ("points", "descriptors"):
+        if not np.all(np.isfinite(arrays[name])):
+            raise _refuse(source, f"{source}: member {name!r} holds NaN or infinite values")
     if header.get("keypoints") != n:
         raise _refuse(
-            source, f"{source}: header says {header.get('keypoints')!r} keypoints, the file has {n}"
+            source,
+            f"{source}: header says {shown(header.get('keypoints'))} keypoints, the file has {n}",
         )
     bbox = _ints(header, "bbox", 4, source)
     image_size = _ints(header, "image_size", 2, source)
@@ -198,11 +200,17 @@ def load_model(path: str | os.PathLike[str], data: bytes | None = None) -> Objec
             raise _refuse(source, f"{source}: header bbox {bbox} does not fit the crop")
     radius, levels = header.get("histogram_radius", 2), header.get("histogram_levels", 4)
     if type(radius) is not int or type(levels) is not int or radius < 1 or not 2 <= levels <= 16:
-        raise _refuse(source, f"{source}: header histogram radius/levels {radius!r}/{levels!r}")
+        raise _refuse(
+            source,
+            f"{source}: header histogram radius/levels {shown(radius)}/{shown(levels)} must be "
+            "integers, radius >= 1 and levels in [2, 16]",
+        )
     histogram = None
     if "histogram" in arrays:
         _check(source, arrays, "histogram", (levels**3, levels**3), np.float64)
         histogram = arrays["histogram"]
+        if not np.all(np.isfinite(histogram)) or np.any(histogram < 0):
+            raise _refuse(source, f"{source}: member 'histogram' must be finite and >= 0")
     thetas = scores = None
     if "thetas" in arrays:
         _check(source, arrays, "thetas", (None,), np.int64)
@@ -211,7 +219,9 @@ def load_model(path: str | os.PathLike[str], data: bytes | None = None) -> Objec
         scores = arrays["scores"]
     threshold = header.get("threshold")
     if threshold is not None and type(threshold) is not int:
-        raise _refuse(source, f"{source}: header threshold must be an integer, got {threshold!r}")
+        raise _refuse(
+            source, f"{source}: header threshold must be an integer, got {shown(threshold)}"
+        )
     log.debug("object model with %d keypoints read from %s", n, source)
     return ObjectModel(
         arrays["points"],

@@ -20,6 +20,7 @@ from __future__ import annotations
 import logging
 import math
 import os
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,12 +33,21 @@ from scipy import ndimage
 
 from repertoire.errors import MapError, PoseError
 from repertoire.files import provenance, write_bytes, write_text
+from repertoire.validation import MAX_SHOWN_CHARS, check_input, parse_yaml, read_text, shown
 
 logger = logging.getLogger(__name__)
 
 _MODES = ("trinary", "scale", "raw")
 _REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
 _PGM_OCCUPIED, _PGM_UNKNOWN, _PGM_FREE = 0, 205, 254
+#: Largest map YAML file read (1 MiB): a map_server YAML is a few hundred bytes.
+MAX_MAP_YAML_BYTES = 1024 * 1024
+#: Largest map image file read (256 MiB).
+MAX_MAP_IMAGE_BYTES = 256 * 1024 * 1024
+#: Most cells (image pixels) a map may have: 25 million, e.g. 5000 x 5000 cells, 250 m x 250 m
+#: at 5 cm. The largest ROS maps we know have about 2 million; the grid keeps several arrays
+#: of this size (distance transforms in float64), so a larger one would exhaust memory.
+MAX_MAP_CELLS = 25_000_000
 _SKIP_STEPS = 4  # free-space jumps per ray before the exact march
 _SKIP_MARGIN = 0.01  # cells kept between a jump's end and the nearest blocked square
 _FIRST_CHUNK = 24  # major-axis crossings per ray examined in the first march chunk
@@ -97,28 +107,16 @@ class OccupancyGrid:
     def from_yaml(cls, path: str | os.PathLike[str]) -> OccupancyGrid:
         """Load a ROS map_server map (YAML + PGM/PNG), interpreting pixels exactly as map_server."""
         path = Path(path)
-        if path.is_dir():
-            raise MapError(
-                f"map file {path} is a folder; pass the ROS map_server YAML file inside it"
-            )
-        if not path.is_file():
-            raise MapError(
-                f"map file {path} does not exist; pass the path of a ROS map_server YAML file"
-            )
-        try:
-            doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            where = f" at line {mark.line + 1}" if mark is not None else ""
-            problem = getattr(exc, "problem", None) or "syntax error"
-            raise MapError(
-                f"map file {path} is not valid YAML ({problem}{where}); fix the syntax, "
-                "e.g. 'resolution: 0.05'"
-            ) from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise MapError(
-                f"cannot read map file {path} ({_reason(exc)}); check the file and its permissions"
-            ) from None
+        text = read_text(
+            path,
+            what="map file",
+            error=MapError,
+            limit=MAX_MAP_YAML_BYTES,
+            hint="pass the path of a ROS map_server YAML file",
+        )
+        doc = parse_yaml(
+            text, source=f"map file {path}", error=MapError, hint="fix it, e.g. 'resolution: 0.05'"
+        )
         if not isinstance(doc, dict):
             raise MapError(
                 f"map file {path} must be a YAML mapping with keys {', '.join(_REQUIRED_KEYS)}; "
@@ -133,20 +131,23 @@ class OccupancyGrid:
         mode = doc.get("mode", "trinary")
         if mode not in _MODES:
             raise MapError(
-                f"map file {path}: mode {mode!r} is not one of {', '.join(_MODES)}; "
+                f"map file {path}: mode {shown(mode)} is not one of {', '.join(_MODES)}; "
                 "fix the 'mode' key or remove it"
             )
         image = doc["image"]
         if not isinstance(image, str) or not image:
             raise MapError(
-                f"map file {path}: 'image' must be a file name, got {image!r}; fix the 'image' key"
+                f"map file {path}: 'image' must be a file name, got {shown(image)}; fix the "
+                "'image' key"
             )
         image_path = Path(image) if Path(image).is_absolute() else path.parent / image
-        if not image_path.is_file():
-            raise MapError(
-                f"map image {image_path} (the 'image' of {path}) does not exist; put the "
-                "image there or fix the 'image' key"
-            )
+        check_input(
+            image_path,
+            what="map image",
+            error=MapError,
+            limit=MAX_MAP_IMAGE_BYTES,
+            hint=f"put the image there or fix the 'image' key of {path}",
+        )
         return _load_image(
             cls,
             image_path,
@@ -584,18 +585,19 @@ def _reason(exc: BaseException) -> str:
 
 
 def _is_number(value: object) -> bool:
-    return (
-        isinstance(value, (int, float, np.integer, np.floating))
-        and not isinstance(value, bool)
-        and math.isfinite(float(value))
-    )
+    """A finite real number, not a boolean (a 400-digit integer is not: it has no float)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return False
+    if isinstance(value, int) and value.bit_length() > 1023:
+        return False
+    return math.isfinite(float(value))
 
 
 def _check_resolution(value: object, source: str) -> float:
     if not _is_number(value) or float(value) <= 0.0:  # type: ignore[arg-type]
         raise MapError(
             f"{source}: resolution must be a positive number of metres per cell, got "
-            f"{value!r}; fix the 'resolution' value, e.g. 0.05"
+            f"{shown(value)}; fix the 'resolution' value, e.g. 0.05"
         )
     return float(value)  # type: ignore[arg-type]
 
@@ -607,7 +609,7 @@ def _check_origin(value: object, source: str) -> tuple[float, float, float]:
         or not all(_is_number(v) for v in value)
     ):
         raise MapError(
-            f"{source}: origin must be 3 numbers [x, y, yaw], got {value!r}; fix the "
+            f"{source}: origin must be 3 numbers [x, y, yaw], got {shown(value)}; fix the "
             "'origin' value, e.g. [0.0, 0.0, 0.0]"
         )
     return tuple(float(v) for v in value)  # type: ignore[return-value]
@@ -616,7 +618,7 @@ def _check_origin(value: object, source: str) -> tuple[float, float, float]:
 def _check_threshold(value: object, key: str, source: str) -> float:
     if not _is_number(value) or not 0.0 <= float(value) <= 1.0:  # type: ignore[arg-type]
         raise MapError(
-            f"{source}: {key} must be a number in [0, 1], got {value!r}; fix the '{key}' value"
+            f"{source}: {key} must be a number in [0, 1], got {shown(value)}; fix the '{key}' value"
         )
     return float(value)  # type: ignore[arg-type]
 
@@ -637,7 +639,9 @@ def _load_image(
     resolution = _check_resolution(resolution, source)
     origin = _check_origin(origin, source)
     if isinstance(negate, bool) or negate not in (0, 1):
-        raise MapError(f"{source}: negate must be 0 or 1, got {negate!r}; fix the 'negate' value")
+        raise MapError(
+            f"{source}: negate must be 0 or 1, got {shown(negate)}; fix the 'negate' value"
+        )
     occupied_thresh = _check_threshold(occupied_thresh, "occupied_thresh", source)
     free_thresh = _check_threshold(free_thresh, "free_thresh", source)
     if free_thresh >= occupied_thresh:
@@ -662,14 +666,33 @@ def _load_image(
 
 
 def _read_gray(path: Path) -> np.ndarray:
-    """The image as a (rows, cols) float array of 0-255 gray values, top row first."""
-    if not path.is_file():
-        raise MapError(f"map image {path} does not exist; check the path")
+    """The image as a (rows, cols) float array of 0-255 gray values, top row first.
+
+    The size in the header is checked against ``MAX_MAP_CELLS`` before any pixel is decoded,
+    and Pillow's decompression-bomb warning is turned into the same one-line MapError.
+    """
+    check_input(path, what="map image", error=MapError, limit=MAX_MAP_IMAGE_BYTES)
+    limit = (
+        f"more than the limit of {MAX_MAP_CELLS} cells (at most {MAX_MAP_CELLS}); crop the map "
+        "or save it at a coarser resolution"
+    )
     try:
-        with Image.open(path) as image:
-            gray = image if image.mode == "L" else image.convert("L")
-            return np.asarray(gray, dtype=np.float64)
-    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", Image.DecompressionBombWarning)
+            with Image.open(path) as image:
+                width, height = image.size
+                if width * height > MAX_MAP_CELLS:
+                    raise MapError(f"map image {path} is {width} x {height} pixels, {limit}")
+                gray = image if image.mode == "L" else image.convert("L")
+                return np.asarray(gray, dtype=np.float64)
+    except (Image.DecompressionBombError, Image.DecompressionBombWarning):
+        raise MapError(f"map image {path} claims {limit}") from None
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError, EOFError) as exc:
+        reason = (
+            "not an image format Pillow knows"
+            if isinstance(exc, UnidentifiedImageError)
+            else _reason(exc)[:MAX_SHOWN_CHARS]
+        )
         raise MapError(
-            f"cannot read map image {path} ({_reason(exc)}); save it as an 8-bit PGM or PNG"
+            f"cannot read map image {path} ({reason}); save it as an 8-bit PGM or PNG"
         ) from None

@@ -30,7 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from repertoire.errors import PoseError, UnknownNameError
+from repertoire.errors import MapError, PoseError, UnknownNameError
+from repertoire.validation import check_input
 from repertoire.world.grid import OccupancyGrid
 
 _RESOLUTION = 0.05
@@ -317,6 +318,8 @@ def load_world(name_or_path: str | os.PathLike[str]) -> World:
     if isinstance(name_or_path, str) and name_or_path in WORLDS:
         return _built(name_or_path).copy()
     path = Path(name_or_path)
+    if path.exists() and not path.is_file():  # a folder, FIFO or device: named as such
+        check_input(path, what="map file", error=MapError)
     if path.suffix.lower() in (".yaml", ".yml") and path.is_file():
         grid = OccupancyGrid.from_yaml(path)
         return World(path.stem, grid, [], None, f"ROS map_server map {path.name}", str(path))

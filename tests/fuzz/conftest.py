@@ -1,0 +1,6 @@
+"""The fuzz tests import their strategies and valid files from this folder."""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
