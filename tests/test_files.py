@@ -159,3 +159,41 @@ def test_an_output_folder_may_be_new_with_its_parents_but_a_files_folder_must_ex
         out.mkdir()
         raise RuntimeError("the run failed half way")
     assert not (tmp_path / "new").exists()
+
+
+def test_provenance_names_the_software_its_commit_and_the_command():
+    import re
+
+    from repertoire.files import provenance
+    from repertoire.version import __version__
+
+    made = provenance()
+    assert made["software"] == f"robot-repertoire {__version__}" and made["command"]
+    # a checkout gives its commit (marked -dirty with uncommitted changes); a wheel gives None
+    assert made["commit"] is None or re.fullmatch(r"[0-9a-f]{40}(-dirty)?", made["commit"])
+
+
+def test_the_commit_is_read_only_from_a_checkout(tmp_path, monkeypatch):
+    import subprocess
+
+    from repertoire import files
+
+    copy = tmp_path / "repo" / "files.py"
+    copy.parent.mkdir()
+    copy.write_text("# a copy\n")
+    monkeypatch.setattr(files, "__file__", str(copy))
+    files.source_commit.cache_clear()
+    try:
+        assert files.source_commit() is None  # not in a git checkout: an installed copy
+        git = ["git", "-C", str(copy.parent), "-c", "user.name=t", "-c", "user.email=t@t"]
+        subprocess.run([*git, "init", "-q"], check=True)
+        subprocess.run([*git, "add", "files.py"], check=True)
+        subprocess.run([*git, "commit", "-qm", "one"], check=True)
+        files.source_commit.cache_clear()
+        head = subprocess.run([*git, "rev-parse", "HEAD"], capture_output=True, text=True).stdout
+        assert files.source_commit() == head.strip()
+        copy.write_text("# changed\n")
+        files.source_commit.cache_clear()
+        assert files.source_commit() == head.strip() + "-dirty"
+    finally:
+        files.source_commit.cache_clear()

@@ -20,10 +20,12 @@ should not quietly grow a tree), is a file, or cannot be written to.
 from __future__ import annotations
 
 import contextlib
+import functools
 import logging
 import os
 import shlex
 import shutil
+import subprocess
 import sys
 import tempfile
 from collections.abc import Iterator
@@ -272,8 +274,39 @@ def _merge(staged: Path, target: Path) -> None:
 
 
 def provenance() -> dict[str, Any]:
-    """Describe what made a file: the software version and the command line."""
-    return {"software": f"robot-repertoire {__version__}", "command": shlex.join(sys.argv)}
+    """Describe what made a file: the software version, its commit and the command line.
+
+    ``commit`` is the git commit of the source the package runs from, when that is a checkout
+    (an editable install, or running from the tree; a change not yet committed is marked
+    ``-dirty``); None for an installed wheel, which carries its version only.
+    """
+    return {
+        "software": f"robot-repertoire {__version__}",
+        "commit": source_commit(),
+        "command": shlex.join(sys.argv),
+    }
+
+
+@functools.cache
+def source_commit() -> str | None:
+    """The commit of the checkout this package is imported from, or None (see provenance)."""
+    here = Path(__file__).resolve().parent
+
+    def git(*args: str) -> str | None:
+        try:
+            done = subprocess.run(
+                ["git", "-C", str(here), *args], capture_output=True, text=True, timeout=5
+            )
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return done.stdout.strip() if done.returncode == 0 else None
+
+    if git("ls-files", "--error-unmatch", Path(__file__).name) is None:
+        return None  # not a tracked file of a checkout: an installed copy
+    commit = git("rev-parse", "HEAD")
+    if commit and git("status", "--porcelain", "--untracked-files=no", "--", "."):
+        commit += "-dirty"
+    return commit
 
 
 @contextlib.contextmanager

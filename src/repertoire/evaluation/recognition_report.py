@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from repertoire.evaluation.progress import Ticker
-from repertoire.files import atomic_path, write_text
+from repertoire.files import atomic_path, provenance, write_text
 
 log = logging.getLogger(__name__)
 
@@ -405,6 +405,7 @@ def run_recognition(
         "door_opened": f"{opened}/{len(door_runs)}",
         "cv_scores": {m: p.cv_score_ for m, p in predictors.items()},
         "features": {m: p.features_ for m, p in predictors.items()},
+        "provenance": provenance(),
     }
     write_text(out / "summary.json", json.dumps(summary, indent=1, default=str))
     tick()

@@ -49,7 +49,7 @@ from repertoire.evaluation import metrics
 from repertoire.evaluation.plots import plot_run
 from repertoire.evaluation.progress import Ticker
 from repertoire.evaluation.report import HtmlReport
-from repertoire.files import write_text
+from repertoire.files import provenance, write_text
 from repertoire.learning.coverage import COVERAGE_MARGIN
 from repertoire.learning.fusion_estimator import FusionEstimator
 from repertoire.world.mobile import DiffDriveRobot
@@ -582,7 +582,16 @@ def run_scenario(
     page = report.write(out / "report.html")
     write_text(
         out / "results.json",
-        json.dumps({"scenario": spec.name, "training": training, "tests": rows}, indent=2) + "\n",
+        json.dumps(
+            {
+                "scenario": spec.name,
+                "training": training,
+                "tests": rows,
+                "provenance": provenance(),
+            },
+            indent=2,
+        )
+        + "\n",
     )
     return ScenarioResult(spec, demos, policies, rows, training, page, results)
 
@@ -650,6 +659,7 @@ def run_scenario_seeds(
                     str(seed): {"training": r.training, "tests": r.rows}
                     for seed, r in zip(seeds, per_seed)
                 },
+                "provenance": provenance(),
             },
             indent=2,
         )

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from repertoire.evaluation.report import HtmlReport
-from repertoire.files import write_text
+from repertoire.files import provenance, write_text
 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float:
@@ -117,6 +117,7 @@ def write_sort_report(
                 "teaching": session.teaching,
                 "segmentation": segmentation_rows,
                 "trials": rows,
+                "provenance": provenance(),
             },
             indent=1,
         ),

@@ -436,11 +436,16 @@ def write_status_report(
 
     from repertoire.evaluation.report import HtmlReport
     from repertoire.evaluation.vision_figures import plot_roadmap
-    from repertoire.files import write_text
+    from repertoire.files import provenance, write_text
     from repertoire.vision.image_files import read_image, write_png
 
     rows = trial_rows(trials)
-    payload = {"summary": summary, "trials": rows, "teaching": session.teaching}
+    payload = {
+        "summary": summary,
+        "trials": rows,
+        "teaching": session.teaching,
+        "provenance": provenance(),
+    }
     write_text(out / "results.json", json.dumps(payload, indent=2) + "\n")
     figures = out / "figures"
     figures.mkdir(parents=True, exist_ok=True)
