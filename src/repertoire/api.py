@@ -38,6 +38,7 @@ from repertoire.world.base import describe_source
 if TYPE_CHECKING:
     from repertoire.behaviors.policy import FusionPolicy
     from repertoire.demonstration.dataset import Demonstration
+    from repertoire.demonstration.foreign import ColumnMap
     from repertoire.demonstration.record import Run
     from repertoire.demonstration.record_manip import ManipRun
     from repertoire.learning.diagram import BehaviorDiagram
@@ -391,6 +392,8 @@ def learn_recognizer(
     demos: Sequence[Demonstration | PathLike] | Demonstration | PathLike,
     *,
     base: BehaviorRecognizer | PathLike | None = None,
+    columns: ColumnMap | None = None,
+    rate: float | None = None,
     **params: Any,
 ) -> LearnedRecognizer:
     """Train a behavior recognizer on labelled manipulator demonstrations.
@@ -401,6 +404,12 @@ def learn_recognizer(
     ``BehaviorRecognizer``'s (``svm``, ``window``, ``random_state``, ...), with its defaults
     where left out, except ``random_state``, which is ``DEFAULT_SEED`` (0) unless given.
 
+    Files from other tools: ``columns`` maps our column names to a file's (``{"ee.x":
+    "pos_x", "label": "phase"}``, or a YAML / JSON file of that mapping) and ``rate`` [Hz]
+    builds ``t`` for files without one; each file path is then read by
+    ``demonstration.foreign.read_foreign`` (a ``.csv`` always is). Features whose channels a
+    file lacks are left out and listed in ``missing_features``; units are not converted.
+
         >>> door = record_manip("door", seed=1).demonstration
         >>> learn_recognizer([door], svm="linear").summary()["labels"][:2]
         ['stand-still', 'force-following']
@@ -409,7 +418,7 @@ def learn_recognizer(
 
     if params.get("random_state") is not None and not hasattr(params["random_state"], "rand"):
         params["random_state"] = check_seed(params["random_state"])  # a RandomState is fine
-    table = _demonstrations(demos)
+    table = _demonstrations(demos, columns, rate, manip=True)
     if base is not None:
         if params:
             raise ParameterError(
@@ -500,12 +509,15 @@ def recognize(
     window: int = 15,
     hits: int = 13,
     max_pause: float = 1.0,
+    columns: ColumnMap | None = None,
+    rate: float | None = None,
 ) -> RecognitionRun:
     """Recognise the behaviors of one demonstration: raw labels, the vote, the diagram.
 
     ``window``/``hits``: a behavior takes over when it has ``hits`` of the last ``window``
     per-sample votes; stand-stills shorter than ``max_pause`` seconds between two segments of
-    one behavior are joined with them (0 keeps every pause).
+    one behavior are joined with them (0 keeps every pause). ``columns`` and ``rate`` read a
+    file from another tool, as in ``learn_recognizer`` (pass the training's mapping).
 
         >>> door = record_manip("door", seed=1).demonstration
         >>> model = learn_recognizer([door], svm="linear").model
@@ -522,7 +534,7 @@ def recognize(
             f"max pause must be >= 0 s, got {max_pause!r}; 0 keeps every pause", param="max_pause"
         )
     recognizer = model if isinstance(model, _Recognizer) else _Recognizer.load(model)
-    (table,) = _demonstrations(demo)
+    (table,) = _demonstrations(demo, columns, rate, manip=True)
     check_vote(window, hits, len(table))
     result = recognizer.recognize(table, window=window, hits=hits, max_pause=max_pause)
     scores = recognition_scores(result, table) if table.has("label") else None
@@ -835,16 +847,43 @@ def _finite(
     return numbers
 
 
-def _demonstrations(demos: Any) -> list[Demonstration]:
-    """A list of Demonstrations from one or many Demonstrations or Parquet paths."""
+def _demonstrations(
+    demos: Any,
+    columns: ColumnMap | None = None,
+    rate: float | None = None,
+    *,
+    manip: bool = False,
+) -> list[Demonstration]:
+    """A list of Demonstrations from one or many Demonstrations or Parquet / CSV paths.
+
+    With a column mapping or a rate (or, for the manipulator's learners, ``manip``, a CSV), a
+    path is read by ``read_foreign`` as a manipulator demonstration; a
+    Demonstration object is taken as it is, so a mapping or rate given with one is refused.
+    """
     from repertoire.demonstration.dataset import Demonstration as _Demo
+    from repertoire.demonstration.foreign import column_map, is_foreign, read_foreign
 
     items = [demos] if isinstance(demos, _Demo | str | os.PathLike) else list(demos)
     if not items:
         raise ParameterError(
             "no demonstrations given; pass at least one Parquet file", param="demos"
         )
-    table = [d if isinstance(d, _Demo) else _Demo.read(d) for d in items]
+    foreign = columns is not None or rate is not None
+    if foreign and any(isinstance(d, _Demo) for d in items):
+        raise ParameterError(
+            "columns and rate apply to files read from disk; pass paths, or read the "
+            "table with demonstration.foreign.read_foreign first",
+            param="columns" if columns is not None else "rate",
+        )
+    mapping = column_map(columns) if foreign else {}  # a bad mapping fails before any reading
+    table = [
+        d
+        if isinstance(d, _Demo)
+        else read_foreign(d, mapping, rate)
+        if foreign or (manip and is_foreign(d))
+        else _Demo.read(d)
+        for d in items
+    ]
     for d in table:
         d.require_rows(1)
     return table

@@ -172,8 +172,24 @@ def cmd_learn(args: argparse.Namespace) -> int:
     return 0
 
 
+def _foreign(args: argparse.Namespace) -> dict[str, Any]:
+    """``columns`` and ``rate`` for the API from ``--columns MAP``, ``--column OURS=THEIRS``
+    (which override the file's pairs) and ``--rate``; empty when none was given."""
+    from repertoire.demonstration.foreign import column_map, parse_column_args
+
+    out: dict[str, Any] = {}
+    pairs = parse_column_args(getattr(args, "column_pairs", None) or [])
+    column_file = getattr(args, "column_file", None)
+    if column_file is not None or pairs:
+        out["columns"] = {**column_map(column_file), **column_map(pairs)}
+    if getattr(args, "rate", None) is not None:
+        out["rate"] = args.rate
+    return out
+
+
 def _learn_recognizer(args: argparse.Namespace) -> int:
     _output(args.out, ".model", "--out")
+    foreign = _foreign(args)
     if bool(args.add) != (args.base is not None):
         raise ParameterError(
             "--add and --base go together: --base MODEL --add NEW.parquet "
@@ -184,7 +200,7 @@ def _learn_recognizer(args: argparse.Namespace) -> int:
         raise ParameterError("pass at least one labelled demonstration (or --base and --add)")
     with _progress("training the behavior recognizer") as progress:
         learned = api.learn_recognizer(
-            demos, base=args.base, **_given(args, "svm", "window", "random_state")
+            demos, base=args.base, **foreign, **_given(args, "svm", "window", "random_state")
         )
         progress(1, 1)
     path = learned.save(args.out)
@@ -197,7 +213,12 @@ def cmd_recognize(args: argparse.Namespace) -> int:
     _output(args.plot, ".png", "--plot")
     _output(args.diagram, ".xml", "--diagram")
     found = api.recognize(
-        args.model, args.demo, window=args.window, hits=args.hits, max_pause=args.max_pause
+        args.model,
+        args.demo,
+        window=args.window,
+        hits=args.hits,
+        max_pause=args.max_pause,
+        **_foreign(args),
     )
     summary = found.summary()
     with Outputs() as outputs:  # the plot and the diagram are written together, or neither

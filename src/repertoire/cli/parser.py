@@ -95,6 +95,34 @@ def _add_drive_options(p: argparse.ArgumentParser, func: Callable[..., Any]) -> 
     )
 
 
+def _foreign_options(p: argparse.ArgumentParser) -> None:
+    """``--column``, ``--columns`` and ``--rate``: read labelled tables from other tools."""
+    p.add_argument(
+        "--column",
+        dest="column_pairs",
+        action="append",
+        default=[],
+        metavar="OURS=THEIRS",
+        help="read the file's column THEIRS as our column OURS (e.g. ee.x=pos_x, "
+        "label=phase); repeat per column; units are not converted "
+        "(docs/demonstration-format.md lists ours)",
+    )
+    p.add_argument(
+        "--columns",
+        dest="column_file",
+        type=Path,
+        metavar="MAP",
+        help="a YAML or JSON file mapping our column names to the file's (ee.x: pos_x); "
+        "--column pairs override it",
+    )
+    p.add_argument(
+        "--rate",
+        type=float,
+        metavar="HZ",
+        help="sampling rate of files without a time column 't': t = row / HZ",
+    )
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
     parser = _Parser(
@@ -232,7 +260,12 @@ def build_parser() -> argparse.ArgumentParser:
         "recognizer",
         help="behavior recognizer (features + SVM) from labelled manipulator demonstrations",
     )
-    rec.add_argument("demos", nargs="*", type=Path, help="labelled demonstration Parquet files")
+    rec.add_argument(
+        "demos",
+        nargs="*",
+        type=Path,
+        help="labelled demonstration Parquet files (or CSV, other tools' with --column/--rate)",
+    )
     rec.add_argument("--out", required=True, type=Path, help="model file to write (.model)")
     recognizer = "default: BehaviorRecognizer's"
     rec.add_argument(
@@ -264,10 +297,13 @@ def build_parser() -> argparse.ArgumentParser:
         "merged data, so the old labels keep working)",
     )
     rec.add_argument("--base", type=Path, help="the model to extend with --add")
+    _foreign_options(rec)
 
     recognize = sub.add_parser("recognize", help="recognise the behaviors of a demonstration")
     recognize.add_argument("model", type=Path, help="model from `repertoire learn recognizer`")
-    recognize.add_argument("demo", type=Path, help="demonstration Parquet file")
+    recognize.add_argument(
+        "demo", type=Path, help="demonstration Parquet file (or CSV; see --column, --rate)"
+    )
     recognize.add_argument(
         "--window",
         type=int,
@@ -293,6 +329,7 @@ def build_parser() -> argparse.ArgumentParser:
     recognize.add_argument(
         "--diagram", type=Path, help="write the diagram, with learned switching conditions, as XML"
     )
+    _foreign_options(recognize)
 
     show = sub.add_parser("show", help="draw a demonstration or run")
     show.add_argument("file", type=Path, help="demonstration Parquet file")
