@@ -169,8 +169,9 @@ def test_provenance_names_the_software_its_commit_and_the_command():
 
     made = provenance()
     assert made["software"] == f"robot-repertoire {__version__}" and made["command"]
-    # a checkout gives its commit (marked -dirty with uncommitted changes); a wheel gives None
-    assert made["commit"] is None or re.fullmatch(r"[0-9a-f]{40}(-dirty)?", made["commit"])
+    # a checkout gives its commit (marked -dirty with uncommitted changes); a wheel none
+    assert "commit" not in made or re.fullmatch(r"[0-9a-f]{40}(-dirty)?", made["commit"])
+    assert all(isinstance(v, str) for v in made.values())  # written as XML attributes too
 
 
 def test_the_commit_is_read_only_from_a_checkout(tmp_path, monkeypatch):

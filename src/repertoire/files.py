@@ -278,11 +278,12 @@ def provenance() -> dict[str, Any]:
 
     ``commit`` is the git commit of the source the package runs from, when that is a checkout
     (an editable install, or running from the tree; a change not yet committed is marked
-    ``-dirty``); None for an installed wheel, which carries its version only.
+    ``-dirty``); left out for an installed wheel, which carries its version only.
     """
+    commit = source_commit()
     return {
         "software": f"robot-repertoire {__version__}",
-        "commit": source_commit(),
+        **({"commit": commit} if commit else {}),  # every value is text: XML attributes too
         "command": shlex.join(sys.argv),
     }
 
