@@ -394,6 +394,7 @@ def learn_recognizer(
     base: BehaviorRecognizer | PathLike | None = None,
     columns: ColumnMap | None = None,
     rate: float | None = None,
+    derive: bool = True,
     **params: Any,
 ) -> LearnedRecognizer:
     """Train a behavior recognizer on labelled manipulator demonstrations.
@@ -418,7 +419,7 @@ def learn_recognizer(
 
     if params.get("random_state") is not None and not hasattr(params["random_state"], "rand"):
         params["random_state"] = check_seed(params["random_state"])  # a RandomState is fine
-    table = _demonstrations(demos, columns, rate, manip=True)
+    table = _demonstrations(demos, columns, rate, manip=True, derive=derive)
     if base is not None:
         if params:
             raise ParameterError(
@@ -511,6 +512,7 @@ def recognize(
     max_pause: float = 1.0,
     columns: ColumnMap | None = None,
     rate: float | None = None,
+    derive: bool = True,
 ) -> RecognitionRun:
     """Recognise the behaviors of one demonstration: raw labels, the vote, the diagram.
 
@@ -534,7 +536,7 @@ def recognize(
             f"max pause must be >= 0 s, got {max_pause!r}; 0 keeps every pause", param="max_pause"
         )
     recognizer = model if isinstance(model, _Recognizer) else _Recognizer.load(model)
-    (table,) = _demonstrations(demo, columns, rate, manip=True)
+    (table,) = _demonstrations(demo, columns, rate, manip=True, derive=derive)
     check_vote(window, hits, len(table))
     result = recognizer.recognize(table, window=window, hits=hits, max_pause=max_pause)
     scores = recognition_scores(result, table) if table.has("label") else None
@@ -853,6 +855,7 @@ def _demonstrations(
     rate: float | None = None,
     *,
     manip: bool = False,
+    derive: bool = True,
 ) -> list[Demonstration]:
     """A list of Demonstrations from one or many Demonstrations or Parquet / CSV paths.
 
@@ -879,7 +882,7 @@ def _demonstrations(
     table = [
         d
         if isinstance(d, _Demo)
-        else read_foreign(d, mapping, rate)
+        else read_foreign(d, mapping, rate, derive=derive)
         if foreign or (manip and is_foreign(d))
         else _Demo.read(d)
         for d in items

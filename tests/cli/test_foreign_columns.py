@@ -74,3 +74,16 @@ def test_bad_foreign_input_is_one_line(cli, their_csv):
         assert len(lines) == 1 and "Traceback" not in result.err, result.err
         for needle in needles:
             assert needle in lines[0], lines[0]
+
+
+def test_no_derive_leaves_the_velocity_features_out(cli, their_csv):
+    """Poses and wrench only: velocities derived by default, left out with --no-derive."""
+    path, _ = their_csv
+    poses = {k: v for k, v in THEIRS.items() if not k.startswith(("ee.v", "ee.w"))}
+    for extra, missing in (((), False), (("--no-derive",), True)):
+        learned = cli(
+            "learn", "recognizer", path, *_column_flags(poses), "--rate", "50", "--svm",
+            "linear", *extra, "--out", "d.model",
+        )  # fmt: skip
+        assert learned.code == 0, learned.err
+        assert ("speed" in json.loads(learned.out)["missing_features"]) is missing

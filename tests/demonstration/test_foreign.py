@@ -12,6 +12,7 @@ pytest.importorskip("mujoco")
 
 import repertoire.world.manipulator  # noqa: F401  (before mujoco: the GL backend)
 from repertoire.api import learn_recognizer, recognize, record_manip
+from repertoire.demonstration.derive import WINDOW, derive_velocities
 from repertoire.demonstration.foreign import column_map, parse_column_args, read_foreign
 from repertoire.errors import DemonstrationError, ParameterError
 
@@ -101,7 +102,9 @@ def test_features_without_channels_are_left_out(recorded, tmp_path):
     """Positions and labels only: the geometric features train, the rest are named missing."""
     _, files, _ = recorded
     partial = {o: MAPPING[o] for o in ("ee.x", "ee.y", "ee.z", "label")}
-    learned = learn_recognizer([files[0][0], files[1][0]], svm="linear", columns=partial, rate=RATE)
+    learned = learn_recognizer(
+        [files[0][0], files[1][0]], svm="linear", columns=partial, rate=RATE, derive=False
+    )
     summary = learned.summary()
     assert set(summary["features"]) <= {
         "plane",
@@ -111,7 +114,8 @@ def test_features_without_channels_are_left_out(recorded, tmp_path):
         "extent",
     }
     assert "ee.vx" in summary["missing_features"]["speed-mean"]
-    assert recognize(learned.model, files[0][0], columns=partial, rate=RATE).diagram.sequence
+    found = recognize(learned.model, files[0][0], columns=partial, rate=RATE, derive=False)
+    assert found.diagram.sequence
 
 
 def _one_line(excinfo, *needles):
@@ -182,3 +186,84 @@ def test_a_demonstration_object_takes_no_mapping(recorded):
     with pytest.raises(ParameterError) as err:
         learn_recognizer(demos, columns=MAPPING)
     _one_line(err, "read_foreign")
+
+
+POSE = ("ee.x", "ee.y", "ee.z", "ee.qw", "ee.qx", "ee.qy", "ee.qz")
+LINEAR, ANGULAR = ("ee.vx", "ee.vy", "ee.vz"), ("ee.wx", "ee.wy", "ee.wz")
+
+
+def test_velocities_derived_from_poses_match_the_logged_ones(recorded, tmp_path):
+    """Poses, wrench and labels only (a kinesthetic recording): the derived velocities follow
+    the simulator's measured ones. Measured on door seeds 1-2 at 50 Hz with the 0.1 s window:
+    correlation 0.998 (linear) and 0.98-0.99 (angular), median absolute error 0.0003 m/s and
+    0.003 rad/s; the bounds (0.002 m/s, 0.01 rad/s) leave a few times that, and 0.002 m/s stays
+    under the 0.005 m/s above which the features count the tool as moving."""
+    demos, _, _ = recorded
+    for demo in demos:
+        names = [*POSE, "wrench.fx", "wrench.fz", "label"]
+        pacsv.write_csv(demo.table.select(names), tmp_path / "poses.csv")
+        got = read_foreign(tmp_path / "poses.csv", {n: n for n in names}, rate=RATE)
+        assert got.columns == ["t", *POSE[:3], *POSE[3:], *LINEAR, *ANGULAR, *names[-3:]]
+        assert set(got.meta["derived"]) == {*LINEAR, *ANGULAR}
+        assert "savgol derivative of ee.x, 0.1 s (5 samples" in got.meta["derived"]["ee.vx"]
+        got.validate()
+        for group, bound in ((LINEAR, 0.002), (ANGULAR, 0.01)):
+            ours = np.concatenate([got.column(n) for n in group])
+            logged = np.concatenate([demo.column(n) for n in group])
+            assert np.corrcoef(ours, logged)[0, 1] > 0.95
+            assert np.median(np.abs(ours - logged)) < bound
+        # positions only: no orientation, so no angular velocity; commands, gripper never
+        pacsv.write_csv(demo.table.select(["ee.x", "ee.y", "ee.z", "label"]), tmp_path / "p.csv")
+        got = read_foreign(tmp_path / "p.csv", {"label": "label"}, rate=RATE)
+        assert got.columns == ["t", "ee.x", "ee.y", "ee.z", *LINEAR, "label"]
+        assert not any(n.startswith(("cmd.", "gripper", "ee.w")) for n in got.columns)
+
+
+def test_derive_false_keeps_the_file_as_it_is(recorded, tmp_path):
+    demos, _, _ = recorded
+    names = [*POSE, "label"]
+    pacsv.write_csv(demos[0].table.select(names), tmp_path / "poses.csv")
+    got = read_foreign(tmp_path / "poses.csv", {n: n for n in names}, rate=RATE, derive=False)
+    assert got.columns == ["t", *names] and "derived" not in got.meta
+    # a file that has the velocities keeps them: nothing is derived over a measured channel
+    got = read_foreign(recorded[1][0][0], MAPPING, rate=RATE)
+    assert "derived" not in got.meta
+    assert np.allclose(got.column("ee.vx"), demos[0].column("ee.vx"))
+
+
+def _motion(rate, seconds=4.0):
+    """A smooth reach and turn sampled at ``rate``: times, poses, and the exact velocities."""
+    t = np.arange(int(seconds * rate)) / rate
+    x = np.column_stack([0.2 * np.sin(1.5 * t), 0.1 * t**2 / seconds, 0.05 * np.cos(2.0 * t)])
+    v = np.column_stack([0.3 * np.cos(1.5 * t), 0.2 * t / seconds, -0.1 * np.sin(2.0 * t)])
+    angle, axis = 0.8 * np.sin(t), np.array([1.0, 2.0, 2.0]) / 3.0  # about a fixed axis
+    q = np.column_stack([np.cos(angle / 2), np.sin(angle / 2)[:, None] * axis])
+    w = (0.8 * np.cos(t))[:, None] * axis
+    channels = {n: x[:, k] for k, n in enumerate(POSE[:3])}
+    channels.update({n: q[:, k] for k, n in enumerate(POSE[3:])})
+    return t, channels, v, w
+
+
+def test_the_derivative_does_not_depend_on_the_rate():
+    """The same motion at 50 and 200 Hz: the same velocities at the common instants, both
+    close to the exact ones (a 0.1 s window spans 5 samples at 50 Hz, 21 at 200 Hz)."""
+    derived = {}
+    for rate in (50.0, 200.0):
+        t, channels, v, w = _motion(rate)
+        out, notes = derive_velocities(t, channels)
+        assert (
+            f"{WINDOW:g} s ({round(WINDOW * rate) + 1 - round(WINDOW * rate) % 2}" in notes["ee.vx"]
+        )
+        lin = np.column_stack([out[n] for n in LINEAR])
+        ang = np.column_stack([out[n] for n in ANGULAR])
+        assert np.max(np.abs(lin - v)) < 0.01 and np.max(np.abs(ang - w)) < 0.01
+        derived[rate] = (lin, ang)
+    for k in range(2):  # every 4th sample at 200 Hz is a sample at 50 Hz
+        slow, fast = derived[50.0][k], derived[200.0][k][::4]
+        assert np.max(np.abs(slow - fast)) < 0.005
+    # a quaternion's sign is arbitrary: flipping some rows changes nothing
+    t, channels, _, w = _motion(50.0)
+    flipped = {n: np.where(np.arange(len(t)) % 7 == 3, -c, c) for n, c in channels.items()}
+    flipped.update({n: channels[n] for n in POSE[:3]})
+    out, _ = derive_velocities(t, flipped)
+    assert np.max(np.abs(np.column_stack([out[n] for n in ANGULAR]) - w)) < 0.01

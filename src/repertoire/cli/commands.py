@@ -184,6 +184,8 @@ def _foreign(args: argparse.Namespace) -> dict[str, Any]:
         out["columns"] = {**column_map(column_file), **column_map(pairs)}
     if getattr(args, "rate", None) is not None:
         out["rate"] = args.rate
+    if getattr(args, "no_derive", False):
+        out["derive"] = False
     return out
 
 

@@ -121,6 +121,12 @@ def _foreign_options(p: argparse.ArgumentParser) -> None:
         metavar="HZ",
         help="sampling rate of files without a time column 't': t = row / HZ",
     )
+    p.add_argument(
+        "--no-derive",
+        action="store_true",
+        help="do not derive tool velocities (ee.vx.., ee.wx..) a CSV or mapped file lacks "
+        "from its tool positions and orientations; leave their features out",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -36,6 +36,14 @@ file with only tool positions and labels trains a recogniser on the geometric fe
 line, flatness, extent); a file with none of the channels any feature reads is refused by the
 recogniser, naming them. Nothing here fills an absent channel with zeros, which would look like
 a measured stand-still.
+
+Derived channels: a file with tool positions but no linear velocity gets ``ee.vx..vz`` as a
+smoothed derivative of the positions over ``t``, and one with orientation quaternions but no
+angular velocity gets ``ee.wx..wz`` from them (``demonstration.derive``: a Savitzky-Golay
+derivative over a window set in seconds, so it does not depend on the sampling rate). Each is
+named, with how it was made, in ``meta["derived"]`` and logged at INFO; ``derive=False`` (CLI
+``--no-derive``) leaves them out. A channel with no source (the commands ``cmd.*``, the
+gripper, angular velocity without orientation) is never invented.
 """
 
 from __future__ import annotations
@@ -53,6 +61,7 @@ import pyarrow.compute as pc
 
 from repertoire.demonstration.columns import MANIP
 from repertoire.demonstration.dataset import MAX_DEMONSTRATION_BYTES, Demonstration
+from repertoire.demonstration.derive import derive_velocities
 from repertoire.demonstration.schema import FORMAT
 from repertoire.errors import DemonstrationError, ParameterError
 from repertoire.validation import (
@@ -254,6 +263,7 @@ def read_foreign(
     path: str | os.PathLike[str],
     columns: ColumnMap | None = None,
     rate: float | None = None,
+    derive: bool = True,
 ) -> Demonstration:
     """Read a labelled Parquet or CSV table with other column names as a manipulator
     demonstration.
@@ -262,6 +272,8 @@ def read_foreign(
     is the path of a YAML / JSON file holding that mapping; ``rate`` [Hz] builds ``t`` for a
     file without a time column. See the module docstring for what is checked, what is left
     to the user (units) and what happens to features whose channels the file lacks.
+    ``derive`` (default on) derives tool velocities the file lacks from its tool poses
+    (``demonstration.derive``), named in ``meta["derived"]``; ``derive=False`` leaves them out.
     """
     mapping = column_map(columns)
     if rate is not None:
@@ -326,6 +338,16 @@ def read_foreign(
         )
     else:
         arrays = {"t": _ours("t", np.arange(table.num_rows) / rate), **arrays}
+    derived: dict[str, str] = {}
+    if derive:
+        times = arrays["t"].to_numpy(zero_copy_only=False).astype(float)
+        poses = {
+            n: arrays[n].to_numpy(zero_copy_only=False).astype(float)
+            for n in arrays
+            if n.startswith("ee.")
+        }
+        values, derived = derive_velocities(times, poses)
+        arrays.update({n: _ours(n, v) for n, v in values.items()})
     meta: dict[str, Any] = {
         "format": FORMAT,
         "rate": rate,
@@ -335,7 +357,9 @@ def read_foreign(
     required = [c.name for c in MANIP.columns() if c.required]
     if all(name in arrays for name in required):
         meta["kind"] = "manip"
-    order = ["t", *[n for n in arrays if n != "t"]]
+    if derived:
+        meta["derived"] = derived
+    order = [c.name for c in MANIP.columns() if c.name in arrays]  # schema order, "t" first
     demo = Demonstration(pa.table({n: arrays[n] for n in order}), meta, path)
     unmapped = [n for n in available if n not in set(sources.values())]
     log.info(
@@ -345,4 +369,11 @@ def read_foreign(
         ", ".join(order),
         f" (left out: {_listed(unmapped)})" if unmapped else "",
     )
+    if derived:
+        log.info(
+            "%s: derived %s (no such column in the file; derive=False / --no-derive leaves "
+            "them out)",
+            path,
+            "; ".join(f"{n}: {how}" for n, how in derived.items()),
+        )
     return demo
