@@ -164,7 +164,7 @@ def test_window_larger_than_the_demonstration(cli, recorded, model, tmp_path):
     demo = Demonstration.read(recorded / "door0.parquet")
     short = tmp_path / "short.parquet"
     Demonstration(demo.table.slice(0, 10), demo.meta).write(short)
-    _one_line_failure(cli("recognize", model, short, "--window", "15", "--hits", "13"), "window")
+    _one_line_failure(cli("recognize", model, short, "--window", "15", "--hits", "13"), "--window")
     _one_line_failure(
         cli("learn", "recognizer", short, "--window", "20", "--out", tmp_path / "y.model"),
         "--window",

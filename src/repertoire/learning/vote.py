@@ -31,16 +31,20 @@ def check_vote(window: int, hits: int, length: int | None = None) -> None:
     """Raise ParameterError unless 1 <= hits <= window (<= length, when given)."""
     for name, value in (("window", window), ("hits", hits)):
         if isinstance(value, bool) or int(value) != value or value < 1:
-            raise ParameterError(f"vote {name} must be a whole number >= 1, got {value}")
+            raise ParameterError(
+                f"vote {name} must be a whole number >= 1, got {value}", param=name
+            )
     if hits > window:
         raise ParameterError(
             f"hits {hits} is greater than the vote window {window}; use "
-            f"hits <= window (the paper uses window 15, hits 13)"
+            f"hits <= window (the paper uses window 15, hits 13)",
+            param="hits",
         )
     if length is not None and window > length:
         raise ParameterError(
             f"vote window {window} is longer than the demonstration "
-            f"({length} samples); use a window of at most {length}"
+            f"({length} samples); use a window of at most {length}",
+            param="window",
         )
 
 
