@@ -517,17 +517,23 @@ def check_number(
     if not ok:
         want = "a positive" if positive else "a"
         want += " finite number" if finite else " number"
-        if minimum is not None and maximum is not None:
-            want += f" in [{minimum:g}, {maximum:g}]"
-        elif minimum is not None:
-            want += f" >= {minimum:g}"
-        elif maximum is not None:
-            want += f" <= {maximum:g}"
+        want += _bounds(minimum, maximum, "g")
         raise error(
             f"{_field(source, name)} must be {want}, got {shown(value)}"
             + (f"; {hint}" if hint else "")
         )
     return number
+
+
+def _bounds(minimum: float | None, maximum: float | None, spec: str) -> str:
+    """The range a value must lie in, as a message says it (" in [0, 1]", " >= 0", "")."""
+    if minimum is not None and maximum is not None:
+        return f" in [{minimum:{spec}}, {maximum:{spec}}]"
+    if minimum is not None:
+        return f" >= {minimum:{spec}}"
+    if maximum is not None:
+        return f" <= {maximum:{spec}}"
+    return ""
 
 
 def check_int(
@@ -547,16 +553,9 @@ def check_int(
     if ok and maximum is not None and value > maximum:
         ok = False
     if not ok:
-        bounds = ""
-        if minimum is not None and maximum is not None:
-            bounds = f" in [{minimum}, {maximum}]"
-        elif minimum is not None:
-            bounds = f" >= {minimum}"
-        elif maximum is not None:
-            bounds = f" <= {maximum}"
         raise error(
-            f"{_field(source, name)} must be an integer{bounds}, got {shown(value)}"
-            + (f"; {hint}" if hint else "")
+            f"{_field(source, name)} must be an integer{_bounds(minimum, maximum, '')}, "
+            f"got {shown(value)}" + (f"; {hint}" if hint else "")
         )
     return int(value)
 
