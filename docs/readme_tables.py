@@ -1,33 +1,53 @@
-"""Render a table of the README's "Measured results" from results files.
+"""Render the result tables of README.md and docs/results.md from the committed results files.
 
-The README's result tables are this script's output, not pasted by hand. After
-`repertoire experiment NAME --out runs/NAME` (seeds as the README states), run
+No result table in the documentation is typed by hand. Each one sits between two markers that
+name the table's kind and the results files it is made from (paths from the repository root):
 
-    python docs/readme_tables.py NAME runs/NAME/results.json
+    <!-- table: scenario2 results/scenario2.json -->
+    | policy | test | ... |
+    <!-- /table -->
 
-with NAME one of scenario1, scenario2, scenario3, and replace the table under `### NAME`
-with what it prints. The programs paper's tables take one results file per row (a seed, a
-fixture, photos of one's own):
+and under each table a line names the command, the software and the commit that made those
+files (their ``provenance``). After a new experiment run, copy its results file into
+``results/`` (see results/README.md for the command behind each one) and run
 
-    python docs/readme_tables.py sort runs/sort-s0/results.json runs/sort-s1/results.json ...
-    python docs/readme_tables.py status-check runs/status-door-s0/results.json ...
-    python docs/readme_tables.py vision runs/vision-accuracy.json
+    python docs/readme_tables.py --write      # rewrite every marked table in place
+    python docs/readme_tables.py --check      # exit 1 if a table differs from its results
 
-(`vision` reads what `benchmarks/check_vision_accuracy.py --out` writes). Scenario rows keep
-the order of the results' `tests` (pooled over seeds for
-scenario 2 and 3); cells are written as the experiments print them
-(`evaluation.report.cell`): floats to 3 decimals, a missing value as `-`.
+(``tests/test_results_tables.py`` runs the check, so a stale table fails the suite). A single
+table can still be printed from any results files, e.g. a run that is not committed:
+
+    python docs/readme_tables.py scenario2 runs/s2-seeds/results.json
+    python docs/readme_tables.py sort runs/sort-s0/results.json runs/sort-s1/results.json
+
+Cells are written as the experiments print them (``evaluation.report.cell``): floats to three
+decimals, a missing value as ``-``. Scenario rows keep the order of the results' ``tests``.
 """
 
+from __future__ import annotations
+
 import json
+import os
+import re
 import sys
+import tempfile
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from repertoire.evaluation.report import cell  # the experiments' own cell format
 
+ROOT = Path(__file__).resolve().parent.parent
+DOCUMENTS = ("README.md", "docs/results.md")
+MARKER = re.compile(
+    r"^<!-- table: (?P<kind>[\w-]+) (?P<files>[^>]+?) -->\n(?P<body>.*?)^<!-- /table -->\n",
+    re.S | re.M,
+)
+
+Rows = list[list[str]]
+
 COMMON = ["policy", "test"]
 TURNS = ["turn_left", "turn_right", "turn_straight"]
-COLUMNS = {
+SCENARIO_COLUMNS = {
     "scenario1": [
         *COMMON,
         "runs",
@@ -54,72 +74,45 @@ COLUMNS = {
 }
 
 
-def table(name: str, results: dict) -> str:
-    columns = COLUMNS[name]
-    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    for row in results["tests"]:
-        lines.append("| " + " | ".join(cell(row.get(c)) for c in columns) + " |")
-    return "\n".join(lines)
+class TableError(Exception):
+    """A marker names an unknown kind or a results file that is missing or lacks a field."""
+
+
+def _scenario(name: str) -> Callable[[list[dict]], tuple[list[str], Rows]]:
+    def render(files: list[dict]) -> tuple[list[str], Rows]:
+        tests = [row for f in files for row in f["tests"]]
+        columns = list(SCENARIO_COLUMNS[name])
+        if any("ablation" in row for row in tests):  # ablation rows: say which
+            columns.insert(2, "ablation")
+        return columns, [[cell(row.get(c)) for c in columns] for row in tests]
+
+    return render
 
 
 def _of(part: dict, key: str, total: str) -> str:
     return f"{part[key]}/{part[total]}"
 
 
-def sort_row(results: dict) -> list[str]:
-    s = results["summary"]
-    photos = ", ".join(f"{k}={v.removeprefix('skimage:')}" for k, v in s["photos"].items())
-    planned = s.get("planned") or {}
-    return [
-        str(s["seed"]),
-        photos,
-        str(s["taught_pauses"]),
-        _of(s["precise"], "sorted", "runs"),
-        _of(s["rough"], "sorted", "runs"),
-        f"{s['precise']['recognised'] + s['rough']['recognised']}/"
-        f"{s['precise']['trials'] + s['rough']['trials']}",
-        "yes" if planned.get("done") else "no",
-        cell(planned.get("locate_error_mm")),
-    ]
-
-
-def status_row(results: dict) -> list[str]:
-    s = results["summary"]
-    return [
-        str(s["seed"]),
-        s["fixture"],
-        str(s["taught_pauses"]),
-        _of(s, "correct", "runs"),
-        _of(s["open"], "correct", "runs"),
-        _of(s["closed"], "correct", "runs"),
-        cell(s["stop_offset_m"]["max"]),
-    ]
-
-
-def vision_rows(results: dict) -> list[list[str]]:
+def sort_rows(files: list[dict]) -> tuple[list[str], Rows]:
     rows = []
-    for room in results["rooms"]:
-        seg, rec = room["segmentation"], room["recognition"]
-        noisy = room.get("segmentation_noisy") or {}
+    for results in files:
+        s = results["summary"]
+        photos = ", ".join(f"{k}={v.removeprefix('skimage:')}" for k, v in s["photos"].items())
+        planned = s.get("planned") or {}
         rows.append(
             [
-                str(room["room"]),
-                room["role"],
-                cell(seg["median_iou"]),
-                cell(seg["min_iou"]),
-                cell(noisy.get("median_iou")),
-                cell(noisy.get("min_iou")),
-                f"{rec['found']}/{rec['own_views']}",
-                f"{rec['false_accepts']}/{rec['other_checks']}",
-                ", ".join(f"{m['object']} {m['kind']} ({m['inliers']})" for m in room["misses"])
-                or "-",
+                str(s["seed"]),
+                photos,
+                str(s["taught_pauses"]),
+                _of(s["precise"], "sorted", "runs"),
+                _of(s["rough"], "sorted", "runs"),
+                f"{s['precise']['recognised'] + s['rough']['recognised']}/"
+                f"{s['precise']['trials'] + s['rough']['trials']}",
+                "yes" if planned.get("done") else "no",
+                cell(planned.get("locate_error_mm")),
             ]
         )
-    return rows
-
-
-HEADERS = {
-    "sort": [
+    header = [
         "seed",
         "photos",
         "taught pauses",
@@ -128,8 +121,26 @@ HEADERS = {
         "recognised",
         "planned request done",
         "LOCATE_OBJECT error [mm]",
-    ],
-    "status-check": [
+    ]
+    return header, rows
+
+
+def status_rows(files: list[dict]) -> tuple[list[str], Rows]:
+    rows = []
+    for results in files:
+        s = results["summary"]
+        rows.append(
+            [
+                str(s["seed"]),
+                s["fixture"],
+                str(s["taught_pauses"]),
+                _of(s, "correct", "runs"),
+                _of(s["open"], "correct", "runs"),
+                _of(s["closed"], "correct", "runs"),
+                cell(s["stop_offset_m"]["max"]),
+            ]
+        )
+    header = [
         "seed",
         "fixture",
         "taught pauses",
@@ -137,8 +148,33 @@ HEADERS = {
         "open correct",
         "closed correct",
         "MOVE_TO stop off [m]",
-    ],
-    "vision": [
+    ]
+    return header, rows
+
+
+def vision_rows(files: list[dict]) -> tuple[list[str], Rows]:
+    rows = []
+    for results in files:
+        for room in results["rooms"]:
+            seg, rec = room["segmentation"], room["recognition"]
+            noisy = room.get("segmentation_noisy") or {}
+            misses = ", ".join(
+                f"{m['object']} {m['kind']} ({m['inliers']})" for m in room["misses"]
+            )
+            rows.append(
+                [
+                    str(room["room"]),
+                    room["role"],
+                    cell(seg["median_iou"]),
+                    cell(seg["min_iou"]),
+                    cell(noisy.get("median_iou")),
+                    cell(noisy.get("min_iou")),
+                    f"{rec['found']}/{rec['own_views']}",
+                    f"{rec['false_accepts']}/{rec['other_checks']}",
+                    misses or "-",
+                ]
+            )
+    header = [
         "room",
         "role",
         "median IoU",
@@ -148,35 +184,167 @@ HEADERS = {
         "own object found",
         "other object accepted",
         "misses (inliers)",
-    ],
+    ]
+    return header, rows
+
+
+#: The recognition experiment's method names as the README words them.
+METHOD_NAMES = {
+    "svm rbf": "SVM rbf (defaults)",
+    "svm rbf, vote only": "SVM rbf, vote only (the paper's post-processing)",
+    "svm linear": "SVM linear",
+    "svm crammer-singer": "SVM Crammer-Singer",
+    "forest + vote": "random forest + vote",
+    "hmm": "supervised HMM (Viterbi)",
 }
 
 
-def many(name: str, paths: list[str]) -> str:
-    files = [json.loads(Path(p).read_text()) for p in paths]
-    if name == "vision":
-        body = [row for f in files for row in vision_rows(f)]
-    else:
-        body = [(sort_row if name == "sort" else status_row)(f) for f in files]
-    columns = HEADERS[name]
-    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    lines += ["| " + " | ".join(row) + " |" for row in body]
+def recognition_rows(files: list[dict], test: str = "household") -> tuple[list[str], Rows]:
+    """One row per method on ``test``: frame accuracy before and after the vote, exact sequences."""
+    rows = []
+    for results in files:
+        for row in results["recognition"]:
+            if row["test"] != test or row["method"] == "forest":
+                continue
+            exact = round(row["exact_sequence_rate"] * row["demos"])
+            rows.append(
+                [
+                    METHOD_NAMES.get(row["method"], row["method"]),
+                    cell(row["frame_accuracy_raw"]),
+                    cell(row["frame_accuracy_final"]),
+                    f"{exact}/{row['demos']}",
+                    f"{row['median_boundary_error_s']:.2f}",
+                ]
+            )
+    demos = {row["demos"] for f in files for row in f["recognition"] if row["test"] == test}
+    header = [
+        f"method ({test}, {'/'.join(map(str, sorted(demos)))} demos)",
+        "frame accuracy raw",
+        "final",
+        "exact sequence",
+        "median boundary error [s]",
+    ]
+    return header, rows
+
+
+KINDS: dict[str, Callable[[list[dict]], tuple[list[str], Rows]]] = {
+    **{name: _scenario(name) for name in SCENARIO_COLUMNS},
+    "sort": sort_rows,
+    "status-check": status_rows,
+    "vision": vision_rows,
+    "recognition": recognition_rows,
+}
+
+
+def markdown(header: Sequence[str], rows: Rows) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
     return "\n".join(lines)
 
 
+def made_by(files: list[dict], names: Sequence[str]) -> str:
+    """The line under a table: which files, command, software and commit made it."""
+    parts = []
+    for name, results in zip(names, files):
+        made = results.get("provenance")
+        if not made:
+            raise TableError(f"{name} has no provenance; re-run the experiment that makes it")
+        commit = made.get("commit", "an installed wheel")[:12]
+        parts.append(f"`{name}` (`{made['command']}`, {made['software']}, commit {commit})")
+    return "From " + "; ".join(parts) + "."
+
+
+def load(names: Sequence[str], root: Path = ROOT) -> list[dict]:
+    files = []
+    for name in names:
+        path = root / name
+        try:
+            files.append(json.loads(path.read_text()))
+        except FileNotFoundError:
+            raise TableError(f"results file {name} is missing; see results/README.md") from None
+        except json.JSONDecodeError as e:
+            raise TableError(f"{name} is not JSON ({e.msg}, line {e.lineno})") from None
+    return files
+
+
+def render(kind: str, names: Sequence[str], root: Path = ROOT, provenance: bool = True) -> str:
+    """The table of ``kind`` from the results files ``names``, with its provenance line."""
+    if kind not in KINDS:
+        raise TableError(f"unknown table kind {kind!r}; known: {', '.join(KINDS)}")
+    files = load(names, root)
+    try:
+        table = markdown(*KINDS[kind](files))
+    except (KeyError, TypeError) as e:
+        raise TableError(f"{', '.join(names)} lacks the field {e} a {kind} table needs") from None
+    return table + ("\n\n" + made_by(files, names) if provenance else "")
+
+
+def rendered(text: str, root: Path = ROOT) -> str:
+    """``text`` with every marked table replaced by its rendering from the results files."""
+
+    def one(match: re.Match[str]) -> str:
+        names = match["files"].split()
+        table = render(match["kind"], names, root)
+        return f"<!-- table: {match['kind']} {' '.join(names)} -->\n{table}\n<!-- /table -->\n"
+
+    return MARKER.sub(one, text)
+
+
+def stale(root: Path = ROOT) -> list[str]:
+    """The documents whose marked tables differ from what their results files give."""
+    return [
+        doc
+        for doc in DOCUMENTS
+        if (root / doc).exists() and rendered(text := (root / doc).read_text(), root) != text
+    ]
+
+
+def write(root: Path = ROOT) -> list[str]:
+    """Rewrite the marked tables of every document in place (atomically); the changed ones."""
+    changed = []
+    for doc in DOCUMENTS:
+        path = root / doc
+        if not path.exists():
+            continue
+        text = path.read_text()
+        new = rendered(text, root)
+        if new != text:
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+            with os.fdopen(fd, "w") as f:
+                f.write(new)
+            os.chmod(tmp, path.stat().st_mode & 0o777)
+            os.replace(tmp, path)
+            changed.append(doc)
+    return changed
+
+
 def main(argv: list[str]) -> int:
-    names = [*COLUMNS, *HEADERS]
-    if len(argv) < 2 or argv[0] not in names or (argv[0] in COLUMNS and len(argv) != 2):
-        print(
-            f"usage: python docs/readme_tables.py {{{','.join(names)}}} RESULTS_JSON...",
-            file=sys.stderr,
-        )
+    usage = (
+        "usage: python docs/readme_tables.py --write | --check | "
+        f"{{{','.join(KINDS)}}} RESULTS_JSON..."
+    )
+    try:
+        if argv == ["--write"]:
+            for doc in write():
+                print(f"rewrote the tables of {doc}")
+            return 0
+        if argv == ["--check"]:
+            docs = stale()
+            for doc in docs:
+                print(
+                    f"{doc}: a table differs from its results; "
+                    "run python docs/readme_tables.py --write",
+                    file=sys.stderr,
+                )
+            return 1 if docs else 0
+        if len(argv) < 2 or argv[0] not in KINDS:
+            print(usage, file=sys.stderr)
+            return 2
+        print(render(argv[0], argv[1:], root=Path.cwd(), provenance=False))
+        return 0
+    except TableError as e:
+        print(f"readme_tables: error: {e}", file=sys.stderr)
         return 2
-    if argv[0] in HEADERS:
-        print(many(argv[0], argv[1:]))
-    else:
-        print(table(argv[0], json.loads(Path(argv[1]).read_text())))
-    return 0
 
 
 if __name__ == "__main__":

@@ -198,3 +198,16 @@ def test_the_commit_is_read_only_from_a_checkout(tmp_path, monkeypatch):
         assert files.source_commit() == head.strip() + "-dirty"
     finally:
         files.source_commit.cache_clear()
+
+
+def test_the_command_reads_as_a_user_types_it():
+    from repertoire.files import command_line
+
+    assert command_line(["/venv/bin/repertoire", "experiment", "sort", "--seed", "0"]) == (
+        "repertoire experiment sort --seed 0"
+    )
+    main = "/src/repertoire/__main__.py"
+    assert command_line([main, "demo", "--out", "my runs"]) == "repertoire demo --out 'my runs'"
+    assert command_line(["benchmarks/check_vision_accuracy.py", "--out", "v.json"]) == (
+        "benchmarks/check_vision_accuracy.py --out v.json"
+    )

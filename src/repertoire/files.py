@@ -28,7 +28,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -284,8 +284,24 @@ def provenance() -> dict[str, Any]:
     return {
         "software": f"robot-repertoire {__version__}",
         **({"commit": commit} if commit else {}),  # every value is text: XML attributes too
-        "command": shlex.join(sys.argv),
+        "command": command_line(),
     }
+
+
+def command_line(argv: Sequence[str] | None = None) -> str:
+    """The command line as a user would type it again: ``repertoire ...``, not the script's path.
+
+    The console script and ``python -m repertoire`` both read ``repertoire``; any other
+    program keeps its own name (a benchmark's ``python benchmarks/x.py`` stays a path).
+    """
+    argv = list(sys.argv if argv is None else argv)
+    if argv:
+        first = Path(argv[0])
+        if first.name == "repertoire" or (
+            first.name == "__main__.py" and first.parent.name == "repertoire"
+        ):
+            argv[0] = "repertoire"
+    return shlex.join(argv)
 
 
 @functools.cache
