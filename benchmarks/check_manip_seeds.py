@@ -5,9 +5,10 @@
 
 Prints one line per recording (task, seed, door angle, wiped fraction, max |force| and |torque|
 of the wrist wrench, simulated seconds, labels as recorded) and a final JSON line with the
-worst values per task. Exits 1 when a recording breaks a check: a door (or household) that is
-not opened beyond 1 rad, a window (or household) wiped 0.6 or less, a non-finite wrench, a
-force of 500 N or more, or a label sequence other than the paper's.
+worst values per task; ``--out FILE`` writes it with the provenance, for the results table.
+Exits 1 when a recording breaks a check: a door (or household) that is not opened beyond 1 rad,
+a window (or household) wiped 0.6 or less, a non-finite wrench, a force of 500 N or more, or a
+label sequence other than the paper's.
 """
 
 from __future__ import annotations
@@ -17,10 +18,12 @@ import json
 import math
 import sys
 import time
+from pathlib import Path
 
 from repertoire.behaviors.constraints import SEQUENCES
 from repertoire.demonstration.record_manip import ManipLog, Recorder, steps_for
 from repertoire.demonstration.teachers import make_teacher
+from repertoire.files import provenance, write_text
 from repertoire.world.manipulator.robot import MobileManipulator
 
 
@@ -46,6 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--tasks", default="door,window,household")
     parser.add_argument("--seeds", type=int, default=50)
     parser.add_argument("--first", type=int, default=0, help="first seed")
+    parser.add_argument("--out", type=Path, help="results JSON file (the summary, provenance)")
     args = parser.parse_args(argv)
     summary: dict[str, dict[str, float]] = {}
     broken = 0
@@ -81,6 +85,10 @@ def main(argv: list[str] | None = None) -> int:
             "real_time_factor": round(sum(r.seconds for r in rows) / wall, 1),
         }
     print(json.dumps({"broken": broken, "tasks": summary}))
+    if args.out:
+        seeds = {"first": args.first, "count": args.seeds}
+        found = {"broken": broken, "seeds": seeds, "tasks": summary, "provenance": provenance()}
+        write_text(args.out, json.dumps(found, indent=1) + "\n")
     return 1 if broken else 0
 
 

@@ -30,7 +30,7 @@ from repertoire.evaluation.vision_accuracy import (
     segmentation_iou,
     segmentation_summary,
 )
-from repertoire.files import write_text
+from repertoire.files import provenance, write_text
 
 NOISE = 3.0  # camera noise sigma [grey levels] of the second segmentation measurement
 
@@ -82,7 +82,8 @@ def main() -> None:
         results.append(result)
         print(json.dumps({k: v for k, v in result.items() if k != "rows"}))
     if args.out is not None:
-        write_text(args.out, json.dumps({"rooms": results}, indent=1))
+        found = {"rooms": results, "provenance": provenance()}
+        write_text(args.out, json.dumps(found, indent=1))
 
 
 if __name__ == "__main__":

@@ -188,15 +188,13 @@ def vision_rows(files: list[dict]) -> tuple[list[str], Rows]:
     return header, rows
 
 
-#: The recognition experiment's method names as the README words them.
-METHOD_NAMES = {
-    "svm rbf": "SVM rbf (defaults)",
-    "svm rbf, vote only": "SVM rbf, vote only (the paper's post-processing)",
-    "svm linear": "SVM linear",
-    "svm crammer-singer": "SVM Crammer-Singer",
-    "forest + vote": "random forest + vote",
-    "hmm": "supervised HMM (Viterbi)",
-}
+def method_name(method: str) -> str:
+    """The recognition experiment's method label as prose: ``svm rbf`` -> ``SVM rbf (defaults)``."""
+    if method == "svm rbf":
+        return "SVM rbf (defaults)"
+    words = {"svm": "SVM", "crammer-singer": "Crammer-Singer", "hmm": "supervised HMM (Viterbi)"}
+    words["forest"] = "random forest"
+    return " ".join(words.get(w, w) for w in method.replace(",", " ,").split()).replace(" ,", ",")
 
 
 def recognition_rows(files: list[dict], test: str = "household") -> tuple[list[str], Rows]:
@@ -204,12 +202,12 @@ def recognition_rows(files: list[dict], test: str = "household") -> tuple[list[s
     rows = []
     for results in files:
         for row in results["recognition"]:
-            if row["test"] != test or row["method"] == "forest":
+            if row["test"] != test:
                 continue
             exact = round(row["exact_sequence_rate"] * row["demos"])
             rows.append(
                 [
-                    METHOD_NAMES.get(row["method"], row["method"]),
+                    method_name(row["method"]),
                     cell(row["frame_accuracy_raw"]),
                     cell(row["frame_accuracy_final"]),
                     f"{exact}/{row['demos']}",
@@ -227,12 +225,59 @@ def recognition_rows(files: list[dict], test: str = "household") -> tuple[list[s
     return header, rows
 
 
+def synthetic_rows(files: list[dict]) -> tuple[list[str], Rows]:
+    """Weight cosine / held-out agreement per learner and setting (``check_synthetic_methods``)."""
+    methods = ["pf-paper", "pf-von-mises", "lsq", "nnls"]
+    cells: dict[tuple[int, float], dict[str, str]] = {}
+    for results in files:
+        for row in results["rows"]:
+            pair = f"{row['weight_cosine']:.3f} / {row['agreement']:.3f}"
+            cells.setdefault((row["n_primitives"], row["ambiguity"]), {})[row["method"]] = pair
+    rows = [
+        [f"N={n}, {ambiguity}", *(found.get(m, "-") for m in methods)]
+        for (n, ambiguity), found in cells.items()
+    ]
+    header = ["primitives, ambiguity", "pf (paper kernel)", "pf (von Mises)", "lsq", "nnls"]
+    return header, rows
+
+
+def manip_seeds_rows(files: list[dict]) -> tuple[list[str], Rows]:
+    """The ranges over every recorded seed per task (``benchmarks/check_manip_seeds.py``)."""
+    rows = []
+    for results in files:
+        for task, s in results["tasks"].items():
+            door = f"{s['min_door_angle']:.2f}-{s['max_door_angle']:.2f}"
+            rows.append(
+                [
+                    task,
+                    str(s["runs"]),
+                    door if task != "window" else "-",
+                    f"{s['min_wiped']:.3f}" if task != "door" else "-",
+                    f"{s['max_force_N']:.1f}",
+                    f"{s['max_torque_Nm']:.1f}",
+                    "yes" if s["all_finite"] else "no",
+                ]
+            )
+    header = [
+        "task",
+        "recordings",
+        "door angle reached [rad]",
+        "least wiped fraction",
+        "max wrist force [N]",
+        "max torque [N m]",
+        "wrench finite",
+    ]
+    return header, rows
+
+
 KINDS: dict[str, Callable[[list[dict]], tuple[list[str], Rows]]] = {
     **{name: _scenario(name) for name in SCENARIO_COLUMNS},
     "sort": sort_rows,
     "status-check": status_rows,
     "vision": vision_rows,
     "recognition": recognition_rows,
+    "synthetic-methods": synthetic_rows,
+    "manip-seeds": manip_seeds_rows,
 }
 
 
@@ -249,8 +294,11 @@ def made_by(files: list[dict], names: Sequence[str]) -> str:
         made = results.get("provenance")
         if not made:
             raise TableError(f"{name} has no provenance; re-run the experiment that makes it")
-        commit = made.get("commit", "an installed wheel")[:12]
-        parts.append(f"`{name}` (`{made['command']}`, {made['software']}, commit {commit})")
+        commit = made.get("commit", "none: an installed wheel")
+        if re.fullmatch(r"[0-9a-f]{40}(-dirty)?", commit):
+            commit = commit[:12] + commit[40:]
+        later = "; provenance added afterwards" if made.get("note") else ""
+        parts.append(f"`{name}` (`{made['command']}`, {made['software']}, commit {commit}{later})")
     return "From " + "; ".join(parts) + "."
 
 
