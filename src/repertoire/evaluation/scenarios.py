@@ -23,6 +23,13 @@ the paper's tests in worlds it never saw:
 Every run starts from a jittered pose, so a claim holds "in k of n runs", and every table row
 says so. A single demonstration per policy makes those counts move with the seed;
 ``run_scenario_seeds`` (``--seed 0,1,2``) repeats a scenario per seed and pools the runs.
+
+Tuning is kept apart from evaluation: ``TUNED_ON`` names, in this one place, the seeds and
+worlds whose runs chose the defaults, and every results.json records it (``tuned_on``) with
+what it was measured on (``evaluated_on``, with the held-out seeds and worlds among them).
+``HELD_OUT_SEEDS`` (5-9) and, with ``held_out_maps``, tours of shared maps no default was
+chosen in (``HELD_OUT_MAPS``) evaluate. ``ablations`` (``--ablation reflex-off,...``) learn
+and test the same seeds once more per ablation, so a table shows what each part contributes.
 """
 
 from __future__ import annotations
@@ -63,6 +70,54 @@ FLOOR_T_NORTH = (20.0, 19.0)  # corridor-floor: the cross corridor leaves the no
 JITTER = (0.25, 0.25, 0.12)  # start jitter: x, y [m], theta [rad], uniform +-
 
 
+# -- tuning and evaluation ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class Tuning:
+    """The seeds and worlds whose runs chose a scenario's defaults, and what they chose.
+
+    A count measured on these seeds and worlds is a tuning result: the defaults were changed
+    until it came out right. Only seeds and worlds outside them evaluate the method.
+    """
+
+    seeds: tuple[int, ...]
+    worlds: tuple[str, ...]
+    chose: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: the seeds, the worlds and what they chose."""
+        return {"seeds": list(self.seeds), "worlds": list(self.worlds), "chose": self.chose}
+
+
+#: The one place that says which seeds and worlds chose the defaults (README "Measured
+#: results": scenario 1 on seed 0, scenario 2 on seeds 0-2, scenario 3 on seeds 0-1, and the
+#: estimator's min_steps on scenario 3's seed 5; the demo's Willow Garage tours chose the
+#: reflex's sonar cones). Every results.json records it.
+TUNED_ON: dict[str, Tuning] = {
+    "scenario1": Tuning(
+        (0,),
+        ("corridor-floor", "goal-corridor", "two-corridors"),
+        "coverage_skip (attract), the reflex's straight-on rule, the goal tests' budgets",
+    ),
+    "scenario2": Tuning(
+        (0, 1, 2),
+        ("two-corridors", "corridor-floor", "t-junction", "willow_garage"),
+        "min_samples 20, coverage_margin 20 deg, the reflex's sonar cones, no goal in the demos",
+    ),
+    "scenario3": Tuning(
+        (0, 1, 5),
+        ("corridor-floor", "t-junction", "t-junction-mirrored"),
+        "holdout_margin 0.01 (seeds 0-1); min_steps 500 (seed 5's keep-right)",
+    ),
+}
+#: Seeds no default was chosen on in any scenario: the evaluation seeds (``--seed 6,7,8,9``;
+#: seed 5 is held out for scenarios 1 and 2 too, but its scenario 3 keep-right chose min_steps).
+HELD_OUT_SEEDS = (6, 7, 8, 9)
+#: Maps under ../shared/data/maps no default was chosen in, toured by scenarios 2 and 3 when
+#: they are found beside the clone (skipped with a note otherwise, as the demo's Willow Garage).
+HELD_OUT_MAPS = ("mit_stata_basement/stata_basement.yaml", "nav2_depot/depot.yaml")
+_MAP_TOUR_STEPS = 1200
+
+
 @dataclass(frozen=True)
 class DemoSpec:
     """One demonstration: which teacher drives where, from where, for how long."""
@@ -100,6 +155,7 @@ class Scenario:
     demos: tuple[DemoSpec, ...]
     tests: tuple[TestSpec, ...]
     claim: str
+    map_tours: tuple[str, ...] = ()  # shared maps (under maps/) toured with held_out_maps
 
 
 _BASE = ("avoid", "attract", "sonar-avoid")
@@ -213,6 +269,7 @@ SCENARIOS: dict[str, Scenario] = {
         "right-keeping weights keep to the right wall and turn right at T-junctions (from "
         "'right or straight' too) and go straight given 'straight or left'; left-keeping "
         "weights do the mirror image",
+        map_tours=HELD_OUT_MAPS,
     ),
     "scenario3": Scenario(
         "scenario3",
@@ -282,6 +339,7 @@ SCENARIOS: dict[str, Scenario] = {
         "the T (our stricter tests also turn the robot 20 deg toward the other side, as in the "
         "paper's Fig. 4: keep-left facing t-junction's more open right branch, keep-right its "
         "mirror image's more open left)",
+        map_tours=HELD_OUT_MAPS,
     ),
 }
 
@@ -293,6 +351,82 @@ def scenario(name: str) -> Scenario:
             f"unknown experiment {name!r}; choose one of: {', '.join(SCENARIOS)}"
         )
     return SCENARIOS[name]
+
+
+#: What each ablation takes away: estimator parameters, and "reflex-off" the Controller's
+#: reflex during the tests (horizon 0). "none" is the full method; "min-steps-off" passes
+#: over every context twice, as before ``min_steps``.
+ABLATIONS: dict[str, dict[str, Any]] = {
+    "none": {},
+    "reflex-off": {},
+    "coverage-off": {"coverage_margin": None},
+    "holdout-off": {"holdout_margin": None},
+    "least-squares": {"method": "lsq"},
+    "min-steps-off": {"min_steps": 0},
+}
+
+
+def check_ablations(ablations: Sequence[str]) -> list[str]:
+    """``ablations`` as a list without repeats, "none" first; ParameterError on an unknown one."""
+    given = [str(a).strip() for a in ablations]
+    unknown = [a for a in given if a not in ABLATIONS]
+    if unknown:
+        raise ParameterError(
+            f"unknown ablation {unknown[0]!r}; choose from {', '.join(ABLATIONS)}",
+            param="ablation",
+        )
+    return list(dict.fromkeys(["none", *given]))
+
+
+def shared_maps() -> Path | None:
+    """``../shared/data/maps`` beside the working folder or the clone, if it is there."""
+    here = Path(__file__).resolve()  # src/repertoire/evaluation/scenarios.py in the clone
+    for base in (Path.cwd().parent, here.parents[4] if len(here.parents) > 4 else None):
+        if base is not None and (base / "shared" / "data" / "maps").is_dir():
+            return base / "shared" / "data" / "maps"
+    return None
+
+
+def map_tour_tests(maps: Sequence[str], runs: int = 10) -> tuple[list[TestSpec], list[str]]:
+    """A floor-tour-like test (random free starts) per shared map found, and a note per map
+    that is not."""
+    root = shared_maps()
+    tests, notes = [], []
+    for name in maps:
+        path = root / name if root is not None else None
+        if path is None or not path.is_file():
+            notes.append(f"held-out map {name} not found beside the clone; its tour is skipped")
+            continue
+        label = f"{world_label(str(path))} tour (held-out map)"
+        tests.append(TestSpec(label, str(path), None, _MAP_TOUR_STEPS, runs=runs))
+    return tests, notes
+
+
+def world_label(world: str) -> str:
+    """A world's name as the tuning record writes it: built-in names as they are, a ROS map
+    YAML as its folder under maps/ (``.../maps/nav2_depot/depot.yaml`` -> ``nav2_depot``)."""
+    return Path(world).parent.name if world.endswith((".yaml", ".yml")) else world
+
+
+def evaluated_on(spec: Scenario, seeds: Sequence[int], tests: Sequence[TestSpec]) -> dict:
+    """What a results file was measured on, and which of it no default was chosen on."""
+    tuning = TUNED_ON.get(spec.name)
+    worlds = sorted(
+        {world_label(t.world) for t in tests} | {world_label(d.world) for d in spec.demos}
+    )
+    tuned_seeds = set(tuning.seeds) if tuning else set()
+    tuned_worlds = set(tuning.worlds) if tuning else set()
+    return {
+        "seeds": list(seeds),
+        "worlds": worlds,
+        "held_out_seeds": [s for s in seeds if s not in tuned_seeds],
+        "held_out_worlds": [w for w in worlds if w not in tuned_worlds],
+    }
+
+
+def _tuned_on(spec: Scenario) -> dict[str, Any] | None:
+    tuning = TUNED_ON.get(spec.name)
+    return tuning.to_dict() if tuning else None
 
 
 def _test_world(spec: TestSpec) -> World:
@@ -343,6 +477,7 @@ class TestResult:
     test: str
     scores: list[dict[str, Any]] = field(default_factory=list)
     demos: list[Demonstration] = field(default_factory=list)
+    ablation: str | None = None  # what the method lacked ("none": nothing); None: no column
 
     def row(self) -> dict[str, Any]:
         """One table row: counts over runs."""
@@ -359,7 +494,8 @@ class TestResult:
             for s in self.scores
             if isinstance(s.get("goal_pull"), dict) and s["goal_pull"].get("pulls_away") is not None
         ]
-        row: dict[str, Any] = {
+        row: dict[str, Any] = {"ablation": self.ablation} if self.ablation is not None else {}
+        row |= {
             "policy": self.policy,
             "test": self.test,
             "runs": n,
@@ -403,11 +539,16 @@ def run_test(
     spec: TestSpec,
     seed: int,
     on_run: Callable[[], None] | None = None,
+    ablation: str | None = None,
 ) -> TestResult:
-    """Drive ``policy`` through ``spec.runs`` jittered runs and score each."""
+    """Drive ``policy`` through ``spec.runs`` jittered runs and score each.
+
+    The starts depend on ``seed`` and the test's name only, so every ablation of one seed
+    drives from the same starts.
+    """
     world = _test_world(spec)
     rng = np.random.default_rng([seed, zlib.crc32(spec.name.encode())])
-    result = TestResult(label, spec.name)
+    result = TestResult(label, spec.name, ablation=ablation)
     for k in range(spec.runs):
         robot = DiffDriveRobot(world, sensor_noise=0.01)
         start = "random" if spec.start is None else jittered(spec.start, rng)
@@ -483,15 +624,26 @@ def pooled_rows(results: Sequence[Sequence[TestResult]]) -> list[dict[str, Any]]
 
     Counts add up; medians are taken over all the runs, not averaged over seeds.
     """
-    groups: dict[tuple[str, str], list[TestResult]] = {}
+    groups: dict[tuple[str | None, str, str], list[TestResult]] = {}
     for seed_results in results:
         for result in seed_results:
-            groups.setdefault((result.policy, result.test), []).append(result)
+            key = (result.ablation, result.policy, result.test)
+            groups.setdefault(key, []).append(result)
     rows = []
-    for (policy, test), parts in groups.items():
-        pooled = TestResult(policy, test, [s for r in parts for s in r.scores])
-        rows.append({"policy": policy, "test": test, "seeds": len(parts), **pooled.row()})
+    for (ablation, policy, test), parts in groups.items():
+        pooled = TestResult(policy, test, [s for r in parts for s in r.scores], ablation=ablation)
+        row = pooled.row()
+        head = {"ablation": ablation} if ablation is not None else {}
+        rows.append({**head, "policy": policy, "test": test, "seeds": len(parts), **row})
     return rows
+
+
+def _ablated_policy(policy: FusionPolicy, ablation: str) -> FusionPolicy:
+    """``policy`` as the tests of ``ablation`` drive it: "reflex-off" without the reflex."""
+    if ablation != "reflex-off":
+        return policy
+    controller = dataclasses.replace(policy.controller, horizon=0.0)
+    return dataclasses.replace(policy, controller=controller)
 
 
 def run_scenario(
@@ -503,6 +655,8 @@ def run_scenario(
     n_particles: int = 1000,
     runs: int | None = None,
     coverage_margin: float | None = COVERAGE_MARGIN,
+    ablations: Sequence[str] = (),
+    held_out_maps: bool = False,
     progress: Callable[[int, int], None] | None = None,
 ) -> ScenarioResult:
     """Record, learn and test one scenario; writes demos, policies, figures and report.html.
@@ -510,18 +664,26 @@ def run_scenario(
     ``runs`` overrides every test's number of runs (for quick looks); ``coverage_margin`` is
     the estimator's (None: off); ``progress(done, total)`` is called after each demonstration
     and each test run. ``name`` is one of ``SCENARIOS`` or a ``Scenario`` of one's own (the
-    demo is one).
+    demo is one). With ``held_out_maps`` the scenario's ``map_tours`` (shared maps no default
+    was tuned in) are added as tests when found beside the clone, and noted as skipped
+    otherwise. ``ablations`` (names of
+    ``ABLATIONS``) learn and test the same demonstrations once more per ablation, from the
+    same starts; the rows then carry an ``ablation`` column ("none" for the full method).
+    results.json records ``tuned_on`` (``TUNED_ON``) and ``evaluated_on``.
     """
     spec = name if isinstance(name, Scenario) else scenario(name)
+    variants = check_ablations(ablations)
+    column = len(variants) > 1
     out = Path(out)
     for sub in ("demos", "policies", "figures"):
         (out / sub).mkdir(parents=True, exist_ok=True)
-    tests = [dataclasses.replace(t, runs=runs) if runs else t for t in spec.tests]
-    total = len(spec.demos) * (1 + sum(t.runs for t in tests))
+    tours, notes = map_tour_tests(spec.map_tours) if held_out_maps else ([], [])
+    tests = [dataclasses.replace(t, runs=runs) if runs else t for t in (*spec.tests, *tours)]
+    total = len(spec.demos) * (1 + len(variants) * sum(t.runs for t in tests))
     tick = Ticker(total, progress)
 
     demos: dict[str, Demonstration] = {}
-    policies: dict[str, FusionPolicy] = {}
+    learned: dict[str, dict[str, FusionPolicy]] = {v: {} for v in variants}
     training: list[dict[str, Any]] = []
     for k, demo_spec in enumerate(spec.demos):
         demo = record_demonstration(demo_spec, spec.primitives, seed=seed + k)
@@ -535,42 +697,60 @@ def run_scenario(
             targets=[demo_spec.goal] if demo_spec.goal else [],
             title=f"demonstration: {demo_spec.label} ({demo_spec.world})",
         )
-        estimator = FusionEstimator(
-            primitives=list(spec.primitives),
-            method=method,
-            n_particles=n_particles,
-            coverage_margin=coverage_margin,
-            random_state=seed,
-        ).fit([demo])
-        policy = estimator.policy_
-        policy.save(out / "policies" / f"{name}.json")
-        demos[demo_spec.label], policies[demo_spec.label] = demo, policy
-        training.append(
-            {
-                "demonstration": demo_spec.label,
-                "world": demo_spec.world,
-                "rows": len(demo),
-                "contexts": len(estimator.contexts_),
-                "agreement": estimator.score(demo),
+        demos[demo_spec.label] = demo
+        for variant in variants:
+            params: dict[str, Any] = {
+                "method": method,
+                "n_particles": n_particles,
+                "coverage_margin": coverage_margin,
             }
-        )
+            params |= ABLATIONS[variant]
+            estimator = FusionEstimator(
+                primitives=list(spec.primitives), random_state=seed, **params
+            ).fit([demo])
+            policy = estimator.policy_
+            folder = out / "policies" / (variant if variant != "none" else "")
+            folder.mkdir(parents=True, exist_ok=True)
+            policy.save(folder / f"{name}.json")
+            learned[variant][demo_spec.label] = policy
+            training.append(
+                {
+                    **({"ablation": variant} if column else {}),
+                    "demonstration": demo_spec.label,
+                    "world": demo_spec.world,
+                    "rows": len(demo),
+                    "contexts": len(estimator.contexts_),
+                    "agreement": estimator.score(demo),
+                }
+            )
         tick()
 
     rows: list[dict[str, Any]] = []
     results: list[TestResult] = []
     figures: list[tuple[Path, str]] = []
-    for label, policy in policies.items():
-        for test in tests:
-            result = run_test(policy, label, test, seed, on_run=tick)
-            results.append(result)
-            rows.append(result.row())
-            figure = plot_test(
-                result, test, out / "figures" / f"test-{slug(label)}-{slug(test.name)}.png"
-            )
-            figures.append((figure, f"{label}: {test.name}"))
+    for variant in variants:
+        for label, policy in learned[variant].items():
+            driven = _ablated_policy(policy, variant)
+            for test in tests:
+                result = run_test(
+                    driven, label, test, seed, on_run=tick, ablation=variant if column else None
+                )
+                results.append(result)
+                rows.append(result.row())
+                if variant != "none":
+                    continue
+                figure = plot_test(
+                    result, test, out / "figures" / f"test-{slug(label)}-{slug(test.name)}.png"
+                )
+                figures.append((figure, f"{label}: {test.name}"))
+    policies = learned["none"]
 
+    tuned, evaluated = _tuned_on(spec), evaluated_on(spec, [seed], tests)
     report = HtmlReport(spec.title)
     report.paragraph(f"Primitives: {', '.join(spec.primitives)}. The paper's claim: {spec.claim}.")
+    report.paragraph(_tuning_sentence(tuned, evaluated, notes))
+    if column:
+        report.paragraph(_ABLATION_NOTE)
     report.heading("Demonstrations and learning")
     report.table(training, caption=f"one policy per demonstration ({method})")
     for label in demos:
@@ -585,6 +765,10 @@ def run_scenario(
         json.dumps(
             {
                 "scenario": spec.name,
+                "tuned_on": tuned,
+                "evaluated_on": evaluated,
+                "ablations": variants,
+                "notes": notes,
                 "training": training,
                 "tests": rows,
                 "provenance": provenance(),
@@ -596,8 +780,36 @@ def run_scenario(
     return ScenarioResult(spec, demos, policies, rows, training, page, results)
 
 
+_ABLATION_NOTE = (
+    "Ablations (the ablation column) learn from the same demonstrations and drive from the "
+    "same starts: reflex-off drives without the Controller's reflex layer (horizon 0); "
+    "coverage-off learns with coverage_margin None, holdout-off with holdout_margin None, "
+    "least-squares with method lsq, min-steps-off with min_steps 0; none is the full method."
+)
+
+
+def _tuning_sentence(
+    tuned: dict[str, Any] | None, evaluated: dict[str, Any], notes: Sequence[str]
+) -> str:
+    """One paragraph for a report: which seeds and worlds tuned, which evaluate."""
+    if tuned is None:
+        head = "No defaults were tuned on this scenario."
+    else:
+        head = (
+            f"The defaults ({tuned['chose']}) were chosen on seeds "
+            f"{', '.join(map(str, tuned['seeds']))} in {', '.join(tuned['worlds'])}."
+        )
+    seeds = evaluated["held_out_seeds"]
+    worlds = evaluated["held_out_worlds"]
+    body = (
+        f" Held out (never used for tuning) here: seeds {', '.join(map(str, seeds)) or 'none'}; "
+        f"worlds {', '.join(worlds) or 'none'}."
+    )
+    return head + body + "".join(f" {note.capitalize()}." for note in notes)
+
+
 def run_scenario_seeds(
-    name: str,
+    name: str | Scenario,
     out: str | os.PathLike[str],
     seeds: Sequence[int],
     *,
@@ -605,18 +817,23 @@ def run_scenario_seeds(
     n_particles: int = 1000,
     runs: int | None = None,
     coverage_margin: float | None = COVERAGE_MARGIN,
+    ablations: Sequence[str] = (),
+    held_out_maps: bool = False,
     progress: Callable[[int, int], None] | None = None,
 ) -> SeedsResult:
     """``run_scenario`` once per seed (new demonstrations, filter and starts), pooled.
 
     Each seed's output goes to ``out/seed-<s>/``; ``out`` gets report.html and results.json
     with the pooled rows, so a claim reads "in k of n runs" over several demonstrations, not
-    over the runs of one.
+    over the runs of one. ``ablations`` and ``held_out_maps`` as in ``run_scenario`` (pooled
+    per ablation). ``name``
+    is one of ``SCENARIOS`` or a ``Scenario`` (a subset of a scenario's tests, say).
     """
-    spec = scenario(name)
+    spec = name if isinstance(name, Scenario) else scenario(name)
     seeds = list(dict.fromkeys(int(s) for s in seeds))
     if not seeds:
         raise ParameterError("seeds is empty; pass at least one seed, such as [0]")
+    variants = check_ablations(ablations)
     out = Path(out)
     per_seed: list[ScenarioResult] = []
     for k, seed in enumerate(seeds):
@@ -627,23 +844,30 @@ def run_scenario_seeds(
 
         per_seed.append(
             run_scenario(
-                name,
+                spec,
                 out / f"seed-{seed}",
                 seed=seed,
                 method=method,
                 n_particles=n_particles,
                 runs=runs,
                 coverage_margin=coverage_margin,
+                ablations=ablations,
+                held_out_maps=held_out_maps,
                 progress=seed_progress,
             )
         )
     rows = pooled_rows([r.results for r in per_seed])
+    tours, notes = map_tour_tests(spec.map_tours) if held_out_maps else ([], [])
+    tuned, evaluated = _tuned_on(spec), evaluated_on(spec, seeds, [*spec.tests, *tours])
     report = HtmlReport(f"{spec.title}, seeds {', '.join(map(str, seeds))}")
     report.paragraph(
         f"Primitives: {', '.join(spec.primitives)}. The paper's claim: "
         f"{spec.claim}. Every seed records its own demonstrations, learns its own "
         "policies and draws its own starts; the table pools the runs of all seeds."
     )
+    report.paragraph(_tuning_sentence(tuned, evaluated, notes))
+    if len(variants) > 1:
+        report.paragraph(_ABLATION_NOTE)
     report.table(rows, caption=f"counts over the jittered runs of {len(seeds)} seeds")
     for seed, result in zip(seeds, per_seed):
         report.link(result.report, f"seed {seed}: demonstrations, policies, figures and table")
@@ -652,8 +876,12 @@ def run_scenario_seeds(
         out / "results.json",
         json.dumps(
             {
-                "scenario": name,
+                "scenario": spec.name,
                 "seeds": seeds,
+                "tuned_on": tuned,
+                "evaluated_on": evaluated,
+                "ablations": variants,
+                "notes": notes,
                 "tests": rows,
                 "per_seed": {
                     str(seed): {"training": r.training, "tests": r.rows}

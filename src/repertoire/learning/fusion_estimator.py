@@ -62,6 +62,9 @@ SHORT_DEMONSTRATION = 5
 METHODS = ("pf", "lsq", "nnls")
 #: the most filter passes over a context's rows (the default is 2)
 MAX_SWEEPS = 100
+#: the fewest filter steps a context gets: one with fewer than MIN_STEPS / sweeps rows is passed
+#: over more often (docs/fusion-estimation.md, "Short contexts")
+MIN_STEPS = 500
 _NO_DIRECTION = 1e-12  # vectors shorter than this have no direction
 _HOLDOUT_FOLDS = 5  # groups of a context's segments in the out-of-sample check
 
@@ -156,6 +159,7 @@ class FusionEstimator(BaseEstimator):
         outlier: float = 3.0,
         kappa: float = KAPPA,
         sweeps: int = 2,
+        min_steps: int = MIN_STEPS,
         holdout_margin: float | None = 0.01,
         coverage_margin: float | None = COVERAGE_MARGIN,
         coverage_skip: Sequence[str] = COVERAGE_SKIP,
@@ -171,6 +175,7 @@ class FusionEstimator(BaseEstimator):
         self.outlier = outlier  # robust deviations beyond which a per-step estimate is dropped
         self.kappa = kappa  # concentration of the von Mises kernel
         self.sweeps = sweeps  # filter passes over a context's rows; estimates from the last
+        self.min_steps = min_steps  # fewest filter steps per context: short ones pass more often
         self.holdout_margin = holdout_margin  # pooled beats own out of sample by this: pool
         self.coverage_margin = coverage_margin  # [rad] votes off their demonstrated cone: default
         self.coverage_skip = coverage_skip  # contexts with one of these active get no cones
@@ -212,6 +217,11 @@ class FusionEstimator(BaseEstimator):
                 self.sweeps,
                 lambda v: isinstance(v, int | np.integer) and 1 <= v <= MAX_SWEEPS,
                 f"an integer from 1 to {MAX_SWEEPS}",
+            ),
+            "min_steps": (
+                self.min_steps,
+                lambda v: isinstance(v, int | np.integer) and v >= 0,
+                "an integer >= 0 (0: every context gets sweeps passes)",
             ),
             "random_state": (
                 self.random_state,
@@ -434,6 +444,18 @@ class FusionEstimator(BaseEstimator):
             fit, holdout_agreement=own_score, pooled_holdout_agreement=pooled_score, pooled=pool
         )
 
+    def sweeps_for(self, rows: int) -> int:
+        """Filter passes over a context of ``rows`` usable rows: ``sweeps``, or as many as make
+        ``min_steps`` filter steps (at most ``MAX_SWEEPS``).
+
+        The random walk of eq. 6 moves a particle about ``diffusion`` per step, so a context of
+        a few dozen rows passed over twice ends where the prior's equal weights and its first
+        rows left it: its weights then depend on the filter's seed more than on its rows.
+        """
+        if rows <= 0 or self.min_steps <= 0:
+            return int(self.sweeps)
+        return int(min(max(self.sweeps, math.ceil(self.min_steps / rows)), MAX_SWEEPS))
+
     def _fit_context(
         self,
         context: frozenset[str],
@@ -461,7 +483,7 @@ class FusionEstimator(BaseEstimator):
                     estimator=self.estimator,
                     rng=rng,
                     kappa=self.kappa,
-                    sweeps=self.sweeps,
+                    sweeps=self.sweeps_for(len(rows)),
                 )
             keep = inlier_steps(result.estimates, self.outlier)
             weights = result.estimates[keep].mean(axis=0)
@@ -550,6 +572,7 @@ class FusionEstimator(BaseEstimator):
                 "kappa",
                 "outlier",
                 "sweeps",
+                "min_steps",
             ):
                 params.pop(key)
         return {

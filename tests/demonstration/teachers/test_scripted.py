@@ -94,3 +94,40 @@ def test_reset_without_a_seed_goes_on_from_the_last_generator(monkeypatch) -> No
     assert fresh._rng.random() == seeded._rng.random()
     fresh.reset(5)
     assert fresh._rng.random() == real(5).random()
+
+
+# -- the executor's reflex as the teachers' last safety stage ----------------------------------
+@pytest.mark.parametrize("style", ("keep-right", "center"))
+def test_with_the_executors_reflex_a_teacher_still_tours_without_collision(
+    drive, without_goal, style: str
+) -> None:
+    run = drive(without_goal("corridor-floor"), make_teacher(style, reflex=True), 800, seed=1)
+    assert run.collisions == 0 and run.distance > 15.0
+
+
+def test_the_reflex_replaces_the_guard_and_is_the_policys(monkeypatch) -> None:
+    from repertoire.behaviors.controller import Controller
+
+    teacher = make_teacher("keep-right", reflex=True)
+    assert teacher.params()["reflex"] is True
+    assert isinstance(teacher._reflex, Controller)
+    assert teacher._reflex.horizon == Controller().horizon  # the layer a policy drives with
+    assert teacher._reflex.margin == Controller().margin
+    calls: list[str] = []
+    monkeypatch.setattr(teacher, "_guard", lambda s, c: calls.append("guard") or c)
+    monkeypatch.setattr(
+        teacher._reflex, "reflex", lambda c, obs: calls.append("reflex") or c, raising=False
+    )
+    robot = DiffDriveRobot(load_world("two-corridors"), sensor_noise=0.0)
+    obs = robot.reset(0)
+    teacher.reset(0)
+    for _ in range(5):
+        obs = robot.step(teacher(obs))
+    assert calls and set(calls) == {"reflex"}
+
+
+def test_reflex_must_be_a_bool() -> None:
+    from repertoire.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="reflex must be true or false"):
+        make_teacher("keep-left", reflex="yes")

@@ -12,7 +12,9 @@ else::
       -> safety (``_drive``): take the nearest heading with enough free path, slow down near
          obstacles, turn in place when the way ahead is shut
       -> guard (``_guard``): the first of command, slower, turn only, turn the other way, back
-         up, stop whose next 0.5 s keep the footprint clear of every known point
+         up, stop whose next 0.5 s keep the footprint clear of every known point; or, with
+         ``reflex=True``, the executor's own reflex layer (``Controller.reflex``,
+         docs/reflex.md), so demonstrations and learned policies share one safety behaviour
       -> stuck recovery: no progress for ``stuck_time`` -> back up, then turn to open space
       -> Command clipped to the robot's limits
 
@@ -43,6 +45,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from repertoire.behaviors.controller import Controller
 from repertoire.demonstration.teachers.perception import (
     FREE_REACH,
     HEADINGS,
@@ -86,6 +89,7 @@ class ScriptedTeacher(abc.ABC):
     cruise: float = 0.4  # [m/s] forward speed on a clear, straight way
     stop_distance: float = 0.35  # [m] robot centre to goal at which the teacher stops
     stuck_time: float = 3.0  # [s] without 0.15 m of progress before recovery starts
+    reflex: bool = False  # last stage: the executor's reflex layer instead of the own guard
     robot: RobotSpec = field(default=PIONEER_3DX, repr=False)  # body and limits of the robot
 
     def __post_init__(self) -> None:
@@ -95,6 +99,19 @@ class ScriptedTeacher(abc.ABC):
                 raise ParameterError(
                     f"teacher {self.name!r}: {key} must be a number > 0, got {value!r}"
                 )
+        if not isinstance(self.reflex, bool):
+            raise ParameterError(
+                f"teacher {self.name!r}: reflex must be true or false, got {self.reflex!r}"
+            )
+        # the reflex a learned policy drives with (same footprint, margin and horizon), at the
+        # teacher's own cruise speed and turn-rate limit
+        self._reflex = Controller(
+            speed=self.cruise,
+            heading_gain=_HEADING_GAIN,
+            omega_max=_TURN_RATE,
+            length=self.robot.length,
+            width=self.robot.width,
+        )
         self._map = LocalMap()
         self._rng = np.random.default_rng(DEFAULT_SEED)  # until a reset seeds it
         self.reset()
@@ -168,14 +185,14 @@ class ScriptedTeacher(abc.ABC):
             )
         if self._recovery is not None:
             if t < self._recovery[0]:
-                return self._limit(self._guard(s, self._recover(s, t)))
+                return self._limit(self._safe(s, obs, self._recover(s, t)))
             self._recovery = None
         if goal is not None:
             command = self._approach(s, goal)
         else:
             heading, prefer = self.steer(s)
             command = self._drive(s, heading, self.cruise, prefer)
-        return self._limit(self._guard(s, command))
+        return self._limit(self._safe(s, obs, command))
 
     # -- the pipeline's stages -------------------------------------------------------------------
     def _perceive(self, obs: Observation) -> Surroundings:
@@ -250,6 +267,14 @@ class ScriptedTeacher(abc.ABC):
         ahead = min((s.free_along(0.0) - _STOP) / _SLOW, 1.0)
         turning = 1.0 - abs(heading) / _TURN_IN_PLACE
         return Command(speed * max(ahead, 0.0) * max(turning, 0.0), omega)
+
+    def _safe(self, s: Surroundings, obs: Observation, command: Command) -> Command:
+        """The last safety stage: the executor's reflex (``reflex=True``) or the own guard."""
+        if not self.reflex:
+            return self._guard(s, command)
+        if abs(command.v) + abs(command.omega) <= _EPS:
+            return command
+        return self._reflex.reflex(command, obs)
 
     def _guard(self, s: Surroundings, command: Command) -> Command:
         """The first of command, slower, turn only, turn the other way, back up, stop whose
