@@ -7,7 +7,7 @@ Prints one JSON line. A recognizer is trained on door and window demonstrations 
 this run (``--train`` seeds), then recognises a household demonstration tiled to ``--samples``
 rows, on one core (BLAS threads pinned to 1 before NumPy loads):
 
-    household (T rows) --extract (window 10)--> X --standardize, SVM decision--> raw --vote--> final
+    household (T rows) --extract (0.2 s)--> X --standardize, SVM decision--> raw --vote--> final
 
 Two references in the same run: scikit-learn's ``predict`` of the same fitted SVM (the last
 step of the recognizer's ``pipeline_``) on the same standardized features (SVM step alone), and
@@ -92,7 +92,13 @@ def main() -> None:
     parser.add_argument("--naive-samples", type=int, default=5_000)
     args = parser.parse_args()
     logging.basicConfig(level=logging.ERROR)
-    from repertoire.learning.features import POSITION, channels_of, extract
+    from repertoire.learning.features import (
+        POSITION,
+        channels_of,
+        extract,
+        time_step,
+        window_samples,
+    )
     from repertoire.learning.recognition import COLUMN_FEATURE, BehaviorRecognizer
     from repertoire.learning.vote import vote
 
@@ -105,7 +111,7 @@ def main() -> None:
 
     total = best_of(pipeline, args.repeat)
     needed = list(dict.fromkeys(COLUMN_FEATURE[c] for c in model.features_))
-    features = best_of(lambda: extract(demo, model.window, needed), args.repeat)
+    features = best_of(lambda: extract(demo, model.window_s, needed), args.repeat)
     Z, _ = model.standardized_features(demo)
     svm = best_of(lambda: model.decision_from_features(Z).argmax(axis=1), args.repeat)
     raw = model.predict(demo)
@@ -120,8 +126,12 @@ def main() -> None:
         )
     )
     positions = np.column_stack([channels_of(demo)[c] for c in POSITION])[: args.naive_samples]
-    naive = best_of(lambda: naive_plane(positions, model.window), 1) * len(demo) / len(positions)
-    plane = best_of(lambda: extract(demo, model.window, ["plane"]), args.repeat)
+    naive = (
+        best_of(lambda: naive_plane(positions, window_samples(model.window_s, time_step(demo))), 1)
+        * len(demo)
+        / len(positions)
+    )
+    plane = best_of(lambda: extract(demo, model.window_s, ["plane"]), args.repeat)
     n = len(demo)
     print(
         json.dumps(

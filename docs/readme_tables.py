@@ -270,12 +270,53 @@ def manip_seeds_rows(files: list[dict]) -> tuple[list[str], Rows]:
     return header, rows
 
 
+def recognition_rates_rows(files: list[dict]) -> tuple[list[str], Rows]:
+    """The widened recognition experiment: per final-label method and rate, the household
+    demonstrations' accuracies and exact sequences, and door and window's."""
+    rows = []
+    for results in files:
+        per = {}
+        for row in results["per_rate"]:
+            per.setdefault((row.get("decoder", "vote"), row["rate_hz"]), {})[row["test"]] = row
+        for (decoder, rate), tests in per.items():
+            h = tests["household"]
+            others = [
+                f"{tests[t]['frame_accuracy_final']:.3f} ({tests[t]['exact_sequences']}/"
+                f"{tests[t]['demos']})"
+                for t in ("door", "window")
+                if t in tests
+            ]
+            rows.append(
+                [
+                    "diagram decoder" if decoder == "diagram" else "vote (default)",
+                    f"{rate:g} Hz",
+                    cell(h["frame_accuracy_final"]),
+                    cell(h["frame_accuracy_vs_person"]),
+                    cell(h["min_frame_accuracy_final"]),
+                    f"{h['exact_sequences']}/{h['demos']}",
+                    *others,
+                ]
+            )
+    header = [
+        "final labels by",
+        "rate",
+        "household: final frame accuracy",
+        "against the person's labels",
+        "worst demonstration",
+        "exact sequences",
+        "door: accuracy (exact)",
+        "window: accuracy (exact)",
+    ]
+    return header, rows
+
+
 KINDS: dict[str, Callable[[list[dict]], tuple[list[str], Rows]]] = {
     **{name: _scenario(name) for name in SCENARIO_COLUMNS},
     "sort": sort_rows,
     "status-check": status_rows,
     "vision": vision_rows,
     "recognition": recognition_rows,
+    "recognition-rates": recognition_rates_rows,
     "synthetic-methods": synthetic_rows,
     "manip-seeds": manip_seeds_rows,
 }

@@ -37,6 +37,7 @@ _EXPORTS: dict[str, str] = {
             "learn_recognizer",
             "recognize",
             "execute_diagram",
+            "import_rosbag",
             "run_experiment",
             "run_demo",
             "plot_demonstration",

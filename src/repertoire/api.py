@@ -26,7 +26,7 @@ import dataclasses
 import math
 import os
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -378,7 +378,7 @@ class LearnedRecognizer:
         m = self.model
         return {
             "svm": m.svm,
-            "window": int(m.window),
+            "window_s": float(m.window_s),
             "labels": list(m.labels_),
             "features": list(m.features_),
             "cv_score": None if m.cv_score_ is None else round(float(m.cv_score_), 4),
@@ -395,6 +395,7 @@ def learn_recognizer(
     columns: ColumnMap | None = None,
     rate: float | None = None,
     derive: bool = True,
+    decoder: bool = False,
     **params: Any,
 ) -> LearnedRecognizer:
     """Train a behavior recognizer on labelled manipulator demonstrations.
@@ -402,7 +403,7 @@ def learn_recognizer(
     With ``base`` (a recognizer or a ``.model`` file), the new demonstrations are added to the
     base model's training data and the model is retrained on the merge, so the old behaviors
     keep being recognised (the paper's way of adding a behavior). ``params`` are
-    ``BehaviorRecognizer``'s (``svm``, ``window``, ``random_state``, ...), with its defaults
+    ``BehaviorRecognizer``'s (``svm``, ``window_s`` [s], ``random_state``, ...), with its defaults
     where left out, except ``random_state``, which is ``DEFAULT_SEED`` (0) unless given.
 
     Files from other tools: ``columns`` maps our column names to a file's (``{"ee.x":
@@ -410,6 +411,8 @@ def learn_recognizer(
     builds ``t`` for files without one; each file path is then read by
     ``demonstration.foreign.read_foreign`` (a ``.csv`` always is). Features whose channels a
     file lacks are left out and listed in ``missing_features``; units are not converted.
+    ``decoder=True`` also learns the diagram decoder (``recognize(..., decoder="diagram")``;
+    five more SVM fits on the training demonstrations, at least five of them).
 
         >>> door = record_manip("door", seed=1).demonstration
         >>> learn_recognizer([door], svm="linear").summary()["labels"][:2]
@@ -428,8 +431,10 @@ def learn_recognizer(
                 param=sorted(params)[0],
             )
         model = base if isinstance(base, _Recognizer) else _Recognizer.load(base)
-        _check_window(table, int(model.window))
+        _check_window(table, float(model.window_s))
         model.extend(table)
+        if decoder:
+            model.learn_decoder(_decoder_demos(model, table))
         return LearnedRecognizer(model, [d.name for d in table], extended=True)
     unknown = sorted(set(params) - set(_Recognizer().get_params()))
     if unknown:
@@ -440,22 +445,45 @@ def learn_recognizer(
             param=unknown[0],
         )
     model = _Recognizer(**{"random_state": DEFAULT_SEED, **params})
-    if int(model.window) < 2:
+    model._check_params()  # a window in samples is refused here, naming --window
+    _check_window(table, float(model.window_s))
+    if decoder and len(table) < 5:
         raise ParameterError(
-            f"the feature window must be at least 2 samples, got {model.window}", param="window"
+            f"the diagram decoder is calibrated on 5 folds of the training demonstrations; "
+            f"pass at least 5 (got {len(table)}) or leave out --decoder",
+            param="decoder",
         )
-    _check_window(table, int(model.window))
-    return LearnedRecognizer(model.fit(table), [d.name for d in table])
+    model.fit(table)
+    if decoder:
+        model.learn_decoder(table)
+    return LearnedRecognizer(model, [d.name for d in table])
 
 
-def _check_window(demos: Sequence[Demonstration], window: int) -> None:
+def _decoder_demos(model: BehaviorRecognizer, added: Sequence[Demonstration]) -> Any:
+    """An extended model's decoder is learned from the demonstrations just added: the base's
+    own training files are not kept, only their feature rows."""
+    if len(added) < 5:
+        raise ParameterError(
+            f"the diagram decoder of an extended model is learned from the added "
+            f"demonstrations; pass at least 5 with --add (got {len(added)}) or leave out "
+            "--decoder",
+            param="decoder",
+        )
+    return added
+
+
+def _check_window(demos: Sequence[Demonstration], window_s: float) -> None:
+    """ParameterError unless the feature window [s] fits in every demonstration."""
+    from repertoire.learning.features import time_step, window_samples
+
     for demo in demos:
-        if window > len(demo):
+        samples = window_samples(window_s, time_step(demo))
+        if samples > len(demo):
             raise ParameterError(
-                f"the feature window of {window} samples is longer than "
-                f"{demo.name} ({len(demo)} samples); use a window of at most "
-                f"{len(demo)} or a longer demonstration",
-                param="window",
+                f"the feature window of {window_s:g} s ({samples} samples) is longer than "
+                f"{demo.name} ({len(demo)} samples); use a shorter --window or a longer "
+                "demonstration",
+                param="window_s",
             )
 
 
@@ -507,19 +535,25 @@ def recognize(
     model: BehaviorRecognizer | PathLike,
     demo: Demonstration | PathLike,
     *,
-    window: int = 15,
-    hits: int = 13,
-    max_pause: float = 1.0,
+    window: float = 0.3,
+    hits: float = 13 / 15,
+    max_pause: float = 2.0,
     columns: ColumnMap | None = None,
     rate: float | None = None,
     derive: bool = True,
+    decoder: str = "vote",
 ) -> RecognitionRun:
     """Recognise the behaviors of one demonstration: raw labels, the vote, the diagram.
 
-    ``window``/``hits``: a behavior takes over when it has ``hits`` of the last ``window``
-    per-sample votes; stand-stills shorter than ``max_pause`` seconds between two segments of
-    one behavior are joined with them (0 keeps every pause). ``columns`` and ``rate`` read a
+    ``window`` [s] / ``hits`` (a fraction): a behavior takes over when it holds ``hits`` of the
+    per-sample votes of the last ``window`` seconds (samples from the file's own ``t``; the
+    defaults are the paper's 13 of 15 at 50 Hz); an old-style whole number of hits is refused
+    with its equivalent fraction; stand-stills shorter than ``max_pause`` seconds between two
+    segments of one behavior are joined with them (0 keeps every pause), and segments shorter
+    than ``vote.MIN_SEGMENT`` (0.5 s) are given to a neighbour. ``columns`` and ``rate`` read a
     file from another tool, as in ``learn_recognizer`` (pass the training's mapping).
+    ``decoder="diagram"`` decides the final labels by the diagram decoder instead of the vote
+    (a model learned with ``decoder=True``; see docs/decoding.md).
 
         >>> door = record_manip("door", seed=1).demonstration
         >>> model = learn_recognizer([door], svm="linear").model
@@ -527,18 +561,29 @@ def recognize(
         'stand-still'
     """
     from repertoire.learning.recognition import BehaviorRecognizer as _Recognizer
+    from repertoire.learning.recognition import times_of
     from repertoire.learning.recognition_scores import recognition_scores
-    from repertoire.learning.vote import check_vote
+    from repertoire.learning.vote import check_vote_seconds, vote_samples
 
-    check_vote(window, hits)  # hits > window fails before any reading
+    check_vote_seconds(window, hits)  # bad or old-style values fail before any reading
+    if decoder not in ("vote", "diagram"):
+        raise ParameterError(f"unknown decoder {decoder!r}; use vote or diagram", param="decoder")
     if not (isinstance(max_pause, int | float) and max_pause >= 0 and math.isfinite(max_pause)):
         raise ParameterError(
             f"max pause must be >= 0 s, got {max_pause!r}; 0 keeps every pause", param="max_pause"
         )
     recognizer = model if isinstance(model, _Recognizer) else _Recognizer.load(model)
     (table,) = _demonstrations(demo, columns, rate, manip=True, derive=derive)
-    check_vote(window, hits, len(table))
-    result = recognizer.recognize(table, window=window, hits=hits, max_pause=max_pause)
+    samples, _ = vote_samples(times_of(table), window, hits)
+    if samples > len(table):
+        raise ParameterError(
+            f"the vote window of {window:g} s ({samples} samples) is longer than {table.name} "
+            f"({len(table)} samples); use a shorter --window",
+            param="window",
+        )
+    result = recognizer.recognize(
+        table, window=window, hits=hits, max_pause=max_pause, decoder=decoder
+    )
     scores = recognition_scores(result, table) if table.has("label") else None
     return RecognitionRun(table, result, scores)
 
@@ -586,6 +631,37 @@ def execute_diagram(
     return executor.run(on_step=progress, seed=seed)
 
 
+def import_rosbag(
+    bag: PathLike,
+    out: PathLike | None = None,
+    *,
+    rate: float = 10.0,
+    topics: Mapping[str, str] | Sequence[str] | None = None,
+    kind: Literal["mobile", "manipulator"] = "mobile",
+    cmd_timeout: float | None = 0.5,
+) -> Demonstration:
+    """Read a ROS 2 bag (a folder, sqlite3 or MCAP storage, or an .mcap) or a ROS 1 .bag as a
+    demonstration, written to ``out`` (Parquet) when given.
+
+    ``topics`` maps TOPIC -> ROLE (or the CLI's ``["TOPIC=ROLE"]``); the defaults read a
+    mobile base's ``/cmd_vel``, ``/scan`` and ``/odom``. Commands are held between messages
+    and ``cmd_timeout`` seconds without one mean stop (``None``: held until the next, as a
+    Neato's driver does); see docs/rosbag.md for every rule.
+
+        >>> demo = import_rosbag("../shared/data/logs/neato-comprobo24/test-bag")  # doctest: +SKIP
+        >>> len(demo)  # doctest: +SKIP
+        568
+    """
+    from repertoire.demonstration import rosbag
+
+    if topics is not None and not isinstance(topics, Mapping):
+        topics = rosbag.parse_topic_args(list(topics))
+    if out is None:
+        return rosbag.read_rosbag(bag, rate=rate, topics=topics, kind=kind, cmd_timeout=cmd_timeout)
+    check_output(out, ".parquet", param="out")
+    return rosbag.import_rosbag(bag, out, rate, topics, kind, cmd_timeout=cmd_timeout)
+
+
 # -- experiments, the demo, pictures ------------------------------------------------------------
 def run_experiment(
     name: str,
@@ -602,7 +678,10 @@ def run_experiment(
     runs), ``recognition`` (the recognition paper; one seed), or ``sort`` and
     ``status-check`` (the programs paper's tasks; one seed; ``objects`` is a list of
     ``ObjectSpec`` for sort, ``fixture`` "door" or "button" for status-check). ``learning``
-    passes ``method``, ``n_particles`` and ``coverage_margin`` to the scenarios' estimator.
+    passes ``method``, ``n_particles`` and ``coverage_margin`` to the scenarios' estimator,
+    and ``ablations`` (such as ``["reflex-off", "least-squares"]``) to the scenarios: the same
+    seeds learned and tested once more per ablation, with an ``ablation`` column; and
+    ``held_out_maps=True`` adds tours of the shared maps no default was tuned in.
     Returns the scenario's, the pooled or the recognition result (each with ``rows`` and
     ``report``).
     """
@@ -622,16 +701,38 @@ def run_experiment(
                 f"{','.join(map(str, seeds))}; run it once per seed",
                 param="seeds",
             )
+        widened = {
+            k: learning.pop(k) for k in ("widened", "rates", "held_out_first") if k in learning
+        }
         if learning:
             raise ParameterError(
                 f"the recognition experiment has no parameter "
                 f"{sorted(learning)[0]!r}; it learns no fusion policy",
                 param=sorted(learning)[0],
             )
+        rates = _rates(widened.get("rates"))
         check_output(out, None, param="out")
+        found: Any
         with Outputs() as outputs:
             staged = outputs.folder(out)
-            found = run_recognition(staged, seed=seeds[0], runs=runs or 5, progress=progress)
+            if widened.get("widened"):
+                from repertoire.evaluation.recognition_report import HELD_OUT_SEEDS, run_widened
+
+                found = run_widened(
+                    staged,
+                    rates=rates,
+                    seed=seeds[0],
+                    progress=progress,
+                    held_out_first=check_seed(widened.get("held_out_first", HELD_OUT_SEEDS[0])),
+                )
+            else:
+                if "rates" in widened or "held_out_first" in widened:
+                    raise ParameterError(
+                        "--rates and --held-out-first belong to the widened experiment; "
+                        "add --widened",
+                        param="widened",
+                    )
+                found = run_recognition(staged, seed=seeds[0], runs=runs or 5, progress=progress)
         return _moved(found, staged, Path(out))
     from repertoire.evaluation.scenarios import SCENARIOS, run_scenario, run_scenario_seeds
 
@@ -640,7 +741,7 @@ def run_experiment(
             f"unknown experiment {name!r}; choose one of: "
             f"{', '.join([*SCENARIOS, 'recognition', *MANIPULATION_EXPERIMENTS])}"
         )
-    allowed = {"method", "n_particles", "coverage_margin"}
+    allowed = {"method", "n_particles", "coverage_margin", "ablations", "held_out_maps"}
     unknown = sorted(set(learning) - allowed)
     if unknown:
         raise ParameterError(
@@ -648,7 +749,14 @@ def run_experiment(
             f"take {', '.join(sorted(allowed))}",
             param=unknown[0],
         )
-    fusion_estimator(dict(learning), "run_experiment")  # a bad --particles fails before recording
+    if "ablations" in learning:  # an unknown ablation fails before any work
+        from repertoire.evaluation.scenarios import check_ablations
+
+        check_ablations(learning["ablations"])
+    estimator_params = {
+        k: v for k, v in learning.items() if k not in ("ablations", "held_out_maps")
+    }
+    fusion_estimator(estimator_params, "run_experiment")  # a bad --particles fails first
     check_output(out, None, param="out")
     with Outputs() as outputs:  # the whole folder appears at the end, or nothing does
         staged = outputs.folder(out)
@@ -662,6 +770,22 @@ def run_experiment(
                 name, staged, seeds, runs=runs, progress=progress, **learning
             )
     return _moved(result, staged, Path(out))
+
+
+def _rates(rates: Sequence[float] | None) -> list[float]:
+    """The widened recognition experiment's rates [Hz], checked: 10 to 10,000 each."""
+    from repertoire.evaluation.recognition_report import RATES
+
+    found = list(RATES if rates is None else rates)
+    if not found:
+        raise ParameterError("rates is empty; pass rates such as 50,100,200,500", param="rates")
+    for rate in found:
+        if not (isinstance(rate, int | float) and math.isfinite(rate) and 10 <= rate <= 10_000):
+            raise ParameterError(
+                f"rate {rate!r} Hz is out of range; use rates from 10 to 10000 Hz",
+                param="rates",
+            )
+    return [float(r) for r in found]
 
 
 def _moved(result: Any, staged: Path, out: Path) -> Any:

@@ -163,20 +163,33 @@ def test_label_column_with_a_single_class(cli, recorded, tmp_path):
 def test_window_larger_than_the_demonstration(cli, recorded, model, tmp_path):
     demo = Demonstration.read(recorded / "door0.parquet")
     short = tmp_path / "short.parquet"
-    Demonstration(demo.table.slice(0, 10), demo.meta).write(short)
-    _one_line_failure(cli("recognize", model, short, "--window", "15", "--hits", "13"), "--window")
+    Demonstration(demo.table.slice(0, 10), demo.meta).write(short)  # 10 rows, 0.2 s at 50 Hz
+    _one_line_failure(cli("recognize", model, short, "--window", "0.5"), "--window", "25 samples")
     _one_line_failure(
-        cli("learn", "recognizer", short, "--window", "20", "--out", tmp_path / "y.model"),
+        cli("learn", "recognizer", short, "--window", "0.5", "--out", tmp_path / "y.model"),
         "--window",
-        "20 samples",
+        "25 samples",
     )
 
 
-def test_hits_greater_than_window(cli, recorded, model):
+def test_old_style_window_and_hits_are_refused_with_their_equivalent(cli, recorded, model):
+    door = recorded / "door0.parquet"
     _one_line_failure(
-        cli("recognize", model, recorded / "door0.parquet", "--window", "5", "--hits", "9"),
-        "hits 9",
+        cli("recognize", model, door, "--window", "15", "--hits", "13"), "--hits 0.867"
     )
+    _one_line_failure(cli("recognize", model, door, "--window", "15"), "--window 0.3")
+    _one_line_failure(cli("recognize", model, door, "--hits", "1.5"), "fraction")
+    _one_line_failure(
+        cli("learn", "recognizer", door, "--window", "10", "--out", door.with_suffix(".model")),
+        "--window",
+        "in seconds",
+    )
+
+
+def test_window_and_hits_in_seconds_and_a_fraction(cli, recorded, model):
+    door = recorded / "door0.parquet"
+    result = cli("recognize", model, door, "--window", "0.3", "--hits", "0.867", "--json")
+    assert result.code == 0 and json.loads(result.out)["sequence"][0] == "stand-still"
 
 
 def test_run_diagram_bad_input(cli, tmp_path):
@@ -234,3 +247,33 @@ def test_a_parquet_file_written_by_pandas_is_recognised(cli, tmp_path):
     line = json.loads(result.out.strip().splitlines()[-1])
     assert line["sequence"][0] == "stand-still" and line["frame_accuracy_final"] > 0.7
     assert "metadata" in result.err
+
+
+def test_the_diagram_decoder_is_learned_and_used_from_the_command_line(cli, recorded, tmp_path):
+    demos = [recorded / f"{t}{s}.parquet" for t in ("door", "window") for s in (1, 2)]
+    path = tmp_path / "decoding.model"
+    few = cli("learn", "recognizer", *demos, "--out", path, "--decoder")
+    _one_line_failure(few, "at least 5 (got 4)", "--decoder")
+    assert not path.exists()
+    learned = cli(
+        "learn",
+        "recognizer",
+        *demos,
+        recorded / "door0.parquet",
+        "--out",
+        path,
+        "--decoder",
+        "--seed",
+        "0",
+    )
+    assert learned.code == 0, learned.err
+    found = cli("recognize", path, recorded / "door0.parquet", "--decoder", "diagram", "--json")
+    assert found.code == 0, found.err
+    out = json.loads(found.out.strip())
+    assert out["sequence"] == out["true_sequence"]
+    assert out["frame_accuracy_final"] > 0.9
+
+
+def test_the_diagram_decoder_of_a_model_without_one_is_refused(cli, recorded, model):
+    result = cli("recognize", model, recorded / "door0.parquet", "--decoder", "diagram")
+    _one_line_failure(result, "no diagram decoder", "--decoder")

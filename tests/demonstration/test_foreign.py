@@ -112,6 +112,9 @@ def test_features_without_channels_are_left_out(recorded, tmp_path):
         "flatness.plane",
         "flatness.line",
         "extent",
+        "line-xy",  # the planar forms of the geometric features need positions only too
+        "straightness-xy",
+        "extent-xy",
     }
     assert "ee.vx" in summary["missing_features"]["speed-mean"]
     found = recognize(learned.model, files[0][0], columns=partial, rate=RATE, derive=False)
@@ -267,3 +270,40 @@ def test_the_derivative_does_not_depend_on_the_rate():
     flipped.update({n: channels[n] for n in POSE[:3]})
     out, _ = derive_velocities(t, flipped)
     assert np.max(np.abs(np.column_stack([out[n] for n in ANGULAR]) - w)) < 0.01
+
+
+def _planar(seed, rate=400.0):
+    """A person's planar motion (x, y only) at ``rate`` Hz: strokes and circles, labelled."""
+    rng = np.random.default_rng(seed)
+    parts, labels, start = [], [], np.zeros(2)
+    for k in range(4):
+        s = np.linspace(0.0, 1.0, int(rate * rng.uniform(1.5, 2.5)))
+        if k % 2 == 0:
+            path = start + np.column_stack([0.3 * s, 0.02 * s])
+        else:
+            a = 2 * np.pi * s
+            path = start + 0.05 * np.column_stack([np.sin(a), 1 - np.cos(a)])
+        parts.append(path)
+        labels += ["stroke" if k % 2 == 0 else "circle"] * len(s)
+        start = path[-1]
+    xy = np.vstack(parts) + rng.normal(0.0, 1e-4, (len(labels), 2))
+    return pa.table({"x": xy[:, 0], "y": xy[:, 1], "phase": labels})
+
+
+def test_a_planar_file_trains_and_recognises_with_the_xy_features(tmp_path):
+    mapping = {"ee.x": "x", "ee.y": "y", "label": "phase"}
+    paths = []
+    for seed in (1, 2, 3):
+        pacsv.write_csv(_planar(seed), tmp_path / f"planar{seed}.csv")
+        paths.append(tmp_path / f"planar{seed}.csv")
+    demo = read_foreign(paths[0], mapping, rate=400.0)
+    assert "ee.vx" in demo.columns and "ee.vz" not in demo.columns  # derived from x, y only
+    learned = learn_recognizer(paths[:2], columns=mapping, rate=400.0)
+    summary = learned.summary()
+    assert summary["labels"] == ["stroke", "circle"]
+    assert summary["missing_features"]["plane"] == ["ee.z"]  # needs z: listed, not refused
+    assert any(f.endswith("-xy") or f.startswith("line-xy") for f in summary["features"])
+    found = recognize(learned.model, paths[2], columns=mapping, rate=400.0)
+    assert found.scores["frame_accuracy_final"] > 0.9
+    assert found.diagram.sequence == ["stroke", "circle", "stroke", "circle"]
+    assert "force-mean" in found.summary()["missing_features"]

@@ -38,3 +38,26 @@ def test_a_small_experiment_writes_its_report(tmp_path):
     assert {"svm linear", "forest", "hmm"} <= methods
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["execution"] and "door_opened" in summary
+
+
+def test_a_small_widened_experiment_writes_its_per_rate_table(tmp_path):
+    pytest.importorskip("mujoco")
+    from repertoire.evaluation.recognition_report import run_widened
+
+    result = run_widened(
+        tmp_path,
+        rates=(50.0, 400.0),
+        train_per_task=1,
+        household_tests=1,
+        test_per_task=0,
+        copies=1,
+    )
+    saved = json.loads((tmp_path / "results.json").read_text())
+    assert saved == json.loads((tmp_path / "summary.json").read_text())
+    assert [r["rate_hz"] for r in saved["per_rate"]] == [50.0, 400.0]
+    assert saved["evaluated_on"] == "held-out" and saved["tests"] == ["household seed 100"]
+    assert saved["tuned_on"]["training recordings"] == ["door seed 0", "window seed 0"]
+    assert set(saved["target_met"]) == {"50 Hz", "400 Hz"} and saved["wall_time_s"]["record"] > 0
+    for row in result.rows:
+        assert 0.0 <= row["frame_accuracy_final"] <= 1.0 and row["demos"] == 1
+    assert (tmp_path / "recordings" / "household-100-wide.parquet").is_file()  # cached

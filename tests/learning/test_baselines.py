@@ -34,7 +34,7 @@ def _demo(seed, n=300):
 
 @pytest.mark.parametrize("cls", [WindowedForest, SupervisedHMM])
 def test_baseline_separates_two_behaviors(cls):
-    model = cls(window=10, random_state=0).fit([_demo(0), _demo(1)])
+    model = cls(window_s=0.2, random_state=0).fit([_demo(0), _demo(1)])
     test = _demo(2)
     pred = model.predict(test)
     assert pred.shape == (len(test),)
@@ -52,7 +52,7 @@ def test_single_class_labels_are_refused():
 
 
 def test_a_demonstration_without_the_features_is_refused():
-    model = SupervisedHMM(window=10).fit([_demo(0)])
+    model = SupervisedHMM(window_s=0.2).fit([_demo(0)])
     bare = Demonstration.from_columns(
         {"t": np.arange(50) / 50.0, "other": np.zeros(50)}, {"rate": 50.0}
     )

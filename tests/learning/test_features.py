@@ -42,7 +42,7 @@ def test_every_feature_declares_channels_and_columns():
 
 
 def test_plane_feature_is_one_on_a_plane_and_line_follows_the_direction():
-    table = extract(_synthetic(), window=10, features=["plane", "line", "velocity", "force"])
+    table = extract(_synthetic(), window_s=0.2, features=["plane", "line", "velocity", "force"])
     plane = table.select(["plane"])[:, 0]
     assert np.all(plane[10:] > 0.999)  # eq. 2: successive normals stay parallel
     line = table.select(["line"])[:, 0]
@@ -55,7 +55,7 @@ def test_plane_feature_is_one_on_a_plane_and_line_follows_the_direction():
 def test_plane_feature_against_a_per_sample_svd():
     demo = _synthetic(plane=False)
     window = 8
-    fast = extract(demo, window=window, features=["plane"]).X[:, 0]
+    fast = extract(demo, window_s=window / 50.0, features=["plane"]).X[:, 0]
     p = np.column_stack([demo.column(c) for c in ("ee.x", "ee.y", "ee.z")])
     normals = []
     for i in range(len(p)):
@@ -68,12 +68,12 @@ def test_plane_feature_against_a_per_sample_svd():
 
 
 def test_one_row_per_sample_and_no_nan_even_at_the_start():
-    table = extract(_synthetic(n=30), window=10)
+    table = extract(_synthetic(n=30), window_s=0.2)
     assert table.X.shape == (30, len(table.columns)) and np.all(np.isfinite(table.X))
 
 
 def test_missing_channels_leave_features_out_and_say_which():
-    table = extract(_synthetic(force=False), window=10)
+    table = extract(_synthetic(force=False), window_s=0.2)
     assert "force" in table.missing and table.missing["force"] == [
         "wrench.fx",
         "wrench.fy",
@@ -88,13 +88,13 @@ def test_a_pandas_frame_without_metadata_works():
     pd = pytest.importorskip("pandas")
     demo = _synthetic()
     frame = pd.DataFrame({c: demo.column(c) for c in demo.columns})
-    table = extract(frame, window=5, features=["plane", "speed"])
+    table = extract(frame, window_s=0.1, features=["plane", "speed"])
     assert table.features == ["plane", "speed"] and len(table.X) == len(frame)
 
 
 def test_bad_arguments():
     with pytest.raises(ParameterError, match="window"):
-        extract(_synthetic(), window=0)
+        extract(_synthetic(), window_s=0)
     with pytest.raises(UnknownNameError, match="plane"):
         extract(_synthetic(), features=["planar"])
     demo = _synthetic()
@@ -145,7 +145,7 @@ def test_tool_frame_features_rotate_by_the_orientation():
     )
     v = np.column_stack([demo.column(f"ee.v{a}") for a in "xyz"])
     f = np.column_stack([demo.column(f"wrench.f{a}") for a in "xyz"])
-    table = extract(demo, window=1, features=["tool-velocity", "power"])
+    table = extract(demo, window_s=0.02, features=["tool-velocity", "power"])
     tool_v = np.einsum("tji,tj->ti", R, v)  # R^T v: world velocity in the tool frame
     assert np.allclose(
         table.select(["tool-velocity.x", "tool-velocity.y", "tool-velocity.z"]), tool_v, atol=1e-12
@@ -161,6 +161,97 @@ def test_an_all_zero_orientation_counts_as_identity():
         table = table.set_column(
             table.column_names.index(f"ee.q{a}"), f"ee.q{a}", pa.array(np.zeros(len(demo)))
         )
-    out = extract(Demonstration(table, demo.meta), window=1, features=["tool-velocity"])
+    out = extract(Demonstration(table, demo.meta), window_s=0.02, features=["tool-velocity"])
     v = np.column_stack([demo.column(f"ee.v{a}") for a in "xyz"])
     assert np.allclose(out.X, v)
+
+
+# -- seconds, rates, a real sensor, planar recordings -----------------------------------------
+def _task(rate, bias=0.0, drift=0.0, duration=6.0):
+    """A tool standing still for 1 s, pressing while sliding in a circle, then standing still,
+    sampled at ``rate`` Hz from the same analytic motion; the force sensor reads ``bias`` [N]
+    plus ``drift`` [N/s] on every axis."""
+    t = np.arange(int(duration * rate)) / rate
+    moving = (t > 1.0) & (t < duration - 1.0)
+    s = np.where(moving, t - 1.0, np.where(t >= duration - 1.0, duration - 2.0, 0.0))
+    cols = {
+        "t": t,
+        "ee.x": 0.1 * np.cos(s),
+        "ee.y": 0.1 * np.sin(s) + 0.02 * s,
+        "ee.z": 0.01 * np.sin(3 * s),
+        "ee.vx": np.where(moving, -0.1 * np.sin(s), 0.0),
+        "ee.vy": np.where(moving, 0.1 * np.cos(s) + 0.02, 0.0),
+        "ee.vz": np.where(moving, 0.03 * np.cos(3 * s), 0.0),
+    }
+    press = np.where(moving, 10.0 + 3.0 * np.sin(2 * s), 0.0)
+    offset = bias + drift * t
+    cols.update(
+        {"wrench.fx": offset, "wrench.fy": 0.3 * press + offset, "wrench.fz": press + offset}
+    )
+    return Demonstration.from_columns(cols, {"rate": float(rate)})
+
+
+SECOND_FEATURES = [
+    "plane",
+    "line",
+    "flatness",
+    "extent",
+    "speed-mean",
+    "force-mean",
+    "force-window",
+    "force-axial",
+    "force-change",
+    "motion-history",
+]
+
+
+def test_features_mean_the_same_at_50_and_500_hz():
+    slow, fast = (
+        extract(_task(50), features=SECOND_FEATURES),
+        extract(_task(500), features=SECOND_FEATURES),
+    )
+    at = np.arange(len(slow.X)) * 10  # the 500 Hz rows at the 50 Hz instants
+    assert slow.columns == fast.columns
+    for k, column in enumerate(slow.columns):
+        a, b = slow.X[15:-15, k], fast.X[at][15:-15, k]  # past the first window
+        scale = max(np.percentile(np.abs(a), 95), 1e-3)
+        assert np.median(np.abs(a - b)) / scale < 0.05, column
+        if column in ("plane", "line"):  # cosines near 1: their departure from 1 must match too
+            assert 0.5 < np.median(1 - b) / np.median(1 - a) < 2.0, column
+
+
+def test_a_constant_bias_and_a_slow_drift_leave_the_force_features_alone():
+    from repertoire.learning.features import wrench_baseline
+
+    names = ["force-mean", "force-window", "force-axial", "force-change", "force-norm"]
+    clean = extract(_task(100), features=names)
+    real = extract(_task(100, bias=5.0, drift=1.0 / 60.0), features=names)  # +5 N, 1 N/min
+    assert np.abs(real.X - clean.X).max() < 0.2
+    biased = _task(100, bias=5.0)
+    t, f = biased.column("t"), biased.column("wrench.fx")
+    speed = np.abs(biased.column("ee.vx")) + np.abs(biased.column("ee.vy"))
+    baseline, info = wrench_baseline(t, f[:, None], speed)
+    assert info["method"] == "start and end" and np.allclose(baseline, 5.0)
+    _, none = wrench_baseline(t[100:], f[100:, None], speed[100:])  # moving from the first row
+    assert none["method"].startswith("none")
+
+
+def test_a_contact_held_to_the_end_is_not_taken_for_drift():
+    from repertoire.learning.features import wrench_baseline
+
+    t = np.arange(600) / 100.0
+    speed = np.where((t > 1) & (t < 4), 0.1, 0.0)
+    force = np.where(t > 2, 12.0, 0.0)[:, None] + 3.0  # bias 3 N, pressing 12 N to the end
+    baseline, info = wrench_baseline(t, force, speed)
+    assert info["method"] == "start" and np.allclose(baseline, 3.0)
+
+
+def test_a_planar_recording_gets_the_xy_features_and_the_rest_are_missing():
+    demo = _task(400)
+    planar = Demonstration(demo.table.select(["t", "ee.x", "ee.y", "ee.vx", "ee.vy"]), demo.meta)
+    table = extract(planar)
+    assert {"line-xy", "straightness-xy", "extent-xy", "speed-xy", "motion-history-xy"} <= set(
+        table.features
+    )
+    assert table.missing["plane"] == ["ee.z"] and "force-mean" in table.missing
+    assert np.all(np.isfinite(table.X))

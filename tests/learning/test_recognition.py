@@ -118,7 +118,7 @@ def test_fitted_attributes(model):
 
 def test_household_recognised_from_door_and_window(model, demos):
     demo = demos["household"]
-    result = model.recognize(demo, window=15, hits=13)
+    result = model.recognize(demo, window=0.3, hits=13 / 15)
     truth = labels_of(demo)
     assert label_sequence(truth) == HOUSEHOLD
     # two demonstrations of each task here; the full target (10 each) is in the README
@@ -378,10 +378,14 @@ def test_a_single_class_label_column(demos):
 
 def test_recognize_window_and_hits_are_checked(model, demos):
     short = Demonstration(demos["door"][0].table.slice(0, 10), demos["door"][0].meta)
-    with pytest.raises(ParameterError, match="longer than the demonstration"):
-        model.recognize(short, window=15, hits=13)
-    with pytest.raises(ParameterError, match="hits 16 is greater"):
-        model.recognize(demos["door"][0], window=15, hits=16)
+    with pytest.raises(ParameterError, match="longer than"):
+        model.recognize(short, window=0.3, hits=0.8)  # 15 samples, 10 rows
+    with pytest.raises(ParameterError, match=r"fraction.*--hits 0\.867"):
+        model.recognize(demos["door"][0], window=15, hits=13)  # the old samples
+    with pytest.raises(ParameterError, match="in seconds"):
+        model.recognize(demos["door"][0], window=15, hits=0.8)
+    with pytest.raises(ParameterError, match="fraction"):
+        model.recognize(demos["door"][0], window=0.3, hits=0)
 
 
 def test_unknown_svm(demos):
@@ -410,3 +414,115 @@ def test_compensation_moves_changes_back_by_the_vote_delay():
     shifted = vote(raw, window=5, hits=4, compensate=True)
     assert np.flatnonzero(plain == "b")[0] == 23 and np.flatnonzero(shifted == "b")[0] == 20
     assert list(shifted) == list(raw)
+
+
+# -- seconds, rates and a real sensor ------------------------------------------------------------
+def _with_wrench(demo, bias, drift_per_min):
+    """The demonstration as an unzeroed, drifting F/T sensor would log it."""
+    t = demo.column("t") - demo.column("t")[0]
+    table = demo.table
+    for axis in ("wrench.fx", "wrench.fy", "wrench.fz"):
+        values = demo.column(axis) + bias + drift_per_min / 60.0 * t
+        table = table.set_column(table.column_names.index(axis), axis, pa.array(values))
+    return Demonstration(table, demo.meta)
+
+
+def test_a_biased_drifting_force_sensor_gets_the_same_predictions(model, demos):
+    clean = demos["household"]
+    biased = _with_wrench(clean, bias=5.0, drift_per_min=1.0)  # +5 N and 1 N/min on every axis
+    assert np.all(np.abs(biased.column("wrench.fz") - clean.column("wrench.fz")) >= 5.0)
+    same_raw = np.mean(model.predict(biased) == model.predict(clean))
+    a, b = model.recognize(clean), model.recognize(biased)
+    assert same_raw > 0.98 and np.mean(a.final == b.final) > 0.99
+    assert b.diagram.sequence == a.diagram.sequence
+
+
+def test_the_same_motion_at_another_rate_is_recognised_alike(model, demos):
+    from repertoire.demonstration.sensor_effects import resample
+
+    demo = demos["household"]
+    columns, _ = resample(demo, 200.0)
+    fast = Demonstration.from_columns(columns, {**demo.meta, "rate": 200.0})
+    slow, quick = model.recognize(demo), model.recognize(fast)
+    at = np.searchsorted(quick.t, slow.t).clip(0, len(quick.t) - 1)  # the 50 Hz instants
+    assert np.mean(quick.final[at] == slow.final) > 0.97
+    assert segment_edit_distance(quick.diagram.sequence, slow.diagram.sequence) <= 2
+
+
+def test_the_vote_counts_seconds_whatever_the_rate():
+    from repertoire.learning.vote import post_process, vote_samples
+
+    t50, t500 = np.arange(200) / 50.0, np.arange(2000) / 500.0
+    assert vote_samples(t50) == (15, 13) and vote_samples(t500) == (150, 130)
+    raw50 = np.array(["a"] * 100 + ["b"] * 3 + ["a"] * 17 + ["b"] * 80)  # a 0.06 s flicker
+    raw500 = np.repeat(raw50, 10)
+    f50, d50 = post_process(raw50, t50, labels=["a", "b"], min_segment=0.0)  # the vote alone
+    f500, d500 = post_process(raw500, t500, labels=["a", "b"], min_segment=0.0)
+    assert d50.sequence == d500.sequence == ["a", "b"]  # 30 samples at 500 Hz: still a flicker
+    assert np.mean(f500[::10] == f50) > 0.98
+    assert [s.start for s in d50.segments] == pytest.approx(
+        [s.start for s in d500.segments], abs=0.03
+    )
+
+
+def test_a_feature_window_in_samples_is_refused(demos):
+    with pytest.raises(ParameterError, match="in seconds, not samples"):
+        BehaviorRecognizer(window_s=10).fit(demos["door"])
+
+
+def test_an_old_model_file_loads_with_its_window_in_seconds(model, tmp_path):
+    import json
+
+    path = model.save(tmp_path / "m.model")
+    with np.load(path) as archive:
+        arrays = dict(archive)
+    header = json.loads(str(arrays["header"][()]))
+    assert header["format"] == "repertoire.recognizer/2"
+    params = {k: v for k, v in header["params"].items() if k != "window_s"}
+    old = {**header, "format": "repertoire.recognizer/1", "params": {**params, "window": 10}}
+    for name, head in (("old", old), ("norate", {**old, "rate": "unknown"})):
+        with (tmp_path / f"{name}.model").open("wb") as handle:
+            np.savez(handle, **{**arrays, "header": np.array(json.dumps(head))})
+    back = BehaviorRecognizer.load(tmp_path / "old.model")
+    assert back.window_s == pytest.approx(10 / model.rate_)
+    with pytest.raises(ModelError, match="seconds without its training rate") as err:
+        BehaviorRecognizer.load(tmp_path / "norate.model")
+    assert "\n" not in str(err.value)
+
+
+def test_a_short_flicker_is_given_to_the_neighbour_its_raw_labels_favour():
+    from repertoire.learning.vote import absorb_short
+
+    t = np.arange(300) / 100.0
+    final = np.array(["a"] * 100 + ["b"] * 30 + ["c"] * 170)  # b lasts 0.3 s
+    raw = final.copy()
+    raw[100:130] = ["c"] * 20 + ["b"] * 10  # its raw labels lean to c
+    out = absorb_short(final, raw, t, 0.5)
+    assert list(out[:100]) == ["a"] * 100 and list(out[100:]) == ["c"] * 200
+    between = np.array(["a"] * 100 + ["b"] * 30 + ["a"] * 170)
+    assert set(absorb_short(between, between, t, 0.5)) == {"a"}  # joins the two a
+    tail = np.array(["a"] * 280 + ["b"] * 20)
+    assert set(absorb_short(tail, tail, t, 0.5)) == {"a"}  # at the end: the only neighbour
+    assert list(absorb_short(final, raw, t, 0.0)) == list(final)  # 0 keeps every segment
+    assert list(absorb_short(final, raw, t, 0.2)) == list(final)  # 0.3 s is long enough
+
+
+def test_the_diagram_decoder_recognises_and_is_kept_in_the_model_file(model, demos, tmp_path):
+    import copy
+
+    train = demos["door"] + demos["window"]
+    decoding = copy.deepcopy(model).learn_decoder(train, folds=2)
+    demo = demos["household"]
+    result = decoding.recognize(demo, decoder="diagram")
+    truth = labels_of(demo)
+    assert result.diagram.meta["decoder"] == "diagram"
+    assert np.mean(result.final == truth) > 0.85
+    assert result.diagram.sequence[0] == "stand-still" == result.diagram.sequence[-1]
+    # the vote is still the default, and gives its own labels
+    assert decoding.recognize(demo).diagram.meta["decoder"] == "vote"
+    again = BehaviorRecognizer.load(decoding.save(tmp_path / "decoding.model"))
+    assert np.array_equal(again.recognize(demo, decoder="diagram").final, result.final)
+    with pytest.raises(ParameterError, match="no diagram decoder; learn it with --decoder"):
+        model.recognize(demo, decoder="diagram")
+    with pytest.raises(ParameterError, match="unknown decoder 'hmm'; use one of vote, diagram"):
+        model.recognize(demo, decoder="hmm")

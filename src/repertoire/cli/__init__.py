@@ -45,6 +45,7 @@ _FLAGS = {
     "svm": "--svm",
     "name": "--as",
     "objects": "--object",
+    "window_s": "--window",  # learn recognizer: the feature window [s]
 }
 
 

@@ -202,7 +202,11 @@ def _learn_recognizer(args: argparse.Namespace) -> int:
         raise ParameterError("pass at least one labelled demonstration (or --base and --add)")
     with _progress("training the behavior recognizer") as progress:
         learned = api.learn_recognizer(
-            demos, base=args.base, **foreign, **_given(args, "svm", "window", "random_state")
+            demos,
+            base=args.base,
+            decoder=args.decoder,
+            **foreign,
+            **_given(args, "svm", "window_s", "random_state"),
         )
         progress(1, 1)
     path = learned.save(args.out)
@@ -220,6 +224,7 @@ def cmd_recognize(args: argparse.Namespace) -> int:
         window=args.window,
         hits=args.hits,
         max_pause=args.max_pause,
+        decoder=args.decoder,
         **_foreign(args),
     )
     summary = found.summary()
@@ -266,7 +271,19 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     out = args.out or Path("runs") / f"{args.name}-{dt.datetime.now():%Y%m%d-%H%M%S}"
     seeds = args.seed
     label = f"{args.name}, seed{'s' if len(seeds) > 1 else ''} {','.join(map(str, seeds))}"
-    options = _given(args, "method", "n_particles", "coverage_margin", "objects", "fixture")
+    options = _given(
+        args,
+        "method",
+        "n_particles",
+        "coverage_margin",
+        "ablations",
+        "held_out_maps",
+        "objects",
+        "fixture",
+        "widened",
+        "rates",
+        "held_out_first",
+    )
     if "objects" in options:
         from repertoire.world.manipulator.photos import parse_object
 
@@ -284,6 +301,13 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         else:
             print(text_table(_summary_rows(result.summary), title=f"{args.name}: test runs"))
             print(f"\nreport: {result.report}")
+        return 0
+    if getattr(args, "widened", False):
+        if args.json:
+            print(json.dumps({"results": str(result.path), "rows": result.rows}, default=str))
+        else:
+            print(text_table(result.rows, title="recognition at every rate, held-out settings"))
+            print(f"\nresults: {result.path}")
         return 0
     if args.json:
         print(json.dumps({"report": str(result.report), "rows": result.rows}, default=str))
@@ -310,6 +334,23 @@ def cmd_experiment(args: argparse.Namespace) -> int:
             )
         )
     print(f"\nreport: {result.report}")
+    return 0
+
+
+def cmd_import(args: argparse.Namespace) -> int:
+    """Convert a bag into a demonstration file; print what was read as one JSON line."""
+    from repertoire.demonstration.rosbag import import_summary
+
+    _output(args.out, ".parquet", "--out")
+    demo = api.import_rosbag(
+        args.bag,
+        args.out,
+        rate=args.rate,
+        topics=args.topics,
+        kind=args.kind,
+        cmd_timeout=args.cmd_timeout,
+    )
+    print(json.dumps({**import_summary(demo), "out": str(args.out)}))
     return 0
 
 
@@ -351,4 +392,5 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
     "db": cmd_db,
     "vision": cmd_vision,
     "serve": cmd_serve,
+    "import": cmd_import,
 }

@@ -45,6 +45,40 @@ def _default(func: Callable[..., Any], name: str) -> Any:
     return inspect.signature(func).parameters[name].default
 
 
+def _rates(text: str) -> list[float]:
+    """``--rates``: comma-separated rates [Hz] (checked by the API)."""
+    try:
+        return [float(part) for part in text.split(",") if part.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be rates in Hz separated by commas, such as 50,100,200,500; got {text!r}"
+        ) from None
+
+
+def _timeout(text: str) -> float | None:
+    """``--cmd-timeout``: seconds, or 'none' (every command held until the next)."""
+    if text.strip().lower() == "none":
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be seconds or 'none', got {text!r}") from None
+
+
+def _ablations(text: str) -> list[str]:
+    """``--ablation``: a comma-separated list of the scenarios' ablations."""
+    from repertoire.evaluation.scenarios import ABLATIONS
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in ABLATIONS]
+    if not names or unknown:
+        raise argparse.ArgumentTypeError(
+            f"expected a list of {', '.join(ABLATIONS)}, such as reflex-off,coverage-off, "
+            f"got {text!r}"
+        )
+    return names
+
+
 def _margin(text: str) -> float | None:
     """``--coverage-margin``: an angle in degrees, 0 to 180, as radians, or "off" (None)."""
     if text.strip().lower() == "off":
@@ -282,9 +316,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rec.add_argument(
         "--window",
-        type=int,
+        dest="window_s",
+        type=float,
+        metavar="SECONDS",
         default=argparse.SUPPRESS,
-        help=f"feature window [samples] ({recognizer})",
+        help=f"feature window [s], samples from each file's own t ({recognizer}: 0.2)",
     )
     rec.add_argument(
         "--seed",
@@ -303,6 +339,12 @@ def build_parser() -> argparse.ArgumentParser:
         "merged data, so the old labels keep working)",
     )
     rec.add_argument("--base", type=Path, help="the model to extend with --add")
+    rec.add_argument(
+        "--decoder",
+        action="store_true",
+        help="also learn the diagram decoder for `recognize --decoder diagram` (the scores "
+        "calibrated on 5 folds of the demonstrations: 5 more SVM fits)",
+    )
     _foreign_options(rec)
 
     recognize = sub.add_parser("recognize", help="recognise the behaviors of a demonstration")
@@ -312,15 +354,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     recognize.add_argument(
         "--window",
-        type=int,
+        type=float,
+        metavar="SECONDS",
         default=_default(api.recognize, "window"),
-        help="vote window [samples] (default: %(default)s)",
+        help="vote window [s], samples from the file's own t (default: %(default)g)",
     )
     recognize.add_argument(
         "--hits",
-        type=int,
+        type=float,
+        metavar="FRACTION",
         default=_default(api.recognize, "hits"),
-        help="votes a behavior needs in the window to take over (default: %(default)s)",
+        help="fraction of the vote window a behavior needs to take over (default: "
+        "%(default).3f, the paper's 13 of 15)",
     )
     recognize.add_argument(
         "--max-pause",
@@ -329,6 +374,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="join a stand-still shorter than this [s] between two segments "
         "of one behavior with them; 0 keeps every pause "
         "(default: %(default)s)",
+    )
+    recognize.add_argument(
+        "--decoder",
+        choices=("vote", "diagram"),
+        default=_default(api.recognize, "decoder"),
+        help="final labels by the paper's vote, or by the diagram decoder of a model learned "
+        "with --decoder (transitions and durations seen in training) (default: %(default)s)",
     )
     recognize.add_argument("--json", action="store_true", help="print one JSON line")
     recognize.add_argument("--plot", type=Path, help="PNG of demonstrated, raw, final labels")
@@ -378,6 +430,46 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"scenarios: the estimator's coverage margin, or off (see learn fusion; {estimator})",
     )
     experiment.add_argument(
+        "--ablation",
+        dest="ablations",
+        type=_ablations,
+        metavar="A[,A...]",
+        default=argparse.SUPPRESS,
+        help="scenarios: also learn and test the same seeds without a part of the method, one "
+        "row per ablation (reflex-off, coverage-off, holdout-off, least-squares, "
+        "min-steps-off)",
+    )
+    experiment.add_argument(
+        "--held-out-maps",
+        action="store_true",
+        default=argparse.SUPPRESS,
+        help="scenarios 2 and 3: also tour the shared maps no default was tuned in "
+        "(mit_stata_basement, nav2_depot), when ../shared/data/maps is beside the clone",
+    )
+    experiment.add_argument(
+        "--widened",
+        action="store_true",
+        default=argparse.SUPPRESS,
+        help="recognition: train on the widened demonstrator (50-500 Hz, F/T bias, drift, "
+        "noise, low-pass, shifted labels, slower and faster people) and test at every --rates",
+    )
+    experiment.add_argument(
+        "--rates",
+        type=_rates,
+        metavar="HZ[,HZ...]",
+        default=argparse.SUPPRESS,
+        help="recognition --widened: the rates the held-out settings are logged at "
+        "(default: 50,100,200,500)",
+    )
+    experiment.add_argument(
+        "--held-out-first",
+        type=seed,
+        metavar="SEED",
+        default=argparse.SUPPRESS,
+        help="recognition --widened: the first held-out household seed (default 100; the "
+        "defaults were chosen on validation seeds 200-209)",
+    )
+    experiment.add_argument(
         "--object",
         dest="objects",
         action="append",
@@ -422,6 +514,42 @@ def build_parser() -> argparse.ArgumentParser:
         type=Path,
         help="a real ROS map YAML to drive in too (default: willow_garage from "
         "../shared/data/maps when present)",
+    )
+    imp = sub.add_parser("import", help="convert a recording made elsewhere into a demonstration")
+    imp_kind = imp.add_subparsers(dest="source", required=True, parser_class=_Parser)
+    bag = imp_kind.add_parser(
+        "rosbag", help="a ROS 2 bag (folder, sqlite3 or MCAP) or a ROS 1 .bag (docs/rosbag.md)"
+    )
+    bag.add_argument("bag", type=Path, help="the bag: a rosbag2 folder, an .mcap file or a .bag")
+    bag.add_argument("--out", required=True, type=Path, help="output Parquet file")
+    bag.add_argument(
+        "--rate",
+        type=float,
+        default=_default(api.import_rosbag, "rate"),
+        help="rows per second [Hz] (default: %(default)s)",
+    )
+    bag.add_argument(
+        "--map",
+        dest="topics",
+        action="append",
+        default=[],
+        metavar="TOPIC=ROLE",
+        help="read ROLE (cmd, obs.laser, pose; wrench, ee, label) from TOPIC, e.g. "
+        "/base_scan=obs.laser or /tf:base_link:tool0=ee (repeatable)",
+    )
+    bag.add_argument(
+        "--kind",
+        choices=("mobile", "manipulator"),
+        default=_default(api.import_rosbag, "kind"),
+        help="a mobile base (commands, laser, odometry, votes) or a manipulator "
+        "(wrench, tool pose, label) (default: %(default)s)",
+    )
+    bag.add_argument(
+        "--cmd-timeout",
+        type=_timeout,
+        default=_default(api.import_rosbag, "cmd_timeout"),
+        help="seconds after the last command that mean stop, or 'none' to hold every "
+        "command until the next (a Neato's driver holds them) (default: %(default)s)",
     )
     add_program_parsers(sub, _Parser)
     add_vision_parsers(sub, _Parser)

@@ -98,8 +98,9 @@ def derive_velocities(
     """The velocity channels ``channels`` lacks but can be derived from its poses, and for each
     a note of how (``{"ee.vx": "savgol derivative of ee.x, 0.1 s (5 samples, order 2)"}``).
 
-    Linear velocity needs all three positions, angular velocity all four quaternion parts; a
-    group already present (any of its parts) is left as it is."""
+    Linear velocity needs all three positions, or x and y for a planar recording (which then
+    gets ee.vx, ee.vy only, never an invented ee.vz); angular velocity needs all four quaternion
+    parts; a group already present (any of its parts) is left as it is."""
     out: dict[str, np.ndarray] = {}
     notes: dict[str, str] = {}
 
@@ -108,10 +109,11 @@ def derive_velocities(
             return f"central differences of {source} (too few rows for a {window:g} s window)"
         return f"savgol derivative of {source}, {window:g} s ({n} samples, order {ORDER})"
 
-    if all(p in channels for p in _POSITION) and not any(v in channels for v in _LINEAR):
-        positions = np.column_stack([channels[p] for p in _POSITION])
+    axes = 3 if all(p in channels for p in _POSITION) else 2  # planar: ee.x, ee.y only
+    if all(p in channels for p in _POSITION[:axes]) and not any(v in channels for v in _LINEAR):
+        positions = np.column_stack([channels[p] for p in _POSITION[:axes]])
         velocity, n = savgol_derivative(t, positions, window)
-        for k, (name, source) in enumerate(zip(_LINEAR, _POSITION, strict=True)):
+        for k, (name, source) in enumerate(zip(_LINEAR[:axes], _POSITION[:axes], strict=True)):
             out[name] = velocity[:, k]
             notes[name] = how(source, n)
     if all(p in channels for p in _QUATERNION) and not any(w in channels for w in _ANGULAR):

@@ -1,8 +1,8 @@
 """Baselines for behavior recognition from the time-series field, on the same feature pool.
 
-    >>> forest = WindowedForest(window=10, random_state=0).fit([door, window])
+    >>> forest = WindowedForest(window_s=0.2, random_state=0).fit([door, window])
     >>> forest.predict(household)          # (T,) behavior labels, one per sample
-    >>> hmm = SupervisedHMM(window=10).fit([door, window]); hmm.predict(household)
+    >>> hmm = SupervisedHMM(window_s=0.2).fit([door, window]); hmm.predict(household)
 
 Both read the features of ``learning.features.extract`` (the same sliding-window pool the SVM
 recognizer selects from) and follow the scikit-learn conventions of ``BehaviorRecognizer``:
@@ -35,7 +35,7 @@ log = logging.getLogger(__name__)
 
 
 def _labelled(
-    demos: Sequence[Any], window: int
+    demos: Sequence[Any], window_s: float
 ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray], list[str]]:
     """Stacked features X and labels y of ``demos`` on the feature columns all of them have.
 
@@ -52,7 +52,7 @@ def _labelled(
             raise DemonstrationError(
                 f"{demo.name} has no 'label' column; a baseline learns from labelled demonstrations"
             )
-        tables.append(extract(demo, window=window))
+        tables.append(extract(demo, window_s=window_s))
         labels.append(np.asarray(demo.column("label")).astype(str))
     common = [c for c in tables[0].columns if all(c in t.columns for t in tables[1:])]
     if not common:
@@ -71,8 +71,8 @@ def _labelled(
 class _Baseline(BaseEstimator):
     """Shared plumbing: window, feature columns, and the features of a new demonstration."""
 
-    def __init__(self, window: int = 10, random_state: int | None = None) -> None:
-        self.window = window
+    def __init__(self, window_s: float = 0.2, random_state: int | None = None) -> None:
+        self.window_s = window_s  # feature window [s]
         self.random_state = random_state
 
     def _features(self, demo: Any) -> np.ndarray:
@@ -86,7 +86,7 @@ class _Baseline(BaseEstimator):
                 f"this {type(self).__name__} is not trained; call fit(demos) first"
             ) from None
 
-        table = extract(demo, window=self.window)
+        table = extract(demo, window_s=self.window_s)
         lacking = [c for c in self.columns_ if c not in table.columns]
         if lacking:
             raise DemonstrationError(
@@ -103,12 +103,12 @@ class WindowedForest(_Baseline):
 
     def __init__(
         self,
-        window: int = 10,
+        window_s: float = 0.2,
         n_estimators: int = 150,
         max_depth: int | None = 12,
         random_state: int | None = None,
     ) -> None:
-        super().__init__(window, random_state)
+        super().__init__(window_s, random_state)
         self.n_estimators = n_estimators
         self.max_depth = max_depth
 
@@ -116,7 +116,7 @@ class WindowedForest(_Baseline):
         """Train on every labelled sample of ``demos``."""
         from sklearn.ensemble import RandomForestClassifier
 
-        X, y, _, self.columns_ = _labelled(demos, self.window)
+        X, y, _, self.columns_ = _labelled(demos, self.window_s)
         self.model_ = RandomForestClassifier(
             n_estimators=self.n_estimators,
             max_depth=self.max_depth,
@@ -140,18 +140,18 @@ class SupervisedHMM(_Baseline):
 
     def __init__(
         self,
-        window: int = 10,
+        window_s: float = 0.2,
         components: int = 12,
         min_var: float = 1e-2,
         random_state: int | None = None,
     ) -> None:
-        super().__init__(window, random_state)
+        super().__init__(window_s, random_state)
         self.components = components
         self.min_var = min_var
 
     def fit(self, demos: Sequence[Any]) -> SupervisedHMM:
         """Estimate emissions per behavior and transitions from the labelled sequences."""
-        X, y, labels, self.columns_ = _labelled(demos, self.window)
+        X, y, labels, self.columns_ = _labelled(demos, self.window_s)
         self.mean_, self.scale_ = X.mean(axis=0), X.std(axis=0) + 1e-9
         Z = (X - self.mean_) / self.scale_
         _, _, vt = np.linalg.svd(Z - Z.mean(axis=0), full_matrices=False)

@@ -1,10 +1,10 @@
-"""The feature pool of behavior recognition: virtual sensors over a sliding window of samples.
+"""The feature pool of behavior recognition: virtual sensors over a sliding window of time.
 
     $ repertoire record manip --task door --seed 1 --out door.parquet
 
     >>> from repertoire.demonstration.dataset import Demonstration
     >>> from repertoire.learning.features import extract
-    >>> table = extract(Demonstration.read("door.parquet"), window=10)
+    >>> table = extract(Demonstration.read("door.parquet"), window_s=0.2)
     >>> table.X.shape, table.columns[:3], table.missing     # (T, F), ['plane', 'line', ...], {}
 
 Each ``Feature`` declares the demonstration channels it reads, so a demonstration that holds
@@ -15,6 +15,15 @@ The paper's four (plane, eq. 2; line, eq. 3; velocity, eq. 4; force, eq. 5) come
 the ones a careful engineer adds: torque, angular velocity, norms, tool-frame twists (rotated
 by ``world.geometry.rotate``), force-velocity relations, the operator's command and how far the
 constrained robot departs from it, and window means and spreads of the noisy channels.
+
+Rates: the window is in seconds (``window_s``, 0.2 s: the paper's 10 samples at 50 Hz) and
+becomes n samples from the demonstration's own time step (``time_step``); eqs. 2-3 compare
+normals ``LAG_S`` seconds apart rather than one sample apart; rates of change are divided by
+the real time. So the same motion logged at 50 or 500 Hz gives the same features. Force and
+torque: a real F/T sensor is not zeroed and drifts, so every force and torque feature reads the
+wrench minus its bias estimated from the stand-stills (``wrench_baseline``), and
+``force-change`` is a rate of change no bias can move. Planar recordings (x, y only) get the
+``-xy`` forms of the geometric and speed features; the features needing z are listed missing.
 
 Everything is vectorized over the whole demonstration. Window features at row i use the rows
 max(0, i - n + 1) .. i, so the first rows use the partial window and X has one row per sample:
@@ -51,7 +60,27 @@ COMMAND = tuple(MANIP.names(group="cmd", unit="m/s"))  # world frame
 COMMAND_ANGULAR = tuple(MANIP.names(group="cmd", unit="rad/s"))  # world frame
 GRIPPER = tuple(MANIP.names(group="gripper"))
 
+PLANAR = POSITION[:2]  # ee.x, ee.y: what a planar (tabletop, whiteboard) recording holds
+PLANAR_VELOCITY = VELOCITY[:2]
+
 Channels = Mapping[str, np.ndarray]
+#: the channel-dict key of the time step [s] (a one-element array), set by ``extract``
+STEP_KEY = "__step__"
+#: [s] default feature window (10 samples at the paper's 50 Hz)
+WINDOW_S = 0.2
+#: [s] how far apart the successive normals / directions of eqs. 2-3 are (1 sample at 50 Hz)
+LAG_S = 0.02
+#: [Hz] the rate assumed for a table with neither a 't' column nor a rate
+DEFAULT_RATE = 50.0
+#: [m/s] speed above which the tool counts as moving, and [s] cap of the idle time
+MOVING_SPEED = 0.005
+IDLE_CAP = 3.0
+#: bias estimation: [s] least stand-still to trust, [N/s] largest plausible drift (2.4 N/min),
+#: [N] slack on top (noise on the two medians), [m] torque gates relative to the force's
+MIN_QUIET_S = 0.3
+MAX_DRIFT = 0.04
+DRIFT_SLACK = 0.5
+TORQUE_SCALE = 0.1
 
 
 @dataclass(frozen=True)
@@ -90,8 +119,100 @@ class FeatureTable:
 
 
 # -- helpers -------------------------------------------------------------------------------------
-def _stack(data: Channels, names: Sequence[str]) -> np.ndarray:
+def _raw(data: Channels, names: Sequence[str]) -> np.ndarray:
     return np.column_stack([np.asarray(data[n], dtype=float) for n in names])
+
+
+def _stack(data: Channels, names: Sequence[str]) -> np.ndarray:
+    """The (T, len(names)) channels; the wrist force and torque with their bias removed."""
+    if tuple(names) in (FORCE, TORQUE):
+        return _unbiased(data, tuple(names))
+    return _raw(data, names)
+
+
+def _step(data: Channels) -> float:
+    """The time step [s] of the channels (their median dt), kept under ``STEP_KEY``."""
+    return float(np.asarray(data[STEP_KEY]).reshape(-1)[0])
+
+
+def _lag(data: Channels) -> int:
+    """Samples spanning ``LAG_S`` seconds (at least 1): the step of the successive cosines."""
+    return max(1, round(LAG_S / _step(data)))
+
+
+def _speed(data: Channels) -> np.ndarray | None:
+    """|v| from whichever linear velocity channels there are (x, y for a planar file)."""
+    present = [n for n in VELOCITY if n in data]
+    if not present:
+        return None
+    return np.linalg.norm(_raw(data, present), axis=1)
+
+
+def wrench_baseline(
+    t: np.ndarray, values: np.ndarray, speed: np.ndarray | None, scale: float = 1.0
+) -> tuple[np.ndarray, dict[str, Any]]:
+    """The sensor's bias at every row (T, d), estimated from the demonstration's stand-stills.
+
+    A real wrist F/T sensor is not zeroed: it reads a constant offset of several newtons that
+    drifts slowly (about 1 N/min). The tool is out of contact while it stands still before its
+    first motion, so the median reading there (at least ``MIN_QUIET_S`` seconds of it) is the
+    bias at the start. When the demonstration also ends standing still, the median there is the
+    bias at the end, accepted only if it differs from the start by no more than a plausible
+    drift (``MAX_DRIFT`` N/s times the time between them, plus ``DRIFT_SLACK``, both times
+    ``scale``: ``TORQUE_SCALE`` for torques; a larger gap is a contact held to the end); the
+    baseline is then the straight line between the two, else the start's bias. Without a
+    stand-still at the start (or without velocities) the baseline is zero: the readings are
+    taken as zeroed. Returns the baseline and what was estimated.
+    """
+    rows = len(values)
+    zero = np.zeros_like(values)
+    if speed is None or rows < 3:
+        return zero, {"method": "none (no tool velocity to find a stand-still)"}
+    still = _window_mean(speed, max(1, round(WINDOW_S / _median_step(t))))[:, 0]
+    still = still < MOVING_SPEED
+    moving = np.flatnonzero(~still)
+    if len(moving) == 0:
+        return np.repeat(np.median(values, axis=0)[None], rows, axis=0), {"method": "all still"}
+    first, last = int(moving[0]), int(moving[-1])
+    if t[first] - t[0] < MIN_QUIET_S:
+        return zero, {"method": "none (no stand-still before the first motion)"}
+    start = np.median(values[:first], axis=0)
+    baseline = np.repeat(start[None], rows, axis=0)
+    info: dict[str, Any] = {"method": "start", "start": start.round(4).tolist()}
+    if t[-1] - t[last] >= MIN_QUIET_S:
+        end = np.median(values[last + 1 :], axis=0)
+        span = float(t[last + 1] - t[first - 1]) if last + 1 < rows else 0.0
+        if span > 0 and np.all(np.abs(end - start) <= scale * (MAX_DRIFT * span + DRIFT_SLACK)):
+            mid_a, mid_b = 0.5 * (t[0] + t[first - 1]), 0.5 * (t[last + 1] + t[-1])
+            w = np.clip((t - mid_a) / max(mid_b - mid_a, 1e-9), 0.0, 1.0)[:, None]
+            baseline = start[None] + w * (end - start)[None]
+            info.update(method="start and end", end=end.round(4).tolist())
+    return baseline, info
+
+
+def _median_step(t: np.ndarray) -> float:
+    steps = np.diff(np.asarray(t, dtype=float))
+    step = float(np.median(steps)) if len(steps) else 0.0
+    return step if step > 0 and np.isfinite(step) else 1.0 / DEFAULT_RATE
+
+
+def _unbiased(data: Channels, names: tuple[str, ...]) -> np.ndarray:
+    """Force or torque minus its estimated bias (``wrench_baseline``), cached per group."""
+    key = ("__unbiased__", names)
+    cached = data.get(key) if isinstance(data, dict) else None
+    if cached is None:
+        values = _raw(data, names)
+        t = (
+            np.asarray(data[TIME[0]], dtype=float)
+            if TIME[0] in data
+            else np.arange(len(values)) * _step(data)
+        )
+        scale = 1.0 if names == FORCE else TORQUE_SCALE
+        baseline, _ = wrench_baseline(t, values, _speed(data), scale)
+        cached = values - baseline
+        if isinstance(data, dict):
+            data[key] = cached
+    return cached
 
 
 def _windows(values: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray]:
@@ -132,21 +253,29 @@ def _scatter(positions: np.ndarray, window: int) -> tuple[np.ndarray, np.ndarray
     return np.linalg.eigh(scatter)  # eigh of M^T M == SVD of M: V, sigma^2
 
 
-def _cached_scatter(data: Channels, window: int) -> tuple[np.ndarray, np.ndarray]:
+def _cached_scatter(
+    data: Channels, window: int, names: tuple[str, ...] = ()
+) -> tuple[np.ndarray, np.ndarray]:
     """One eigen-decomposition per window, kept in the channel dict for the geometric features."""
-    key = ("__scatter__", window)
+    names = names or POSITION
+    key = ("__scatter__", window, names)
     cached = data.get(key) if isinstance(data, dict) else None
     if cached is None:
-        cached = _scatter(_stack(data, POSITION), window)
+        cached = _scatter(_stack(data, names), window)
         if isinstance(data, dict):
             data[key] = cached
     return cached
 
 
-def _successive_cosine(vectors: np.ndarray) -> np.ndarray:
-    """|v_i . v_{i-1}| for unit vectors, 1 at the first row (eqs. 2-3)."""
+def _successive_cosine(vectors: np.ndarray, lag: int = 1) -> np.ndarray:
+    """|v_i . v_{i-lag}| for unit vectors, 1 in the first ``lag`` rows (eqs. 2-3).
+
+    ``lag`` is ``LAG_S`` seconds in samples, so the cosine compares normals the same time apart
+    whatever the rate (at 500 Hz successive windows overlap in 99 of 100 rows and would always
+    look parallel)."""
     out = np.ones(len(vectors))
-    out[1:] = np.abs(np.einsum("td,td->t", vectors[1:], vectors[:-1]))
+    if lag < len(vectors):
+        out[lag:] = np.abs(np.einsum("td,td->t", vectors[lag:], vectors[:-lag]))
     return out[:, None]
 
 
@@ -173,11 +302,38 @@ def _norm(data: Channels, names: Sequence[str]) -> np.ndarray:
 
 # -- feature computations ------------------------------------------------------------------------
 def _plane(data: Channels, window: int) -> np.ndarray:
-    return _successive_cosine(_cached_scatter(data, window)[1][:, :, 0])
+    return _successive_cosine(_cached_scatter(data, window)[1][:, :, 0], _lag(data))
 
 
 def _line(data: Channels, window: int) -> np.ndarray:
-    return _successive_cosine(_cached_scatter(data, window)[1][:, :, 2])
+    return _successive_cosine(_cached_scatter(data, window)[1][:, :, 2], _lag(data))
+
+
+def _line_xy(data: Channels, window: int) -> np.ndarray:
+    return _successive_cosine(_cached_scatter(data, window, PLANAR)[1][:, :, 1], _lag(data))
+
+
+def _straightness_xy(data: Channels, window: int) -> np.ndarray:
+    sigma = np.sqrt(np.maximum(_cached_scatter(data, window, PLANAR)[0], 0.0))
+    return (sigma[:, 0] / np.maximum(sigma[:, 1], 1e-9))[:, None]
+
+
+def _extent_xy(data: Channels, window: int) -> np.ndarray:
+    values, _ = _cached_scatter(data, window, PLANAR)
+    count = np.minimum(np.arange(1, len(values) + 1), window)
+    return np.sqrt(np.maximum(values[:, 1], 0.0) / count)[:, None]
+
+
+def _change(names: tuple[str, ...]) -> Callable[[Channels, int], np.ndarray]:
+    """|window mean now - window mean one window ago| / window seconds: a rate of change [/s]
+    that a constant bias cannot move (and a slow drift hardly)."""
+
+    def compute(data: Channels, window: int) -> np.ndarray:
+        mean = _window_mean(_raw(data, names), window)
+        before = np.concatenate([np.repeat(mean[:1], window, axis=0), mean[:-window]])
+        return (np.linalg.norm(mean - before, axis=1) / (window * _step(data)))[:, None]
+
+    return compute
 
 
 def _flatness(data: Channels, window: int) -> np.ndarray:
@@ -263,15 +419,11 @@ def _axis_cosines(data: Channels, window: int) -> np.ndarray:
     return np.column_stack(out)
 
 
-#: [m/s] speed above which the tool counts as moving, and [s] cap of the idle time
-MOVING_SPEED = 0.005
-IDLE_CAP = 3.0
-
-
 def _motion_history(data: Channels, window: int) -> np.ndarray:
     """Whether the tool has moved yet, and seconds since it last moved (capped; cap before)."""
     t = np.asarray(data[TIME[0]], dtype=float)
-    moving = np.linalg.norm(_stack(data, VELOCITY), axis=1) > MOVING_SPEED
+    names = VELOCITY if all(n in data for n in VELOCITY) else PLANAR_VELOCITY
+    moving = np.linalg.norm(_stack(data, names), axis=1) > MOVING_SPEED
     last = np.maximum.accumulate(np.where(moving, np.arange(len(t)), -1))
     ever = last >= 0
     idle = np.where(ever, t - t[np.maximum(last, 0)], IDLE_CAP)
@@ -457,6 +609,51 @@ def _pool() -> dict[str, Feature]:
             doc="tool-axis cosine of the last motion: a pause after sliding along the "
             "surface differs from the stop after backing away from it",
         ),
+        Feature(
+            "force-change",
+            FORCE,
+            1,
+            _change(FORCE),
+            doc="|change of the window-mean force over one window| per second [N/s]: "
+            "blind to the sensor's bias",
+        ),
+        Feature(
+            "torque-change",
+            TORQUE,
+            1,
+            _change(TORQUE),
+            doc="|change of the window-mean torque over one window| per second [N m/s]",
+        ),
+        Feature(
+            "line-xy",
+            PLANAR,
+            1,
+            _line_xy,
+            doc="eq. 3 in the x-y plane: |cos| between successive main directions",
+        ),
+        Feature(
+            "straightness-xy",
+            PLANAR,
+            1,
+            _straightness_xy,
+            doc="s_min/s_max of the window's x-y points (0 on a line, 1 on a blob)",
+        ),
+        Feature("extent-xy", PLANAR, 1, _extent_xy, doc="RMS x-y spread along the main direction"),
+        Feature(
+            "speed-xy",
+            PLANAR_VELOCITY,
+            1,
+            _mean_norm(PLANAR_VELOCITY),
+            doc="window mean of |v_xy| (planar recordings)",
+        ),
+        Feature(
+            "motion-history-xy",
+            TIME + PLANAR_VELOCITY,
+            2,
+            _motion_history,
+            ("moved", "idle"),
+            doc="motion-history from the x-y velocity alone (planar recordings)",
+        ),
         Feature("gripper", GRIPPER, 1, _plain(GRIPPER), doc="gripper opening"),
     ]
     return {feature.name: feature for feature in f}
@@ -506,13 +703,43 @@ def missing_channels(feature: Feature, available: set[str] | Mapping[str, Any]) 
     return [c for c in feature.channels if c not in available]
 
 
+def time_step(source: Any, data: Mapping[str, np.ndarray] | None = None) -> float:
+    """The time step [s] of a demonstration: the median dt of its 't' column, else 1 / its rate
+    (a Demonstration's metadata), else 1 / ``DEFAULT_RATE``."""
+    data = channels_of(source) if data is None else data
+    if TIME[0] in data and len(data[TIME[0]]) > 2:
+        step = float(np.median(np.diff(np.asarray(data[TIME[0]], dtype=float))))
+        if step > 0 and np.isfinite(step):
+            return step
+    rate = getattr(source, "rate", None)
+    if isinstance(rate, int | float) and rate > 0:
+        return 1.0 / float(rate)
+    return 1.0 / DEFAULT_RATE
+
+
+def window_samples(window_s: float, step: float, minimum: int = 2) -> int:
+    """The number of samples spanning ``window_s`` seconds at time step ``step`` (>= minimum)."""
+    return max(int(minimum), round(float(window_s) / float(step)))
+
+
 def extract(
-    demo_or_table: Any, window: int = 10, features: Sequence[str] | None = None
+    demo_or_table: Any, window_s: float = WINDOW_S, features: Sequence[str] | None = None
 ) -> FeatureTable:
-    """Compute the pool's features (or the named ones) the source has channels for."""
-    if isinstance(window, bool) or int(window) != window or window < 1:
-        raise ParameterError(f"feature window must be a whole number of samples >= 1, got {window}")
-    window = int(window)
+    """Compute the pool's features (or the named ones) the source has channels for.
+
+    ``window_s`` is the trailing feature window in seconds; it becomes samples from the
+    demonstration's own time step (``time_step``), so the features mean the same at any rate.
+    """
+    if not (
+        isinstance(window_s, int | float)
+        and not isinstance(window_s, bool)
+        and np.isfinite(window_s)
+        and window_s > 0
+    ):
+        raise ParameterError(
+            f"feature window must be a positive number of seconds, got {window_s!r}",
+            param="window_s",
+        )
     names = list(FEATURES) if features is None else list(dict.fromkeys(features))
     unknown = [n for n in names if n not in FEATURES]
     if unknown:
@@ -524,6 +751,8 @@ def extract(
             "the demonstration has no rows or no numeric columns; "
             "record a run with `repertoire record manip`"
         )
+    step = time_step(demo_or_table, data)
+    window = min(window_samples(window_s, step, minimum=1), rows)
     for name, values in data.items():
         if not np.all(np.isfinite(values)) and any(name in FEATURES[n].channels for n in names):
             bad = int(np.argmax(~np.isfinite(values)))
@@ -531,6 +760,7 @@ def extract(
                 f"column {name!r} holds a non-finite value at row {bad}; "
                 "re-record the demonstration or drop that row"
             )
+    data[STEP_KEY] = np.array([step])
     blocks, columns, used, missing = [], [], [], {}
     for name in names:
         feature = FEATURES[name]

@@ -8,7 +8,7 @@
     >>> from repertoire.learning.recognition_scores import recognition_scores
     >>> model = BehaviorRecognizer(svm="linear", random_state=0)
     >>> model.fit(["door1.parquet", "window1.parquet"]).score("household5.parquet")  # ~0.97
-    >>> result = model.recognize("household5.parquet", window=15, hits=13)
+    >>> result = model.recognize("household5.parquet", window=0.3, hits=13 / 15)  # s, fraction
     >>> result.diagram.sequence[:3], recognition_scores(result, "household5.parquet")
     >>> model.save("household.model"); BehaviorRecognizer.load("household.model")
 
@@ -17,7 +17,7 @@
 (Demonstration objects, Parquet paths, Arrow tables or DataFrames) and work on all their rows.
 Training is the paper's pipeline, per sample::
 
-    demonstrations --features.extract (window n)--> pool X (T, F), labels, demonstration ids
+    demonstrations --features.extract (window_s seconds)--> pool X (T, F), labels, demonstration ids
       Pipeline: TreeSelection (decision tree, entropy splits, C4.5-like importances)
                 --> StandardScaler --> multi-class SVM (one-against-all linear or RBF,
                     eqs. 6-7, or the Crammer-Singer joint formulation the paper's structural
@@ -65,9 +65,19 @@ from repertoire.demonstration.dataset import Demonstration
 from repertoire.errors import DemonstrationError, ModelError, NotFittedError, ParameterError
 from repertoire.files import atomic_path, provenance
 from repertoire.learning.diagram import BehaviorDiagram
-from repertoire.learning.features import FEATURES, FeatureTable, extract
+from repertoire.learning.features import FEATURES, WINDOW_S, FeatureTable, extract
 from repertoire.learning.tree_selection import TreeSelection
-from repertoire.learning.vote import MAX_PAUSE, check_vote, first_appearance, post_process
+from repertoire.learning.vote import (
+    MAX_PAUSE,
+    MIN_SEGMENT,
+    VOTE_HITS,
+    VOTE_WINDOW_S,
+    check_vote_seconds,
+    diagram_of,
+    first_appearance,
+    post_process,
+    vote_samples,
+)
 from repertoire.validation import (
     check_array,
     check_fields,
@@ -85,7 +95,12 @@ from repertoire.version import __version__
 
 log = logging.getLogger(__name__)
 
-MODEL_FORMAT = "repertoire.recognizer/1"
+MODEL_FORMAT = "repertoire.recognizer/2"
+#: How ``recognize`` turns per-sample scores into final labels: the paper's vote (the default),
+#: or the semi-Markov decoder of the behavior diagram (``learn_decoder``).
+DECODERS = ("vote", "diagram")
+#: the format before the windows were in seconds (its feature window is in samples)
+OLD_FORMAT = "repertoire.recognizer/1"
 SVM_KINDS = ("linear", "rbf", "crammer-singer")
 #: feature column -> the pool feature that makes it
 COLUMN_FEATURE = {c: f.name for f in FEATURES.values() for c in f.columns}
@@ -113,6 +128,8 @@ DIRECTIONAL = (
     "command",
 )
 DEFAULT_POOL = tuple(name for name in FEATURES if name not in DIRECTIONAL)
+#: [s] feature windows are shorter than this (a longer one is an old-style window in samples)
+MAX_WINDOW_S = 1.0
 RETRAIN = "retrain it with `repertoire learn recognizer` (BehaviorRecognizer.fit(...).save)"
 
 
@@ -222,7 +239,7 @@ class BehaviorRecognizer(BaseEstimator):
     def __init__(
         self,
         svm: str = "rbf",
-        window: int = 10,
+        window_s: float = WINDOW_S,
         C: float | None = None,
         gamma: float | None = None,
         cv: int = 3,
@@ -233,7 +250,7 @@ class BehaviorRecognizer(BaseEstimator):
         pool: Sequence[str] | None = None,
     ) -> None:
         self.svm = svm  # "linear" | "rbf" (one-against-all, eqs. 6-7) | "crammer-singer"
-        self.window = window  # feature window [samples]
+        self.window_s = window_s  # feature window [s], samples from each demonstration's t
         self.C = C  # SVM penalty; None: chosen by cross-validation
         self.gamma = gamma  # RBF width on standardized features; None: chosen by CV
         self.cv = cv  # folds, grouped by demonstration (< 2: no CV, defaults C=1, gamma=1/F)
@@ -302,10 +319,12 @@ class BehaviorRecognizer(BaseEstimator):
             raise ParameterError(
                 f"unknown svm {shown(self.svm)}; pick one of {', '.join(SVM_KINDS)}", param="svm"
             )
-        if not _real(self.window) or int(self.window) != self.window or self.window < 2:
+        if not _real(self.window_s) or not 0 < self.window_s < MAX_WINDOW_S:
             raise ParameterError(
-                f"feature window must be a whole number of samples >= 2, got {shown(self.window)}",
-                param="window",
+                f"feature window must be a number of seconds in (0, {MAX_WINDOW_S:g}), got "
+                f"{shown(self.window_s)}; it is in seconds, not samples: the paper's 10 samples "
+                f"at 50 Hz are {WINDOW_S:g}",
+                param="window_s",
             )
         for name in ("C", "gamma"):
             value = getattr(self, name)
@@ -336,7 +355,7 @@ class BehaviorRecognizer(BaseEstimator):
         pool = list(self.pool) if self.pool is not None else DEFAULT_POOL
         for demo in demos:
             labels.append(labels_of(demo))
-            table = extract(demo, window=int(self.window), features=pool)
+            table = extract(demo, window_s=float(self.window_s), features=pool)
             if not table.columns:
                 raise DemonstrationError(
                     f"{demo.name} has none of the channels any feature needs (e.g. ee.x/y/z, "
@@ -357,9 +376,9 @@ class BehaviorRecognizer(BaseEstimator):
                 "; ".join(f"{n}: {', '.join(c)}" for n, c in missing.items()),
             )
         if max(rates) > 1.1 * min(rates):
-            log.warning(
+            log.info(
                 "training demonstrations have different rates (%s Hz); the feature "
-                "window is in samples",
+                "window is in seconds, so they share one model",
                 ", ".join(f"{r:g}" for r in rates),
             )
         X = np.vstack([t.select(columns) for t in tables]).astype(np.float32)
@@ -520,7 +539,7 @@ class BehaviorRecognizer(BaseEstimator):
         self._check_fitted()
         demo = as_demonstration(demo)
         needed = list(dict.fromkeys(COLUMN_FEATURE[c] for c in self.features_))
-        table = extract(demo, window=int(self.window), features=needed)
+        table = extract(demo, window_s=float(self.window_s), features=needed)
         present = [c for c in self.features_ if c in set(table.columns)]
         if not present:
             chans = sorted({ch for n in needed for ch in FEATURES[n].channels})
@@ -539,15 +558,6 @@ class BehaviorRecognizer(BaseEstimator):
                 "at their training mean (train on matching demonstrations to do better)",
                 demo.name,
                 ", ".join(table.missing),
-            )
-        rate = sample_rate(demo)
-        if abs(rate - self.rate_) > 0.1 * self.rate_:
-            log.warning(
-                "%s runs at %.3g Hz but the model was trained at %.3g Hz; the feature "
-                "window is in samples",
-                demo.name,
-                rate,
-                self.rate_,
             )
         return Z, table.missing
 
@@ -601,39 +611,84 @@ class BehaviorRecognizer(BaseEstimator):
     def recognize(
         self,
         demo: Any,
-        window: int = 15,
-        hits: int = 13,
+        window: float = VOTE_WINDOW_S,
+        hits: float = VOTE_HITS,
         compensate: bool = True,
         max_pause: float = MAX_PAUSE,
+        min_segment: float = MIN_SEGMENT,
+        decoder: str = "vote",
     ) -> Recognition:
         """Raw labels, voted final labels and the behavior diagram of one demonstration.
 
+        ``window`` [s] and ``hits`` (a fraction of the window, the paper's 13/15 by default) are
+        the vote's; they become samples from the demonstration's own ``t`` (``vote_samples``).
         The raw labels are post-processed by ``post_process``. ``compensate`` undoes the vote's
         delay (see ``vote``); a whole recorded demonstration is recognised offline, so it is on
         by default; pass False for the online behaviour. After the vote, a stand-still shorter
         than ``max_pause`` [s] between two segments of the same behavior is a hesitation inside
         that behavior, not a step of the task, and is joined with them; 0 keeps every pause,
-        which is the paper's post-processing alone.
+        which is the paper's post-processing alone. Before that, a final segment shorter than
+        ``min_segment`` [s] is given to a neighbour (``vote.absorb_short``; 0 keeps them all).
+
+        ``decoder="diagram"`` decides the final labels instead by the semi-Markov decoder of
+        the behavior diagram (``learn_decoder`` first; ``learning.decoding``): the calibrated
+        scores, the transitions and the durations seen in training; pauses are then joined as
+        after the vote. The vote stays the default: on held-out demonstrations the decoder
+        was not better (docs/decoding.md).
         """
         self._check_fitted()
+        if decoder not in DECODERS:
+            raise ParameterError(
+                f"unknown decoder {shown(decoder)}; use one of {', '.join(DECODERS)}",
+                param="decoder",
+            )
+        if decoder == "diagram" and getattr(self, "decoder_", None) is None:
+            raise ParameterError(
+                "this recognizer has no diagram decoder; learn it with --decoder "
+                "(BehaviorRecognizer.learn_decoder), or use the vote",
+                param="decoder",
+            )
         demo = as_demonstration(demo)
-        check_vote(window, hits, len(demo))
+        check_vote_seconds(window, hits)
+        samples, hit_samples = vote_samples(times_of(demo), window, hits)
+        if samples > len(demo):
+            raise ParameterError(
+                f"vote window {window:g} s ({samples} samples) is longer than {demo.name} "
+                f"({len(demo)} samples); use a shorter --window",
+                param="window",
+            )
         Z, missing = self.standardized_features(demo)
-        raw = self._labels_from(self.decision_from_features(Z))
+        scores = self.decision_from_features(Z)
+        raw = self._labels_from(scores)
         t = times_of(demo)
-        final, diagram = post_process(
-            raw, t, window, hits, self.labels_, compensate, max_pause, demo.meta.get("task")
-        )
+        if decoder == "diagram":
+            decoded = self.decoder_.decode(self.calibrator_.predict_log_proba(scores), t)
+            final, diagram = diagram_of(raw, decoded, t, max_pause, demo.meta.get("task"))
+        else:
+            final, diagram = post_process(
+                raw,
+                t,
+                window,
+                hits,
+                self.labels_,
+                compensate,
+                max_pause,
+                demo.meta.get("task"),
+                min_segment=min_segment,
+            )
         diagram.meta.update(
             {
+                "decoder": decoder,
                 "svm": self.svm,
-                "vote_window": int(window),
-                "hits": int(hits),
+                "vote_window_s": float(window),
+                "hits": round(float(hits), 4),
+                "vote_samples": f"{hit_samples}/{samples}",
                 "compensated": bool(compensate),
                 "labels": list(self.labels_),
                 "source": demo.name,
                 **provenance(),
                 "max_pause": float(max_pause),
+                "min_segment": float(min_segment),
             }
         )
         return Recognition(
@@ -643,6 +698,20 @@ class BehaviorRecognizer(BaseEstimator):
             diagram=diagram,
             missing_features={**self.missing_features_, **missing},
         )
+
+    def learn_decoder(self, demos: Any, folds: int = 5) -> BehaviorRecognizer:
+        """Learn the diagram decoder (``recognize(..., decoder="diagram")``) from ``demos``.
+
+        ``demos`` are the training demonstrations: the scores are calibrated out of fold (the
+        recognizer refitted ``folds`` times with its chosen parameters, so it costs ``folds``
+        more SVM fits) and the transitions and durations are read from their labels and ``t``
+        (``decoding.learn_decoding``). Kept in the model file.
+        """
+        from repertoire.learning.decoding import learn_decoding
+
+        self._check_fitted()
+        self.calibrator_, self.decoder_ = learn_decoding(self, as_demonstrations(demos), folds)
+        return self
 
     # -- persistence -----------------------------------------------------------------------------
     def save(self, path: str | os.PathLike[str]) -> Path:
@@ -674,6 +743,9 @@ class BehaviorRecognizer(BaseEstimator):
         }
         if self._support is not None:
             arrays["support"] = self._support
+        if getattr(self, "decoder_", None) is not None:
+            arrays |= {f"calibrator.{k}": v for k, v in self.calibrator_.to_arrays().items()}
+            arrays |= {f"decoder.{k}": v for k, v in self.decoder_.to_arrays().items()}
         path = Path(path)
         with atomic_path(path) as tmp, tmp.open("wb") as handle:
             np.savez_compressed(handle, **arrays)
@@ -683,9 +755,10 @@ class BehaviorRecognizer(BaseEstimator):
     def load(cls, path: str | os.PathLike[str]) -> BehaviorRecognizer:
         """Read a model written by ``save``; ModelError (one line, saying what to do) if not.
 
-        The format has been ``repertoire.recognizer/1`` since the first release, so every model
-        file written so far loads; a file of another format, or one with parts missing, raises
-        ModelError asking to retrain.
+        The format is ``repertoire.recognizer/2`` (windows in seconds); a ``/1`` file (feature
+        window in samples) still loads, its window converted to seconds with the rate it records
+        (``_upgraded``). A file of another format, or one with parts missing, raises ModelError
+        asking to retrain.
         """
         path = Path(path)
         hint = "pass a model written by BehaviorRecognizer.save"
@@ -710,12 +783,28 @@ class BehaviorRecognizer(BaseEstimator):
                 f"{MAX_HEADER_CHARS}; {RETRAIN}"
             )
         header = parse_json(text, source=f"{path}: the model header", error=ModelError)
+        if isinstance(header, dict) and header.get("format") == OLD_FORMAT:
+            header = _upgraded(header, str(path))
         if not isinstance(header, dict) or header.get("format") != MODEL_FORMAT:
             found = shown(header.get("format")) if isinstance(header, dict) else "?"
             raise ModelError(
                 f"{path} is not a {MODEL_FORMAT} model (format {found}); {hint}, or {RETRAIN}"
             )
+        parts = {
+            prefix: {k[len(prefix) :]: arrays.pop(k) for k in list(arrays) if k.startswith(prefix)}
+            for prefix in ("calibrator.", "decoder.")
+        }
         model = _model_from(cls, header, arrays, str(path))
+        if parts["decoder."] or parts["calibrator."]:
+            from repertoire.learning.calibration import ScoreCalibrator
+            from repertoire.learning.decoding import DiagramDecoder
+
+            model.calibrator_ = ScoreCalibrator.from_arrays(
+                parts["calibrator."], source=f"{path}: the calibrator"
+            )
+            model.decoder_ = DiagramDecoder.from_arrays(
+                parts["decoder."], source=f"{path}: the diagram decoder"
+            )
         software = header.get("software")
         if software != f"robot-repertoire {__version__}":
             warnings.warn(
@@ -862,3 +951,24 @@ def _model_from(
     model._support = None if support is None else support.astype(float)
     model._train_X, model._train_y, model._train_groups = train_X, train_y, groups
     return model
+
+
+def _upgraded(header: dict[str, Any], path: str) -> dict[str, Any]:
+    """A ``repertoire.recognizer/1`` header as a ``/2`` one: its feature window in samples
+    becomes seconds at the training rate the file records; ModelError if it records none."""
+    header = {**header, "format": MODEL_FORMAT}
+    if not isinstance(header.get("params"), dict):
+        return header  # the field checks of _model_from name what is wrong
+    params = dict(header["params"])
+    rate: Any = header.get("rate")
+    if "window" in params:
+        window: Any = params.pop("window")
+        if not (_real(rate) and rate > 0 and _real(window) and window > 0):
+            raise ModelError(
+                f"{path} is a {OLD_FORMAT} model whose feature window ({shown(window)} samples) "
+                f"cannot be turned into seconds without its training rate; {RETRAIN}"
+            )
+        params["window_s"] = float(window) / float(rate)
+    header["params"] = params
+    header["format"] = MODEL_FORMAT
+    return header

@@ -212,3 +212,23 @@ def test_reset_with_a_seed_repeats_and_without_goes_on():
 def test_unknown_task_names_the_choices():
     with pytest.raises(UnknownNameError, match="door, window, household"):
         make_teacher("laundry")
+
+
+def test_the_widened_speed_range_draws_slower_and_faster_people_and_nothing_else():
+    from dataclasses import replace
+
+    from repertoire.demonstration.teachers.manipulation import (
+        SPEED_RANGE,
+        WIDE_SPEED_RANGE,
+        ManipulationStyle,
+    )
+
+    speeds = []
+    for seed in range(200):
+        plain = ManipulationStyle.from_seed(seed)
+        wide = ManipulationStyle.from_seed(seed, speed=WIDE_SPEED_RANGE)
+        assert replace(wide, speed=plain.speed) == plain  # only the speed differs
+        assert SPEED_RANGE[0] <= plain.speed <= SPEED_RANGE[1]
+        speeds.append(wide.speed)
+    assert min(speeds) < SPEED_RANGE[0] and max(speeds) > SPEED_RANGE[1]
+    assert WIDE_SPEED_RANGE[0] <= min(speeds) and max(speeds) <= WIDE_SPEED_RANGE[1]

@@ -87,6 +87,12 @@ TASKS = tuple(SEQUENCES)
 FOLLOW_GAIN = 0.0025
 
 
+#: the speed scale range of the scripted people, and the wider one of the widened demonstrator
+#: (`demonstration.sensor_effects`): slower and faster people than the paper's tests
+SPEED_RANGE = (0.75, 1.3)
+WIDE_SPEED_RANGE = (0.6, 1.6)
+
+
 @dataclass(frozen=True)
 class ManipulationStyle:
     """One person's way of demonstrating, drawn from a seed."""
@@ -106,11 +112,16 @@ class ManipulationStyle:
     lane_overlap: float = 0.3  # fraction of the sponge width lanes overlap
 
     @classmethod
-    def from_seed(cls, seed: int) -> ManipulationStyle:
-        """A plausible person: every parameter drawn from a seeded generator."""
+    def from_seed(cls, seed: int, speed: tuple[float, float] = SPEED_RANGE) -> ManipulationStyle:
+        """A plausible person: every parameter drawn from a seeded generator.
+
+        ``speed`` is the range the person's speed scale is drawn from; ``WIDE_SPEED_RANGE``
+        gives the slower and faster people of the widened demonstrator. The other parameters
+        are the same for a seed whatever that range.
+        """
         rng = np.random.default_rng([seed, 7321])
         return cls(
-            speed=float(rng.uniform(0.75, 1.3)),
+            speed=float(rng.uniform(*speed)),
             tremor=float(rng.uniform(0.2, 1.0)),
             jitter=float(rng.uniform(0.005, 0.04)),
             hesitation_rate=float(rng.uniform(0.0, 0.3)),
