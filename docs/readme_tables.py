@@ -80,8 +80,14 @@ class TableError(Exception):
 
 def _scenario(name: str) -> Callable[[list[dict]], tuple[list[str], Rows]]:
     def render(files: list[dict]) -> tuple[list[str], Rows]:
-        tests = [row for f in files for row in f["tests"]]
+        tests = []
+        for f in files:  # several files (a seed each): a column says whose row it is
+            seeds = ",".join(map(str, f.get("seeds") or [])) or None
+            tests += [{**row, "seed": seeds} for row in f["tests"]]
         columns = list(SCENARIO_COLUMNS[name])
+        if len(files) > 1:
+            columns = [c for c in columns if c != "seeds"]
+            columns.insert(2, "seed")
         if any("ablation" in row for row in tests):  # ablation rows: say which
             columns.insert(2, "ablation")
         return columns, [[cell(row.get(c)) for c in columns] for row in tests]

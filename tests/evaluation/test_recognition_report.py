@@ -54,7 +54,9 @@ def test_a_small_widened_experiment_writes_its_per_rate_table(tmp_path):
     )
     saved = json.loads((tmp_path / "results.json").read_text())
     assert saved == json.loads((tmp_path / "summary.json").read_text())
-    assert [r["rate_hz"] for r in saved["per_rate"]] == [50.0, 400.0]
+    # the vote's rows at every rate, then the diagram decoder's (beyond the paper)
+    found = [(r["decoder"], r["rate_hz"]) for r in saved["per_rate"]]
+    assert found == [("vote", 50.0), ("vote", 400.0), ("diagram", 50.0), ("diagram", 400.0)]
     assert saved["evaluated_on"] == "held-out" and saved["tests"] == ["household seed 100"]
     assert saved["tuned_on"]["training recordings"] == ["door seed 0", "window seed 0"]
     assert set(saved["target_met"]) == {"50 Hz", "400 Hz"} and saved["wall_time_s"]["record"] > 0

@@ -286,7 +286,7 @@ def run_recognition(
         tick()
     # the same SVM, with the diagram decoder learned from the same training demonstrations
     predictors[f"svm {svms[0]}, diagram"] = copy.deepcopy(predictors[f"svm {svms[0]}"])
-    predictors[f"svm {svms[0]}, diagram"].learn_decoder(train)
+    predictors[f"svm {svms[0]}, diagram"].learn_decoder(train, folds=min(5, len(train)))
     forest = WindowedForest(random_state=seed).fit(train)
     hmm = SupervisedHMM().fit(train)
     tick()
@@ -622,7 +622,8 @@ def run_widened(
     sensor_base = VALIDATION_SENSOR if validate else HELD_OUT_SENSOR
     rows = evaluate_rates(model, tests, rates, sensor_base)
     if decoding:  # beyond the paper: the diagram decoder, learned from the same training
-        model.learn_decoder(widened_training(train, copies))
+        copied = widened_training(train, copies)
+        model.learn_decoder(copied, folds=min(5, len(copied)))
         rows += evaluate_rates(model, tests, rates, sensor_base, decoder="diagram")
     tick()
     household = [r for r in rows if r["test"] == "household" and r["decoder"] == "vote"]

@@ -234,7 +234,7 @@ def out_of_fold_scores(
     every other there. ``refit_params`` override parameters of the refitted clones (say, to
     switch off a calibration of their own when the recognizer's ``fit`` calls this).
     """
-    from repertoire.learning.recognition import as_demonstrations, labels_of
+    from repertoire.learning.labelled import as_demonstrations, labels_of
 
     demos = as_demonstrations(demos)
     if isinstance(folds, bool) or not isinstance(folds, int | np.integer) or folds < 2:

@@ -438,7 +438,7 @@ def learn_decoding(
     are ``DiagramDecoder``'s, ``refit_params`` go to the refitted clones. What
     ``BehaviorRecognizer.fit`` would call to offer ``recognize(..., decoder="diagram")``.
     """
-    from repertoire.learning.recognition import as_demonstrations, labels_of, times_of
+    from repertoire.learning.labelled import as_demonstrations, labels_of, times_of
 
     demos = as_demonstrations(demos)
     scores, y, _groups = out_of_fold_scores(recognizer, demos, folds, refit_params)

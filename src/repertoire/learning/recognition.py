@@ -60,12 +60,17 @@ from sklearn.base import BaseEstimator
 from sklearn.exceptions import NotFittedError as SklearnNotFittedError
 from sklearn.utils.validation import check_is_fitted
 
-from repertoire.demonstration.dataset import FORMAT as DEMO_FORMAT
-from repertoire.demonstration.dataset import Demonstration
 from repertoire.errors import DemonstrationError, ModelError, NotFittedError, ParameterError
 from repertoire.files import atomic_path, provenance
 from repertoire.learning.diagram import BehaviorDiagram
 from repertoire.learning.features import FEATURES, WINDOW_S, FeatureTable, extract
+from repertoire.learning.labelled import (
+    as_demonstration,
+    as_demonstrations,
+    labels_of,
+    sample_rate,
+    times_of,
+)
 from repertoire.learning.tree_selection import TreeSelection
 from repertoire.learning.vote import (
     MAX_PAUSE,
@@ -149,70 +154,6 @@ class Recognition:
 
 
 # -- input handling ------------------------------------------------------------------------------
-def as_demonstration(source: Any) -> Demonstration:
-    """A Demonstration from a Demonstration, a Parquet path, a pyarrow Table or a DataFrame."""
-    if isinstance(source, Demonstration):
-        return source
-    if isinstance(source, str | os.PathLike):
-        return Demonstration.read(Path(source))
-    import pyarrow as pa
-
-    if not isinstance(source, pa.Table) and hasattr(source, "columns"):
-        source = pa.Table.from_pandas(source, preserve_index=False)
-    if isinstance(source, pa.Table):
-        log.warning("a table without repertoire metadata; assuming the rate from its 't' column")
-        return Demonstration(source.replace_schema_metadata(None), {"format": DEMO_FORMAT})
-    raise DemonstrationError(
-        f"cannot recognise behaviors in a {type(source).__name__}; pass a "
-        "Demonstration, a Parquet path, a pyarrow Table or a DataFrame"
-    )
-
-
-def as_demonstrations(demos: Any) -> list[Demonstration]:
-    """One demonstration (any form ``as_demonstration`` takes) or a sequence of them, as a list."""
-    single = (
-        isinstance(demos, str | os.PathLike)
-        or hasattr(demos, "columns")
-        or hasattr(demos, "column_names")
-    )  # a Demonstration, an Arrow table or a DataFrame
-    if single:
-        return [as_demonstration(demos)]
-    if not isinstance(demos, Sequence):
-        raise DemonstrationError(
-            f"cannot read demonstrations from a {type(demos).__name__}; "
-            "pass a Demonstration, a Parquet path, or a list of them"
-        )
-    return [as_demonstration(d) for d in demos]
-
-
-def sample_rate(demo: Demonstration) -> float:
-    """Control rate [Hz]: from the 't' column when it has one, else the metadata."""
-    if demo.has("t") and len(demo) > 2:
-        step = float(np.median(np.diff(demo.column("t"))))
-        if step > 0 and math.isfinite(step):
-            return 1.0 / step
-    return demo.rate
-
-
-def labels_of(demo: Demonstration) -> np.ndarray:
-    """The demonstrated behavior of every row, as strings."""
-    if not demo.has("label"):
-        raise DemonstrationError(
-            f"{demo.name} has no 'label' column; training needs the "
-            "demonstrated behavior of every row"
-        )
-    labels = demo.table.column("label").to_pylist()
-    if any(v is None for v in labels):
-        bad = labels.index(None)
-        raise DemonstrationError(f"{demo.name}: 'label' is empty at row {bad}; label every row")
-    return np.asarray([str(v) for v in labels])
-
-
-def times_of(demo: Demonstration) -> np.ndarray:
-    """The 't' column, or sample times from the rate."""
-    return demo.column("t") if demo.has("t") else np.arange(len(demo)) / demo.rate
-
-
 def balanced_rows(y: np.ndarray, cap: int) -> np.ndarray:
     """At most ``cap`` evenly spaced rows per class (consecutive rows are near duplicates)."""
     keep = []
