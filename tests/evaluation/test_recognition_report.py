@@ -37,6 +37,7 @@ def test_a_small_experiment_writes_its_report(tmp_path):
     methods = {r["method"] for r in result.rows}
     assert {"svm linear", "forest", "hmm"} <= methods
     summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary == json.loads((tmp_path / "results.json").read_text())  # as every experiment
     assert summary["execution"] and "door_opened" in summary
 
 

@@ -23,7 +23,8 @@ What it does, in the paper's order:
    switching conditions, on ``runs`` new door seeds (and a window and a household diagram on a
    few), and reports the door angle and wiped fraction reached.
 
-Writes ``report.html``, ``summary.json``, the figures and the diagrams to ``out``.
+Writes ``report.html``, ``results.json`` (also as ``summary.json``, its older name), the
+figures and the diagrams to ``out``.
 
 The widened experiment (``run_widened``; ``python -m repertoire.evaluation.recognition_report
 --widened --rates 50,100,200,500``) trains on door and window demonstrations by people of the
@@ -432,7 +433,9 @@ def run_recognition(
         "features": {m: p.features_ for m, p in predictors.items()},
         "provenance": provenance(),
     }
-    write_text(out / "summary.json", json.dumps(summary, indent=1, default=str))
+    text = json.dumps(summary, indent=1, default=str)
+    write_text(out / "results.json", text)  # what every experiment writes
+    write_text(out / "summary.json", text)  # the name this experiment used before
     tick()
     return RecognitionResult(
         rows=rows, execution=execution, importances=importance_rows, report=path, figures=figures
