@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from repertoire.errors import RepertoireError
+from repertoire.errors import ParameterError, RepertoireError
 
 __all__ = [
     "MAX_ARRAY_ITEMS",
@@ -64,6 +64,7 @@ __all__ = [
     "obj",
     "optional",
     "parse_json",
+    "parse_pairs",
     "parse_yaml",
     "read_bytes",
     "read_text",
@@ -122,6 +123,38 @@ _SHORT = _ShortRepr()
 def _digits(x: int) -> int:
     """The number of decimal digits of ``x``, without converting it to a string."""
     return max(1, math.floor(abs(x).bit_length() * math.log10(2)) + 1)
+
+
+def parse_pairs(
+    pairs: Sequence[str],
+    flag: str,
+    form: str,
+    example: str,
+    param: str,
+    *,
+    split_last: bool = False,
+) -> dict[str, str]:
+    """A CLI's repeated ``FLAG KEY=VALUE`` (``form`` such as "OURS=THEIRS") as a dict.
+
+    ParameterError naming ``flag`` with ``example`` for a pair without both sides, or a key
+    given twice with different values. ``split_last`` splits at the last ``=`` (a key that may
+    hold one, such as a topic), else at the first.
+    """
+    out: dict[str, str] = {}
+    for pair in pairs:
+        key, sep, value = str(pair).rpartition("=") if split_last else str(pair).partition("=")
+        key, value = key.strip(), value.strip()
+        if not sep or not key or not value:
+            raise ParameterError(
+                f"{flag} takes {form}, such as {flag} {example}, got {shown(pair)}", param=param
+            )
+        if key in out and out[key] != value:
+            raise ParameterError(
+                f"{flag} maps {key!r} twice ({out[key]!r} and {value!r}); give it once",
+                param=param,
+            )
+        out[key] = value
+    return out
 
 
 def shown(value: Any) -> str:

@@ -68,6 +68,7 @@ from repertoire.validation import (
     MAX_SHOWN_CHARS,
     check_input,
     parse_json,
+    parse_pairs,
     parse_yaml,
     read_text,
     shown,
@@ -114,22 +115,7 @@ def _groups() -> str:
 def parse_column_args(pairs: Sequence[str], flag: str = "--column") -> dict[str, str]:
     """``["ee.x=pos_x", "label=phase"]`` (the CLI's repeated ``--column OURS=THEIRS``) as a
     dict; ParameterError naming the bad pair otherwise."""
-    out: dict[str, str] = {}
-    for pair in pairs:
-        ours, sep, theirs = str(pair).partition("=")
-        ours, theirs = ours.strip(), theirs.strip()
-        if not sep or not ours or not theirs:
-            raise ParameterError(
-                f"{flag} takes OURS=THEIRS, such as {flag} ee.x=pos_x, got {shown(pair)}",
-                param="columns",
-            )
-        if ours in out and out[ours] != theirs:
-            raise ParameterError(
-                f"{flag} maps {ours!r} twice ({out[ours]!r} and {theirs!r}); give it once",
-                param="columns",
-            )
-        out[ours] = theirs
-    return out
+    return parse_pairs(pairs, flag, "OURS=THEIRS", "ee.x=pos_x", "columns")
 
 
 def column_map(columns: ColumnMap | None) -> dict[str, str]:

@@ -66,7 +66,7 @@ from repertoire.demonstration.scans import clean_scans, scan_votes
 from repertoire.demonstration.schema import FORMAT, list_array
 from repertoire.errors import DemonstrationError, ParameterError
 from repertoire.files import provenance
-from repertoire.validation import shown
+from repertoire.validation import parse_pairs, shown
 from repertoire.world.geometry import quaternion_matrix
 from repertoire.world.observation import Command
 
@@ -147,17 +147,7 @@ DEFAULT_TOPICS: dict[Kind, dict[str, str]] = {
 def parse_topic_args(pairs: Sequence[str], flag: str = "--map") -> dict[str, str]:
     """``["/base_scan=obs.laser", "/tf:base_link:tool0=ee"]`` (the CLI's repeated ``--map
     TOPIC=ROLE``) as a dict topic -> role; ParameterError naming the bad pair otherwise."""
-    out: dict[str, str] = {}
-    for pair in pairs:
-        topic, sep, role = str(pair).rpartition("=")
-        topic, role = topic.strip(), role.strip()
-        if not sep or not topic or not role:
-            raise ParameterError(
-                f"{flag} takes TOPIC=ROLE, such as {flag} /base_scan=obs.laser, got {shown(pair)}",
-                param="topics",
-            )
-        out[topic] = role
-    return out
+    return parse_pairs(pairs, flag, "TOPIC=ROLE", "/base_scan=obs.laser", "topics", split_last=True)
 
 
 @dataclass(frozen=True)
